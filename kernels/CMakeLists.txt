@@ -1,0 +1,42 @@
+# isect::kernels — the header-only kernels (namespace isect). Includes no Embree.
+add_library(isect_kernels INTERFACE)
+add_library(isect::kernels ALIAS isect_kernels)
+set_target_properties(isect_kernels PROPERTIES EXPORT_NAME kernels)
+target_include_directories(isect_kernels INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(isect_kernels INTERFACE glm::glm)
+target_compile_features(isect_kernels INTERFACE cxx_std_20)
+target_compile_options(isect_kernels INTERFACE -ffp-contract=off)
+
+# isect::dispatch — every variant instantiated once per ISA, one translation unit per ISA with
+# that ISA's flags, plus run-time CPU detection and the registry.
+set(ISECT_ISA_FLAGS_0 "")
+set(ISECT_ISA_FLAGS_1 -march=x86-64-v2)
+set(ISECT_ISA_FLAGS_2 -march=x86-64-v3)
+set(ISECT_ISA_FLAGS_3 -march=x86-64-v4 -mprefer-vector-width=512)
+set(ISECT_FAMILIES box)
+set(isa_objects)
+foreach(isa RANGE 0 3)
+  foreach(family IN LISTS ISECT_FAMILIES)
+    set(obj isect_dispatch_${family}_${isa})
+    add_library(${obj} OBJECT dispatch/src/${family}_isa.cpp)
+    target_compile_definitions(${obj} PRIVATE ISECT_TARGET_ISA=${isa})
+    target_compile_options(${obj} PRIVATE ${ISECT_ISA_FLAGS_${isa}})
+    target_include_directories(${obj} PRIVATE dispatch/include dispatch/src)
+    target_link_libraries(${obj} PRIVATE isect_kernels)
+    set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    list(APPEND isa_objects $<TARGET_OBJECTS:${obj}>)
+  endforeach()
+endforeach()
+
+add_library(isect_dispatch STATIC dispatch/src/dispatch.cpp ${isa_objects})
+add_library(isect::dispatch ALIAS isect_dispatch)
+set_target_properties(isect_dispatch PROPERTIES EXPORT_NAME dispatch POSITION_INDEPENDENT_CODE ON)
+target_include_directories(isect_dispatch PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/dispatch/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE dispatch/src)
+target_link_libraries(isect_dispatch PUBLIC isect_kernels)
+
+install(TARGETS isect_kernels isect_dispatch EXPORT isectTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/isect dispatch/include/isect DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,84 @@
+// isect/dispatch.h — run-time ISA selection and the registry of kernel variants.
+//
+// The kernels are header-only templates over the width K. This library instantiates each of them
+// once per ISA, in a translation unit compiled with that ISA's flags, and lists them here under
+// their stable dotted names (`box.slab`, `box.slab_robust`, …) with their contracts.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "isect/hit.h"
+#include "isect/ray.h"
+#include "isect/scene.h"
+
+namespace isect {
+
+enum class Isa : int { kScalar = 0, kSse4 = 1, kAvx2 = 2, kAvx512 = 3 };
+inline constexpr int kIsaCount = 4;
+inline constexpr std::array<Isa, kIsaCount> kAllIsas = {Isa::kScalar, Isa::kSse4, Isa::kAvx2, Isa::kAvx512};
+
+/// SIMD width of an ISA: 1, 4, 8, 16.
+int width_of(Isa isa);
+/// "scalar", "sse4", "avx2", "avx512".
+std::string_view isa_name(Isa isa);
+/// Parses an ISA name; nullopt for anything else ("auto" and "all" are the caller's business).
+std::optional<Isa> parse_isa(std::string_view name);
+/// True when this CPU (and OS) can run the ISA and the library was built with it.
+bool isa_supported(Isa isa);
+/// The widest supported ISA.
+Isa best_isa();
+
+/// What a variant promises; fuzz checks each item against the exact reference.
+struct Contract {
+  bool never_false_miss = false;  ///< every primitive the exact segment touches is reported
+  bool never_false_hit = false;   ///< nothing is reported that the exact segment does not touch
+  double max_ulp = -1.0;          ///< bound on |t − t_exact| in float ulps; < 0 means no bound
+  bool isa_identical = true;      ///< identical bits at every width
+  std::string_view text;          ///< one-line summary (the header comment has the full contract)
+};
+
+struct TraceRequest {
+  Query query = Query::kClosest;
+  Fields fields = kFieldT | kFieldId;
+};
+
+struct TraceResult {
+  HitBuffer hits;               ///< closest, any, count
+  std::vector<HitRecord> all;   ///< all: sorted by ray, then t, then id, then sub
+};
+
+/// Traces every ray of the batch against the primitives of one type in the scene.
+using TraceFn = void (*)(const Scene&, const RayBatch&, const TraceRequest&, TraceResult&);
+
+enum class PrimitiveType { kBox, kObb, kGrid };
+std::string_view primitive_name(PrimitiveType t);
+
+struct Variant {
+  std::string_view name;     ///< stable dotted name
+  std::string_view family;   ///< "box", "triangle", "quadric"
+  PrimitiveType primitive;   ///< the primitive type it intersects
+  bool is_default;           ///< the variant used for its primitive type when none is named
+  Contract contract;
+  std::array<TraceFn, kIsaCount> trace{};  ///< nullptr where the ISA was not built
+};
+
+/// Every registered variant, in a fixed order.
+std::span<const Variant> variants();
+/// A variant by exact name; nullptr when unknown.
+const Variant* find_variant(std::string_view name);
+/// The default variant for a primitive type.
+const Variant& default_variant(PrimitiveType t);
+
+/// Traces a scene that may hold several primitive types: for each type present, `chosen` names the
+/// variant to use (or the default), and the per-type results are merged as the query defines
+/// (closest: smallest t, ties smallest id; all: merged and sorted; count: summed; any: or-ed).
+/// Throws std::invalid_argument if a chosen variant does not match its type or the ISA is missing.
+void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,
+                 std::span<const Variant* const> chosen, TraceResult& out);
+
+}  // namespace isect

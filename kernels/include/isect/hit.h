@@ -1,0 +1,85 @@
+// isect/hit.h — what a query asks for and where kernels put the answer.
+//
+// A query names a mode (closest, any, all, count) and the hit fields it needs. Kernels compute and
+// store only the fields asked for; a buffer holds arrays only for those fields.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "isect/aligned.h"
+
+namespace isect {
+
+enum class Query : std::uint8_t {
+  kClosest,  ///< the hit with the smallest t (ties: smallest primitive id, then smallest sub-index)
+  kAny,      ///< hit or not (occlusion); no other field
+  kAll,      ///< every hit in [tnear, tfar], sorted by t, then primitive id, then sub-index
+  kCount,    ///< the number of hits in [tnear, tfar]
+};
+
+/// Hit fields as a bit set. The hit status is always written.
+enum Field : unsigned {
+  kFieldT = 1u << 0,       ///< t of the hit (and t_exit for solids and cells)
+  kFieldId = 1u << 1,      ///< primitive id (index in the scene) and sub-index (grid cell, …)
+  kFieldNormal = 1u << 2,  ///< geometric normal (unit for boxes; family docs say which)
+  kFieldUV = 1u << 3,      ///< parametric coordinates (family docs say which)
+};
+using Fields = unsigned;
+inline constexpr Fields kAllFields = kFieldT | kFieldId | kFieldNormal | kFieldUV;
+
+enum HitStatus : std::int32_t { kMiss = 0, kHit = 1, kInvalid = -1 };
+
+/// Per-ray results of a closest, any or count query, structure of arrays, padded like RayBatch.
+/// Arrays of fields not requested stay empty.
+struct HitBuffer {
+  Fields fields = 0;
+  AlignedVector<std::int32_t> status;  ///< HitStatus
+  AlignedVector<float> t, t_exit;      ///< kFieldT
+  AlignedVector<std::int32_t> id, sub; ///< kFieldId (−1 on a miss)
+  AlignedVector<float> ng[3];          ///< kFieldNormal
+  AlignedVector<float> u, v;           ///< kFieldUV
+  AlignedVector<std::int32_t> count;   ///< Query::kCount
+
+  void reset(std::size_t padded, Fields f, Query q) {
+    fields = f;
+    status.assign(padded, kMiss);
+    auto sized = [&](auto& a, bool want, auto fill) {
+      if (want) a.assign(padded, fill);
+      else a.clear();
+    };
+    sized(t, f & kFieldT, 0.0f);
+    sized(t_exit, f & kFieldT, 0.0f);
+    sized(id, f & kFieldId, -1);
+    sized(sub, f & kFieldId, -1);
+    for (auto& n : ng) sized(n, f & kFieldNormal, 0.0f);
+    sized(u, f & kFieldUV, 0.0f);
+    sized(v, f & kFieldUV, 0.0f);
+    sized(count, q == Query::kCount, 0);
+  }
+};
+
+/// One hit of an all-hits query.
+struct HitRecord {
+  std::uint32_t ray = 0;
+  std::int32_t id = -1;
+  std::int32_t sub = -1;  ///< grid cell (linear x + nx·(y + ny·z)), else −1
+  float t = 0.0f, t_exit = 0.0f;
+  glm::vec3 ng{0.0f};
+  float u = 0.0f, v = 0.0f;
+};
+
+inline std::string_view query_name(Query q) {
+  switch (q) {
+    case Query::kClosest: return "closest";
+    case Query::kAny: return "any";
+    case Query::kAll: return "all";
+    case Query::kCount: return "count";
+  }
+  return "?";
+}
+
+}  // namespace isect

@@ -1,0 +1,42 @@
+// isect/platform.h — the one header that holds macros and compiler/ISA switches.
+//
+// Kernels never test ISA macros themselves; they are templates over the SIMD width K and
+// the simd/ headers provide vfloat<K> only for the widths the current translation unit was
+// compiled for (ISECT_HAS_K4 / K8 / K16).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#if defined(_MSC_VER) && !defined(__clang__)
+#define ISECT_INLINE __forceinline
+#else
+#define ISECT_INLINE inline __attribute__((always_inline))
+#endif
+
+#if defined(__SSE4_1__)
+#define ISECT_HAS_K4 1
+#else
+#define ISECT_HAS_K4 0
+#endif
+
+#if defined(__AVX2__) && defined(__FMA__)
+#define ISECT_HAS_K8 1
+#else
+#define ISECT_HAS_K8 0
+#endif
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__)
+#define ISECT_HAS_K16 1
+#else
+#define ISECT_HAS_K16 0
+#endif
+
+namespace isect {
+
+/// Widest SIMD width any kernel uses; ray batches are padded to a multiple of it.
+inline constexpr int kMaxWidth = 16;
+/// Alignment of every SoA array handed to a kernel (one AVX-512 register, one cache line).
+inline constexpr std::size_t kAlignment = 64;
+
+}  // namespace isect

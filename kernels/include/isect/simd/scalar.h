@@ -1,0 +1,59 @@
+// isect/simd/scalar.h — K = 1: vfloat<1> is float, vint<1> is int32_t, vbool<1> is bool.
+//
+// The functions here define the lane semantics that every wider ISA reproduces bit for bit:
+//   min(a, b) = a < b ? a : b   and   max(a, b) = a > b ? a : b
+// so when either operand is NaN the *second* operand is returned (the x86 minps/maxps rule).
+// Kernels rely on that: they put the value that must survive a NaN in the second position.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "isect/platform.h"
+
+namespace isect {
+
+ISECT_INLINE float min(float a, float b) { return a < b ? a : b; }
+ISECT_INLINE float max(float a, float b) { return a > b ? a : b; }
+ISECT_INLINE std::int32_t min(std::int32_t a, std::int32_t b) { return a < b ? a : b; }
+ISECT_INLINE std::int32_t max(std::int32_t a, std::int32_t b) { return a > b ? a : b; }
+ISECT_INLINE float abs(float a) { return std::fabs(a); }
+ISECT_INLINE float sqrt(float a) { return std::sqrt(a); }
+/// a * b + c with one rounding (std::fma is correctly rounded everywhere).
+ISECT_INLINE float fmadd(float a, float b, float c) { return std::fma(a, b, c); }
+/// a * b - c with one rounding.
+ISECT_INLINE float fmsub(float a, float b, float c) { return std::fma(a, b, -c); }
+/// -(a * b) + c with one rounding.
+ISECT_INLINE float fnmadd(float a, float b, float c) { return std::fma(-a, b, c); }
+ISECT_INLINE float select(bool m, float a, float b) { return m ? a : b; }
+ISECT_INLINE std::int32_t select(bool m, std::int32_t a, std::int32_t b) { return m ? a : b; }
+ISECT_INLINE bool select(bool m, bool a, bool b) { return m ? a : b; }
+/// True for finite values; false for NaN and ±inf.
+ISECT_INLINE bool is_finite(float a) { return std::fabs(a) <= 3.40282347e+38f; }
+ISECT_INLINE bool is_nan(float a) { return a != a; }
+/// Sign bit of a moved onto |b| (works on ±0 and NaN like the bit operation it is).
+ISECT_INLINE float copysign(float b, float a) { return std::copysign(b, a); }
+/// Exclusive-or of the sign of a into b: b * sign(a) without a multiply (and without NaN for a = ±0).
+ISECT_INLINE float xorsign(float b, float a) {
+  std::uint32_t ub, ua;
+  std::memcpy(&ub, &b, 4);
+  std::memcpy(&ua, &a, 4);
+  ub ^= ua & 0x80000000u;
+  std::memcpy(&b, &ub, 4);
+  return b;
+}
+ISECT_INLINE bool any(bool m) { return m; }
+ISECT_INLINE bool all(bool m) { return m; }
+ISECT_INLINE bool none(bool m) { return !m; }
+ISECT_INLINE std::uint32_t movemask(bool m) { return m ? 1u : 0u; }
+ISECT_INLINE float extract(float v, int) { return v; }
+ISECT_INLINE std::int32_t extract(std::int32_t v, int) { return v; }
+ISECT_INLINE float reduce_min(float v) { return v; }
+
+namespace simd_detail {
+ISECT_INLINE float load1(const float* p) { return *p; }
+ISECT_INLINE std::int32_t load1(const std::int32_t* p) { return *p; }
+}  // namespace simd_detail
+
+}  // namespace isect
