@@ -1,0 +1,388 @@
+// Scene JSON reader and writer.
+//
+// nlohmann::json would round JSON numbers to double before we see them, and a second rounding to
+// float can differ from rounding the text once. So the document is built with a SAX handler that
+// keeps every non-integer number as its source text (tagged with kRawNumber) and every integer as
+// an integer; floats are then parsed from text by parse_float. The same handler rejects duplicate
+// keys, which nlohmann would silently resolve to the last one.
+//
+// To add a primitive type: write a parse_<type> function and add a row to kPrimitiveTypes.
+#include "isect/io/scene_json.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "isect/io/rays_csv.h"
+
+namespace isect::io {
+
+namespace {
+
+using Json = nlohmann::json;
+
+// Prefix of a string that holds the text of a JSON number. A scene string that starts with it is
+// not a valid float anyway, so the tag cannot make bad input look good.
+constexpr char kRawNumber = '\x01';
+
+class DomBuilder {
+ public:
+  explicit DomBuilder(std::string_view file) : file_(file) {}
+
+  bool null() { return add(Json(nullptr)); }
+  bool boolean(bool v) { return add(Json(v)); }
+  bool number_integer(Json::number_integer_t v) { return add(Json(v)); }
+  bool number_unsigned(Json::number_unsigned_t v) { return add(Json(v)); }
+  bool number_float(Json::number_float_t, const Json::string_t& text) { return add(Json(kRawNumber + text)); }
+  bool string(Json::string_t& v) { return add(Json(v)); }
+  bool binary(Json::binary_t&) { return add(Json(nullptr)); }
+  bool start_object(std::size_t) { return open(Json::object()); }
+  bool start_array(std::size_t) { return open(Json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+  bool key(Json::string_t& k) {
+    Frame& f = stack_.back();
+    if (f.node->contains(k)) {
+      error_ = InputError::at_field(file_, f.path.empty() ? std::string("(top level)") : f.path,
+                                    "duplicate key '" + printable(k) + "'");
+      return false;
+    }
+    key_ = k;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) {
+    position_ = position;
+    // nlohmann says "[json.exception.parse_error.101] parse error at line L, column C: why"; the
+    // place is printed our way, so keep only the why.
+    std::string why = ex.what();
+    const std::size_t col = why.find("column ");
+    const std::size_t colon = col == std::string::npos ? std::string::npos : why.find(": ", col);
+    if (colon != std::string::npos) why = why.substr(colon + 2);
+    syntax_ = "JSON syntax error: " + why;
+    return false;
+  }
+
+  Json& root() { return root_; }
+  const std::optional<InputError>& error() const { return error_; }
+  const std::string& syntax_error() const { return syntax_; }
+  std::size_t position() const { return position_; }
+
+ private:
+  struct Frame {
+    Json* node;
+    std::string path;
+  };
+
+  std::string child_path() const {
+    if (stack_.empty()) return {};
+    const Frame& f = stack_.back();
+    if (f.node->is_array()) return f.path + "[" + std::to_string(f.node->size()) + "]";
+    return f.path.empty() ? key_ : f.path + "." + key_;
+  }
+  Json* insert(Json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    Json& top = *stack_.back().node;
+    if (top.is_array()) {
+      top.push_back(std::move(v));
+      return &top.back();
+    }
+    return &(top[key_] = std::move(v));
+  }
+  bool add(Json v) {
+    insert(std::move(v));
+    return true;
+  }
+  bool open(Json container) {
+    std::string path = child_path();
+    Json* node = insert(std::move(container));
+    stack_.push_back({node, std::move(path)});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  std::string_view file_;
+  Json root_;
+  std::vector<Frame> stack_;
+  std::string key_;
+  std::optional<InputError> error_;
+  std::string syntax_;
+  std::size_t position_ = 0;
+};
+
+// Reads typed values out of the document; every failure names file and field path.
+class Reader {
+ public:
+  Reader(std::string_view file, std::string path) : file_(file), path_(std::move(path)) {}
+
+  [[noreturn]] void fail(std::string_view field, const std::string& message) const {
+    throw InputError::at_field(file_, field.empty() ? path_ : path_ + "." + std::string(field), message);
+  }
+  [[noreturn]] void fail_at(const std::string& full_path, const std::string& message) const {
+    throw InputError::at_field(file_, full_path, message);
+  }
+  std::string field_path(std::string_view field) const { return path_ + "." + std::string(field); }
+  Reader sub(std::string_view field) const { return Reader(file_, field_path(field)); }
+
+  static std::string kind(const Json& j) {
+    if (j.is_string()) return !j.get_ref<const std::string&>().empty() && j.get_ref<const std::string&>()[0] == kRawNumber ? "a number" : "a string";
+    if (j.is_number()) return "a number";
+    if (j.is_array()) return "an array";
+    if (j.is_object()) return "an object";
+    if (j.is_boolean()) return "a boolean";
+    return "null";
+  }
+
+  float to_float(const Json& j, const std::string& where) const {
+    if (j.is_number_integer()) {
+      // int64/uint64 → float rounds correctly, once.
+      const float v = j.is_number_unsigned() ? static_cast<float>(j.get<std::uint64_t>())
+                                             : static_cast<float>(j.get<std::int64_t>());
+      return v;
+    }
+    if (j.is_string()) {
+      std::string_view s = j.get_ref<const std::string&>();
+      const bool raw = !s.empty() && s.front() == kRawNumber;
+      if (raw) s.remove_prefix(1);
+      const FloatParse p = parse_float(s, NonFinite::kAccept);
+      if (!p.ok()) fail_at(where, std::string(p.error) + " '" + printable(s) + "'");
+      if (!std::isfinite(p.value)) fail_at(where, "non-finite value '" + printable(s) + "' (scenes must be finite)");
+      return p.value;
+    }
+    fail_at(where, "expected a number or a float string, got " + kind(j));
+  }
+
+  const Json& member(const Json& obj, std::string_view field) const {
+    const auto it = obj.find(std::string(field));
+    if (it == obj.end()) fail(field, "missing field");
+    return *it;
+  }
+  const Json& array_of(const Json& j, std::size_t n, const std::string& where) const {
+    if (!j.is_array()) fail_at(where, "expected an array of " + std::to_string(n) + ", got " + kind(j));
+    if (j.size() != n)
+      fail_at(where, "expected " + std::to_string(n) + " elements, got " + std::to_string(j.size()));
+    return j;
+  }
+  glm::vec3 vec3_at(const Json& j, const std::string& where) const {
+    array_of(j, 3, where);
+    glm::vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = to_float(j[i], where + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  glm::vec3 vec3(const Json& obj, std::string_view field) const { return vec3_at(member(obj, field), field_path(field)); }
+
+ private:
+  std::string_view file_;
+  std::string path_;
+};
+
+void parse_box(const Json& obj, const Reader& r, Scene& scene) {
+  Box b;
+  b.lo = r.vec3(obj, "lo");
+  b.hi = r.vec3(obj, "hi");
+  scene.add(b);
+}
+
+void parse_obb(const Json& obj, const Reader& r, Scene& scene) {
+  Obb b;
+  b.center = r.vec3(obj, "center");
+  b.half = r.vec3(obj, "half");
+  const Json& axes = r.array_of(r.member(obj, "axes"), 3, r.field_path("axes"));
+  for (int i = 0; i < 3; ++i) b.axes[i] = r.vec3_at(axes[i], r.field_path("axes") + "[" + std::to_string(i) + "]");
+  // In double so that the check itself adds no float rounding to what it measures.
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      double dot = 0.0;
+      for (int c = 0; c < 3; ++c) dot += static_cast<double>(b.axes[i][c]) * static_cast<double>(b.axes[j][c]);
+      const double err = std::fabs(dot - (i == j ? 1.0 : 0.0));
+      if (!(err <= kOrthonormalTolerance)) {
+        const std::string what = i == j ? "axes[" + std::to_string(i) + "] is not unit length (|a|^2 = " +
+                                              std::to_string(dot) + ")"
+                                        : "axes[" + std::to_string(i) + "] and axes[" + std::to_string(j) +
+                                              "] are not orthogonal (dot = " + std::to_string(dot) + ")";
+        r.fail("axes", what + "; axes must be orthonormal to 1e-5");
+      }
+    }
+  scene.add(b);
+}
+
+void parse_grid(const Json& obj, const Reader& r, Scene& scene) {
+  Grid g;
+  g.lo = r.vec3(obj, "lo");
+  g.hi = r.vec3(obj, "hi");
+  const Json& cells = r.array_of(r.member(obj, "cells"), 3, r.field_path("cells"));
+  std::int64_t total = 1;
+  for (int i = 0; i < 3; ++i) {
+    const std::string where = r.field_path("cells") + "[" + std::to_string(i) + "]";
+    const Json& c = cells[i];
+    if (!c.is_number_integer()) r.fail_at(where, "expected an integer, got " + Reader::kind(c));
+    const bool in_range = c.is_number_unsigned()
+                              ? c.get<std::uint64_t>() >= 1 && c.get<std::uint64_t>() <= kMaxGridCellsPerAxis
+                              : c.get<std::int64_t>() >= 1 && c.get<std::int64_t>() <= kMaxGridCellsPerAxis;
+    if (!in_range) r.fail_at(where, "cell count " + c.dump() + " outside 1 ... 2^20");
+    g.cells[i] = static_cast<int>(c.get<std::int64_t>());
+    total *= g.cells[i];
+  }
+  // Cell indices (HitRecord::sub) are int32.
+  if (total > INT32_MAX) r.fail("cells", "grid has " + std::to_string(total) + " cells, more than 2^31-1");
+  scene.add(g);
+}
+
+struct PrimitiveType {
+  std::string_view name;
+  std::vector<std::string_view> keys;  ///< every allowed key besides "type"
+  void (*parse)(const Json& obj, const Reader& r, Scene& scene);
+};
+
+const std::vector<PrimitiveType>& primitive_types() {
+  static const std::vector<PrimitiveType> kPrimitiveTypes = {
+      {"box", {"lo", "hi"}, parse_box},
+      {"obb", {"center", "half", "axes"}, parse_obb},
+      {"grid", {"lo", "hi", "cells"}, parse_grid},
+  };
+  return kPrimitiveTypes;
+}
+
+std::string type_list() {
+  std::string s;
+  for (const PrimitiveType& t : primitive_types()) s += (s.empty() ? "" : ", ") + std::string(t.name);
+  return s;
+}
+
+std::pair<std::size_t, std::size_t> line_column(std::string_view text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return {line, col};
+}
+
+}  // namespace
+
+Scene parse_scene_json(std::string_view text, std::string_view file) {
+  DomBuilder dom(file);
+  if (!Json::sax_parse(text.begin(), text.end(), &dom)) {
+    if (dom.error()) throw *dom.error();
+    // The position counts the offending character itself.
+    const auto [line, col] = line_column(text, dom.position() == 0 ? 0 : dom.position() - 1);
+    throw InputError::at_column(file, line, col, dom.syntax_error());
+  }
+  const Json& root = dom.root();
+  if (!root.is_object()) throw InputError::at_file(file, "expected a JSON object {\"primitives\": [...]}, got " + Reader::kind(root));
+  for (const auto& [key, value] : root.items())
+    if (key != "primitives")
+      throw InputError::at_field(file, printable(key), "unknown key (the top level holds only \"primitives\")");
+  const auto it = root.find("primitives");
+  if (it == root.end()) throw InputError::at_field(file, "primitives", "missing field");
+  if (!it->is_array()) throw InputError::at_field(file, "primitives", "expected an array, got " + Reader::kind(*it));
+  if (it->size() > static_cast<std::size_t>(INT32_MAX))
+    throw InputError::at_field(file, "primitives", "too many primitives");
+
+  Scene scene;
+  for (std::size_t i = 0; i < it->size(); ++i) {
+    const Json& obj = (*it)[i];
+    const Reader r(file, "primitives[" + std::to_string(i) + "]");
+    if (!obj.is_object()) r.fail("", "expected an object, got " + Reader::kind(obj));
+    const Json& type = r.member(obj, "type");
+    if (!type.is_string() || Reader::kind(type) != "a string") r.fail("type", "expected a string, got " + Reader::kind(type));
+    const std::string& name = type.get_ref<const std::string&>();
+    const PrimitiveType* pt = nullptr;
+    for (const PrimitiveType& t : primitive_types())
+      if (t.name == name) pt = &t;
+    if (pt == nullptr) r.fail("type", "unknown primitive type '" + printable(name) + "' (known: " + type_list() + ")");
+    for (const auto& [key, value] : obj.items()) {
+      if (key == "type") continue;
+      bool known = false;
+      for (std::string_view k : pt->keys) known = known || k == key;
+      if (!known) {
+        std::string keys = "type";
+        for (std::string_view k : pt->keys) keys += ", " + std::string(k);
+        r.fail(printable(key), "unknown key for " + std::string(pt->name) + " (allowed: " + keys + ")");
+      }
+    }
+    pt->parse(obj, r, scene);
+  }
+  return scene;
+}
+
+Scene read_scene_json(const std::filesystem::path& path) {
+  const std::string text = read_text_file(path);
+  return parse_scene_json(text, path.string() == "-" ? "<stdin>" : path.string());
+}
+
+namespace {
+
+void append_vec3(std::string& out, const glm::vec3& v, FloatFormat format) {
+  out += '[';
+  for (int i = 0; i < 3; ++i) {
+    if (i) out += ", ";
+    if (format == FloatFormat::kHex) out += '"';
+    append_float(out, v[i], format);
+    if (format == FloatFormat::kHex) out += '"';
+  }
+  out += ']';
+}
+
+}  // namespace
+
+std::string format_scene_json(const Scene& scene, FloatFormat format) {
+  // Per-type arrays back to one list in id order.
+  std::vector<std::string> lines(scene.primitive_count());
+  auto slot = [&](std::int32_t id) -> std::string& { return lines.at(static_cast<std::size_t>(id)); };
+  for (std::size_t i = 0; i < scene.boxes.size(); ++i) {
+    std::string& s = slot(scene.boxes.ids[i]);
+    const Box& b = scene.boxes.items[i];
+    s = "{\"type\": \"box\", \"lo\": ";
+    append_vec3(s, b.lo, format);
+    s += ", \"hi\": ";
+    append_vec3(s, b.hi, format);
+    s += "}";
+  }
+  for (std::size_t i = 0; i < scene.obbs.size(); ++i) {
+    std::string& s = slot(scene.obbs.ids[i]);
+    const Obb& b = scene.obbs.items[i];
+    s = "{\"type\": \"obb\", \"center\": ";
+    append_vec3(s, b.center, format);
+    s += ", \"half\": ";
+    append_vec3(s, b.half, format);
+    s += ", \"axes\": [";
+    for (int a = 0; a < 3; ++a) {
+      if (a) s += ", ";
+      append_vec3(s, b.axes[a], format);
+    }
+    s += "]}";
+  }
+  for (std::size_t i = 0; i < scene.grids.size(); ++i) {
+    std::string& s = slot(scene.grids.ids[i]);
+    const Grid& g = scene.grids.items[i];
+    s = "{\"type\": \"grid\", \"lo\": ";
+    append_vec3(s, g.lo, format);
+    s += ", \"hi\": ";
+    append_vec3(s, g.hi, format);
+    s += ", \"cells\": [" + std::to_string(g.cells.x) + ", " + std::to_string(g.cells.y) + ", " +
+         std::to_string(g.cells.z) + "]}";
+  }
+  std::string out = "{\"primitives\": [";
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    out += i ? ",\n  " : "\n  ";
+    out += lines[i];
+  }
+  out += lines.empty() ? "]}\n" : "\n]}\n";
+  return out;
+}
+
+}  // namespace isect::io
