@@ -1,0 +1,23 @@
+# isect::perf — the timing harness (`isect bench`, benchmarks/): perf::measure, the bandwidth
+# probe, the plain compiler-vectorized baselines and run_bench.
+add_library(isect_perf STATIC src/timer.cpp src/workload.cpp src/bench.cpp src/embree_column.cpp src/native.cpp)
+add_library(isect::perf ALIAS isect_perf)
+target_include_directories(isect_perf PUBLIC include)
+target_link_libraries(isect_perf PUBLIC isect_dispatch nlohmann_json::nlohmann_json PRIVATE isect_embree_ref)
+
+# The baselines are "what the compiler does on its own": -O3 and every instruction this CPU has.
+# -ffp-contract=off comes from the global options and is repeated here because it must hold.
+set_source_files_properties(src/native.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-ffp-contract=off")
+
+# tests/perf_test.cpp is built by tests/CMakeLists.txt, which is read after this directory and
+# does not know isect_perf; link it once the top-level directory has created every target.
+function(isect_perf_link_test)
+  if(TARGET perf_test)
+    target_link_libraries(perf_test PRIVATE isect_perf)
+  endif()
+endfunction()
+if(TARGET perf_test)
+  isect_perf_link_test()
+else()
+  cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL isect_perf_link_test)
+endif()

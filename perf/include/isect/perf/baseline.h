@@ -1,0 +1,69 @@
+// isect/perf/baseline.h — the bars the hand-written kernels must beat, and the bandwidth probe.
+//
+// Everything declared here is defined in src/native.cpp, the one translation unit built with
+// `-O3 -march=native -ffp-contract=off`: plain C++ loops over structure-of-arrays data with no
+// intrinsics, left to the compiler's auto-vectorizer. They are baselines for speed, not
+// references for correctness: the slab test here is the textbook one (Kay & Kajiya 1986, with the
+// reciprocal direction computed once per ray) and makes no promise on rays that touch a box's
+// boundary or have zero direction components lying in a slab plane (0 · ∞ = NaN).
+//
+// Output convention of both loops: status 1 (hit) or 0 (miss) per ray or per box, and t = the
+// entry distance max(tnear, slab entries) on a hit, +∞ on a miss. Padding lanes of a RayBatch are
+// invalid rays (tnear > tfar) and come out as misses.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "isect/aligned.h"
+#include "isect/primitives.h"
+#include "isect/ray.h"
+
+namespace isect::perf {
+
+/// Bytes a ray-box kernel moves per ray on a SoA batch: 8 floats in (org xyz, dir xyz, tnear,
+/// tfar), one float (t) and one int (status) out.
+inline constexpr double kBytesPerRay = 8 * 4 + 4 + 4;
+
+/// Many rays × one box. Processes all padded_size() lanes; `t` and `status` hold padded_size()
+/// entries. `t` may be nullptr (occlusion: only the status is written).
+void plain_slab_rays(const RayBatch& rays, const Box& box, float* t, std::int32_t* status);
+
+/// Boxes in structure-of-arrays form, padded to a multiple of kMaxWidth with degenerate boxes
+/// (lo = 1 > hi = 0 on every axis) that no ray hits.
+struct BoxArray {
+  std::size_t count = 0;
+  AlignedVector<float> lo[3], hi[3];
+
+  BoxArray() = default;
+  explicit BoxArray(std::size_t n) {
+    count = n;
+    for (int a = 0; a < 3; ++a) {
+      lo[a].assign(padded_count(n), 1.0f);
+      hi[a].assign(padded_count(n), 0.0f);
+    }
+  }
+  void set(std::size_t i, const Box& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a][i] = b.lo[a];
+      hi[a][i] = b.hi[a];
+    }
+  }
+  std::size_t padded_size() const { return lo[0].size(); }
+};
+
+/// The nearest hit of one ray among boxes.
+struct NearestBox {
+  std::int32_t index = -1;  ///< index into the BoxArray, −1 when nothing is hit
+  float t = 0.0f;           ///< entry distance of that box (ties: the smaller index)
+};
+
+/// One ray × M boxes: the slab test of the ray against every box, then the nearest hit.
+NearestBox plain_slab_boxes(const Ray& ray, const BoxArray& boxes);
+
+/// Streaming-bandwidth probe: reads the 8 SoA arrays of the batch and writes one float and one
+/// int per lane, kBytesPerRay per lane in all, doing a trivial sum so that no load is elided.
+/// `out_f` and `out_i` hold padded_size() entries.
+void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i);
+
+}  // namespace isect::perf
