@@ -1,3 +1,7 @@
-add_executable(isect src/main.cpp)
-target_link_libraries(isect PRIVATE isect_campaign isect_io isect_dispatch)
+# isect — the command-line tool. Every cli/src/*.cpp is part of it; subcommands are listed in
+# cli/src/main.cpp (kCommands).
+file(GLOB ISECT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_executable(isect ${ISECT_CLI_SOURCES})
+target_compile_definitions(isect PRIVATE ISECT_VERSION="${PROJECT_VERSION}")
+target_link_libraries(isect PRIVATE isect_campaign isect_io isect_dispatch nlohmann_json::nlohmann_json)
 install(TARGETS isect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

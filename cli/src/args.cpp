@@ -1,0 +1,80 @@
+// Command-line parsing for every subcommand.
+#include "args.h"
+
+#include <algorithm>
+
+namespace isect::cli {
+
+Args::Args(std::string_view command, std::span<const OptionSpec> specs, std::span<const std::string_view> argv) {
+  const std::string see = " (see 'isect " + std::string(command) + " --help')";
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      help_ = true;
+      return;
+    }
+    if (arg.size() < 3 || arg.substr(0, 2) != "--") {
+      throw UsageError("unexpected argument '" + std::string(arg) + "'" + see);
+    }
+    const std::size_t eq = arg.find('=');
+    const std::string_view name = arg.substr(0, eq);
+    const auto spec = std::find_if(specs.begin(), specs.end(), [&](const OptionSpec& s) { return s.name == name; });
+    if (spec == specs.end()) throw UsageError("unknown option '" + std::string(name) + "'" + see);
+    if (values_.count(std::string(name))) throw UsageError(std::string(name) + ": given more than once");
+    std::string value;
+    if (spec->value_name.empty()) {
+      if (eq != std::string_view::npos) throw UsageError(std::string(name) + ": takes no value");
+    } else if (eq != std::string_view::npos) {
+      value = std::string(arg.substr(eq + 1));
+    } else {
+      // A following option is not a value: "--out --hex" forgot the file name.
+      if (i + 1 >= argv.size() || (argv[i + 1].size() > 1 && argv[i + 1].substr(0, 2) == "--"))
+        throw UsageError(std::string(name) + ": missing value " + std::string(spec->value_name));
+      value = std::string(argv[++i]);
+    }
+    values_[std::string(name)] = std::move(value);
+  }
+  for (const OptionSpec& s : specs)
+    if (s.required && !has(s.name)) throw UsageError(std::string(s.name) + ": required option missing" + see);
+}
+
+std::optional<std::string_view> Args::value(std::string_view name) const {
+  const auto it = values_.find(std::string(name));
+  if (it == values_.end()) return std::nullopt;
+  return std::string_view(it->second);
+}
+
+std::string_view Args::value_or(std::string_view name, std::string_view fallback) const {
+  const auto v = value(name);
+  return v ? *v : fallback;
+}
+
+std::string format_help(std::string_view usage, std::string_view description, std::span<const OptionSpec> specs) {
+  std::string out = "usage: " + std::string(usage) + "\n\n" + std::string(description) + "\n";
+  if (!specs.empty()) out += "\noptions:\n";
+  std::size_t width = 0;
+  for (const OptionSpec& s : specs) width = std::max(width, s.name.size() + 1 + s.value_name.size());
+  for (const OptionSpec& s : specs) {
+    std::string left = std::string(s.name) + (s.value_name.empty() ? "" : " " + std::string(s.value_name));
+    left.resize(width, ' ');
+    out += "  " + left + "  " + std::string(s.help) + (s.required ? " (required)" : "") + "\n";
+  }
+  out += "  --help" + std::string(width > 6 ? width - 6 : 0, ' ') + "  this text\n";
+  return out;
+}
+
+std::vector<std::string_view> split_list(std::string_view option, std::string_view text) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string_view item = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    if (item.empty()) throw UsageError(std::string(option) + ": empty item in list '" + std::string(text) + "'");
+    out.push_back(item);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace isect::cli
