@@ -1,1 +1,239 @@
-// placeholder
+// The box family (box.slab, box.slab_robust, obb.slab, obb.slab_robust, grid.dda) at one ISA.
+// Compiled once per ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
+#include "jobs.h"
+#include "isect/box.h"
+#include "isect/grid.h"
+#include "isect/obb.h"
+
+#ifndef ISECT_TARGET_ISA
+#error "ISECT_TARGET_ISA must be defined by the build"
+#endif
+
+namespace isect::detail {
+namespace {
+
+constexpr int kK = ISECT_TARGET_ISA == 0 ? 1 : ISECT_TARGET_ISA == 1 ? 4 : ISECT_TARGET_ISA == 2 ? 8 : 16;
+static_assert(kWidthAvailable<kK>, "this unit is not compiled with the flags its ISA needs");
+
+using F = vfloat<kK>;
+using I = vint<kK>;
+using B = vbool<kK>;
+
+/// Buffers all-hits records and hands them to the sink in blocks.
+class RecordBuffer {
+ public:
+  explicit RecordBuffer(const HitSink& s) : sink_(s) {}
+  ~RecordBuffer() { flush(); }
+  void push(const HitRecord& r) {
+    buf_[n_++] = r;
+    if (n_ == kCap) flush();
+  }
+  void flush() {
+    if (n_ != 0) sink_.emit(sink_.ctx, buf_, n_);
+    n_ = 0;
+  }
+
+ private:
+  static constexpr std::size_t kCap = 512;
+  HitSink sink_;
+  HitRecord buf_[kCap];
+  std::size_t n_ = 0;
+};
+
+template <class Policy>
+struct BoxAdapter {
+  using Prim = Box;
+  using Pre = BoxRay<Policy, kK>;
+  using Shape = BoxK<kK>;
+  using Test = BoxTestResult<kK>;
+  static Pre pre(const RayK<kK>& r) { return precompute_box<Policy, kK>(r); }
+  static Shape shape(const Box& b) { return broadcast_box<kK>(b); }
+  static Test test(const Pre& p, const RayK<kK>&, const Shape& s) { return box_test<Policy, kK>(p, s); }
+  static BoxFinal<kK> finalize(const Pre& p, const RayK<kK>&, const Shape& s, const Test& h, Fields f) {
+    return box_finalize<Policy, kK>(p, s, h, f);
+  }
+};
+
+template <class Policy>
+struct ObbAdapter {
+  using Prim = Obb;
+  struct Pre {};
+  using Shape = ObbK<kK>;
+  using Test = ObbTestResult<kK>;
+  static Pre pre(const RayK<kK>&) { return {}; }
+  static Shape shape(const Obb& b) { return broadcast_obb<kK>(b); }
+  static Test test(const Pre&, const RayK<kK>& r, const Shape& s) { return obb_test<Policy, kK>(r, s); }
+  static BoxFinal<kK> finalize(const Pre&, const RayK<kK>& r, const Shape& s, const Test& h, Fields f) {
+    return obb_finalize<Policy, kK>(r, s, h, f);
+  }
+};
+
+ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
+  if (p) store<kK>(p + i, v);
+}
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
+  if (p) store<kK>(p + i, v);
+}
+
+/// Many rays × M primitives of one type, in every query mode.
+template <class A>
+void trace_prims(const Job<typename A::Prim>& j) {
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const bool want_fields = (f & (kFieldNormal | kFieldUV)) != 0;
+  RecordBuffer records(j.sink);
+  const F zero(0.0f);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> r = load_rays<kK>(rays, i);
+    const typename A::Pre p = A::pre(r);
+    F best_t(kInf), best_exit(0.0f), ng[3] = {zero, zero, zero}, u = zero, v = zero;
+    I best_id(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < j.count; ++m) {
+      const typename A::Shape s = A::shape(j.prims[m]);
+      const typename A::Test h = A::test(p, r, s);
+      if (none(h.hit)) continue;
+      const I id(j.ids[m]);
+      switch (j.query) {
+        case Query::kClosest: {
+          const B upd = h.hit & (h.t < best_t);
+          if (none(upd)) break;
+          best_t = select(upd, h.t, best_t);
+          best_exit = select(upd, h.t_exit, best_exit);
+          best_id = select(upd, id, best_id);
+          if (want_fields) {
+            const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
+            if (f & kFieldNormal)
+              for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+            if (f & kFieldUV) {
+              u = select(upd, fin.u, u);
+              v = select(upd, fin.v, v);
+            }
+          }
+          hit = hit | upd;
+          break;
+        }
+        case Query::kAny: hit = hit | h.hit; break;
+        case Query::kCount:
+          hit = hit | h.hit;
+          count = select(h.hit, count + I(1), count);
+          break;
+        case Query::kAll: {
+          hit = hit | h.hit;
+          BoxFinal<kK> fin{};
+          if (want_fields) fin = A::finalize(p, r, s, h, f);
+          std::uint32_t bits = movemask(h.hit);
+          while (bits) {
+            const int lane = __builtin_ctz(bits);
+            bits &= bits - 1;
+            HitRecord rec;
+            rec.ray = static_cast<std::uint32_t>(i + lane);
+            rec.id = j.ids[m];
+            rec.t = extract(h.t, lane);
+            rec.t_exit = extract(h.t_exit, lane);
+            if (f & kFieldNormal) rec.ng = glm::vec3(extract(fin.ng[0], lane), extract(fin.ng[1], lane), extract(fin.ng[2], lane));
+            if (f & kFieldUV) {
+              rec.u = extract(fin.u, lane);
+              rec.v = extract(fin.v, lane);
+            }
+            records.push(rec);
+          }
+          break;
+        }
+      }
+      if (j.query == Query::kAny && all(hit | !r.valid)) break;
+    }
+    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if (j.query == Query::kClosest) {
+      store_f(j.out.t, i, select(hit, best_t, zero));
+      store_f(j.out.t_exit, i, select(hit, best_exit, zero));
+      store_i(j.out.id, i, best_id);
+      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
+      store_f(j.out.u, i, u);
+      store_f(j.out.v, i, v);
+    }
+    if (j.query == Query::kCount) store_i(j.out.count, i, count);
+  }
+}
+
+/// Many rays × grids: the DDA walk, every cell reported as a hit of its grid (sub = cell).
+void trace_grids(const Job<Grid>& j) {
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  RecordBuffer records(j.sink);
+  const F zero(0.0f);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> r = load_rays<kK>(rays, i);
+    F best_t(kInf), best_exit(0.0f), ng[3] = {zero, zero, zero};
+    I best_id(-1), best_cell(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < j.count; ++m) {
+      const I id(j.ids[m]);
+      grid_walk<kK>(r, j.prims[m], j.bounds[m], [&](const GridStep<kK>& s) {
+        switch (j.query) {
+          case Query::kClosest: {
+            // The first cell of each grid is that grid's closest hit; only it can improve best.
+            const B upd = s.active & (s.t_enter < best_t);
+            best_t = select(upd, s.t_enter, best_t);
+            best_exit = select(upd, s.t_exit, best_exit);
+            best_id = select(upd, id, best_id);
+            best_cell = select(upd, s.cell, best_cell);
+            for (int a = 0; a < 3; ++a) ng[a] = select(upd, s.ng[a], ng[a]);
+            hit = hit | s.active;
+            return false;
+          }
+          case Query::kAny: hit = hit | s.active; return false;
+          case Query::kCount:
+            hit = hit | s.active;
+            count = select(s.active, count + I(1), count);
+            return true;
+          case Query::kAll: {
+            hit = hit | s.active;
+            std::uint32_t bits = movemask(s.active);
+            while (bits) {
+              const int lane = __builtin_ctz(bits);
+              bits &= bits - 1;
+              HitRecord rec;
+              rec.ray = static_cast<std::uint32_t>(i + lane);
+              rec.id = j.ids[m];
+              rec.sub = extract(s.cell, lane);
+              rec.t = extract(s.t_enter, lane);
+              rec.t_exit = extract(s.t_exit, lane);
+              if (f & kFieldNormal) rec.ng = glm::vec3(extract(s.ng[0], lane), extract(s.ng[1], lane), extract(s.ng[2], lane));
+              records.push(rec);
+            }
+            return true;
+          }
+        }
+        return false;
+      });
+    }
+    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if (j.query == Query::kClosest) {
+      store_f(j.out.t, i, select(hit, best_t, zero));
+      store_f(j.out.t_exit, i, select(hit, best_exit, zero));
+      store_i(j.out.id, i, best_id);
+      store_i(j.out.sub, i, best_cell);
+      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
+    }
+    if (j.query == Query::kCount) store_i(j.out.count, i, count);
+  }
+}
+
+void box_fast(const Job<Box>& j) { trace_prims<BoxAdapter<BoxFast>>(j); }
+void box_robust(const Job<Box>& j) { trace_prims<BoxAdapter<BoxRobust>>(j); }
+void obb_fast(const Job<Obb>& j) { trace_prims<ObbAdapter<BoxFast>>(j); }
+void obb_robust(const Job<Obb>& j) { trace_prims<ObbAdapter<BoxRobust>>(j); }
+
+constexpr KernelTable kTable{box_fast, box_robust, obb_fast, obb_robust, trace_grids};
+
+}  // namespace
+
+template <>
+const KernelTable& kernel_table<ISECT_TARGET_ISA>() {
+  return kTable;
+}
+
+}  // namespace isect::detail

@@ -1,1 +1,398 @@
-// placeholder
+// Run-time ISA detection, the variant registry, and the scene-level trace that merges per-type results.
+// Compiled for the baseline ISA; the kernels themselves run in the per-ISA units (jobs.h).
+#include "isect/dispatch.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "jobs.h"
+
+namespace isect {
+
+int width_of(Isa isa) {
+  switch (isa) {
+    case Isa::kScalar: return 1;
+    case Isa::kSse4: return 4;
+    case Isa::kAvx2: return 8;
+    case Isa::kAvx512: return 16;
+  }
+  return 1;
+}
+
+std::string_view isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::kScalar: return "scalar";
+    case Isa::kSse4: return "sse4";
+    case Isa::kAvx2: return "avx2";
+    case Isa::kAvx512: return "avx512";
+  }
+  return "?";
+}
+
+std::optional<Isa> parse_isa(std::string_view name) {
+  for (Isa i : kAllIsas)
+    if (isa_name(i) == name) return i;
+  return std::nullopt;
+}
+
+namespace {
+
+// What the CPU and OS can run: each level needs every feature its -march=x86-64-vN unit may use.
+bool cpu_has(Isa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case Isa::kScalar: return true;
+    case Isa::kSse4:
+      return __builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt") &&
+             __builtin_cpu_supports("ssse3");
+    case Isa::kAvx2:
+      return cpu_has(Isa::kSse4) && __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+             __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+             __builtin_cpu_supports("f16c") && __builtin_cpu_supports("movbe") && __builtin_cpu_supports("lzcnt");
+    case Isa::kAvx512:
+      return cpu_has(Isa::kAvx2) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512cd");
+  }
+  return false;
+}
+
+// ISECT_MAX_ISA=<name> caps the ISAs this process uses, so a machine with AVX-512 can run the
+// suite the way a machine without it would.
+int isa_cap() {
+  static const int cap = [] {
+    const char* env = std::getenv("ISECT_MAX_ISA");
+    if (!env || !*env) return kIsaCount - 1;
+    const auto i = parse_isa(env);
+    return i ? static_cast<int>(*i) : kIsaCount - 1;
+  }();
+  return cap;
+}
+
+}  // namespace
+
+bool isa_supported(Isa isa) {
+  static const std::array<bool, kIsaCount> ok = [] {
+    std::array<bool, kIsaCount> r{};
+    for (Isa i : kAllIsas) r[static_cast<int>(i)] = cpu_has(i);
+    return r;
+  }();
+  return static_cast<int>(isa) <= isa_cap() && ok[static_cast<int>(isa)];
+}
+
+Isa best_isa() {
+  Isa best = Isa::kScalar;
+  for (Isa i : kAllIsas)
+    if (isa_supported(i)) best = i;
+  return best;
+}
+
+std::string_view primitive_name(PrimitiveType t) {
+  switch (t) {
+    case PrimitiveType::kBox: return "box";
+    case PrimitiveType::kObb: return "obb";
+    case PrimitiveType::kGrid: return "grid";
+  }
+  return "?";
+}
+
+namespace {
+
+using detail::Job;
+using detail::KernelTable;
+
+const KernelTable& table(int isa) {
+  switch (isa) {
+    case 0: return detail::kernel_table<0>();
+    case 1: return detail::kernel_table<1>();
+    case 2: return detail::kernel_table<2>();
+    default: return detail::kernel_table<3>();
+  }
+}
+
+void emit_records(void* ctx, const HitRecord* r, std::size_t n) {
+  auto* v = static_cast<std::vector<HitRecord>*>(ctx);
+  v->insert(v->end(), r, r + n);
+}
+
+bool record_less(const HitRecord& a, const HitRecord& b) {
+  if (a.ray != b.ray) return a.ray < b.ray;
+  if (a.t != b.t) return a.t < b.t;
+  if (a.id != b.id) return a.id < b.id;
+  return a.sub < b.sub;
+}
+
+detail::HitOut hit_out(HitBuffer& h) {
+  detail::HitOut o;
+  auto p = [](auto& v) { return v.empty() ? nullptr : v.data(); };
+  o.status = p(h.status);
+  o.t = p(h.t);
+  o.t_exit = p(h.t_exit);
+  o.id = p(h.id);
+  o.sub = p(h.sub);
+  for (int a = 0; a < 3; ++a) o.ng[a] = p(h.ng[a]);
+  o.u = p(h.u);
+  o.v = p(h.v);
+  o.count = p(h.count);
+  return o;
+}
+
+void check_request(const TraceRequest& req) {
+  if (req.query == Query::kAny && req.fields != 0)
+    throw std::invalid_argument("query 'any' reports a hit flag only; no hit fields can be requested");
+  if ((req.fields & ~kAllFields) != 0) throw std::invalid_argument("unknown hit field bits");
+}
+
+template <class P>
+struct Prepared {
+  std::vector<P> prims;
+  std::vector<std::int32_t> ids;
+  std::vector<std::vector<float>> tables;  // grids: boundary tables
+  std::vector<GridBoundaries> bounds;
+};
+
+template <class P>
+Prepared<P> prepare(const PrimitiveArray<P>& arr) {
+  Prepared<P> p;
+  for (std::size_t i = 0; i < arr.size(); ++i) {
+    if (is_degenerate(arr.items[i])) continue;  // missed by every ray
+    p.prims.push_back(arr.items[i]);
+    p.ids.push_back(arr.ids[i]);
+  }
+  if constexpr (std::is_same_v<P, Grid>) {
+    for (const Grid& g : p.prims) {
+      for (int a = 0; a < 3; ++a) {
+        std::vector<float> t(static_cast<std::size_t>(g.cells[a]) + 1);
+        for (int i = 0; i <= g.cells[a]; ++i) t[i] = grid_boundary(g, a, i);
+        p.tables.push_back(std::move(t));
+      }
+    }
+    for (std::size_t k = 0; k < p.prims.size(); ++k) {
+      GridBoundaries gb{};
+      for (int a = 0; a < 3; ++a) {
+        gb.b[a] = p.tables[3 * k + a].data();
+        gb.n[a] = p.prims[k].cells[a];
+      }
+      p.bounds.push_back(gb);
+    }
+  }
+  return p;
+}
+
+// (u, v) of a grid cell hit: the entry point within the entered face of the cell, computed here in
+// scalar code after the walk (bit-identical whatever ISA walked).
+void grid_uv(const Grid& g, const Ray& ray, std::int32_t cell, float t, const float ng[3], float& u, float& v) {
+  u = v = 0.0f;
+  int axis = -1;
+  for (int a = 0; a < 3; ++a)
+    if (ng[a] != 0.0f) axis = a;
+  if (axis < 0 || cell < 0) return;
+  const int c[3] = {cell % g.cells[0], (cell / g.cells[0]) % g.cells[1], cell / (g.cells[0] * g.cells[1])};
+  float w[3];
+  for (int a = 0; a < 3; ++a) {
+    const float b0 = grid_boundary(g, a, c[a]), b1 = grid_boundary(g, a, c[a] + 1);
+    const float p = ray.org[a] + t * canonical_dir(ray.dir[a]);
+    const float q = (p - b0) / (b1 - b0);
+    w[a] = q > 0.0f ? (q < 1.0f ? q : 1.0f) : 0.0f;
+  }
+  u = w[(axis + 1) % 3];
+  v = w[(axis + 2) % 3];
+}
+
+template <class P>
+void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const RayBatch& rays,
+                 const TraceRequest& req, TraceResult& out) {
+  check_request(req);
+  Prepared<P> prep = prepare(arr);
+  out.hits.reset(rays.padded_size(), req.fields, req.query);
+  out.all.clear();
+  Job<P> job;
+  job.prims = prep.prims.data();
+  job.ids = prep.ids.data();
+  job.count = prep.prims.size();
+  job.bounds = prep.bounds.empty() ? nullptr : prep.bounds.data();
+  job.rays = &rays;
+  job.query = req.query;
+  job.fields = req.fields;
+  job.out = hit_out(out.hits);
+  job.sink = detail::HitSink{emit_records, &out.all};
+  fn(job);
+  if (req.query == Query::kAll) std::sort(out.all.begin(), out.all.end(), record_less);
+  if constexpr (std::is_same_v<P, Grid>) {
+    if (req.fields & kFieldUV) {
+      // Map global ids back to grids.
+      auto grid_of = [&](std::int32_t id) -> const Grid& {
+        const auto it = std::lower_bound(prep.ids.begin(), prep.ids.end(), id);
+        return prep.prims[static_cast<std::size_t>(it - prep.ids.begin())];
+      };
+      for (HitRecord& r : out.all) {
+        const float ng[3] = {r.ng.x, r.ng.y, r.ng.z};
+        grid_uv(grid_of(r.id), rays.get(r.ray), r.sub, r.t, ng, r.u, r.v);
+      }
+      HitBuffer& h = out.hits;
+      if (req.query == Query::kClosest)
+        for (std::size_t i = 0; i < rays.size(); ++i)
+          if (h.status[i] == kHit) {
+            const float ng[3] = {h.ng[0].empty() ? 0.0f : h.ng[0][i], h.ng[1].empty() ? 0.0f : h.ng[1][i],
+                                 h.ng[2].empty() ? 0.0f : h.ng[2][i]};
+            grid_uv(grid_of(h.id[i]), rays.get(i), h.sub[i], h.t[i], ng, h.u[i], h.v[i]);
+          }
+    }
+  }
+}
+
+// The grid walk needs the normal to place (u, v); ask the kernel for it and drop it afterwards if unwanted.
+template <int IsaIdx, int Which>
+void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, TraceResult& out) {
+  const KernelTable& t = table(IsaIdx);
+  switch (Which) {
+    case 0: run_variant(s.boxes, t.box_fast, rays, req, out); break;
+    case 1: run_variant(s.boxes, t.box_robust, rays, req, out); break;
+    case 2: run_variant(s.obbs, t.obb_fast, rays, req, out); break;
+    case 3: run_variant(s.obbs, t.obb_robust, rays, req, out); break;
+    case 4: {
+      TraceRequest r2 = req;
+      const bool add_normal = (req.fields & kFieldUV) && !(req.fields & kFieldNormal);
+      if (add_normal) r2.fields |= kFieldNormal;
+      run_variant(s.grids, t.grid_dda, rays, r2, out);
+      if (add_normal) {
+        for (auto& n : out.hits.ng) n.clear();
+        out.hits.fields = req.fields;
+        for (HitRecord& r : out.all) r.ng = glm::vec3(0.0f);
+      }
+      break;
+    }
+  }
+}
+
+template <int Which>
+constexpr std::array<TraceFn, kIsaCount> entries() {
+  return {&trace_entry<0, Which>, &trace_entry<1, Which>, &trace_entry<2, Which>, &trace_entry<3, Which>};
+}
+
+const std::vector<Variant>& registry() {
+  static const std::vector<Variant> v = {
+      {"box.slab", "box", PrimitiveType::kBox, false,
+       Contract{false, false, -1.0, true,
+                "fast slab test, reciprocal direction and one FMA per plane; no boundary or ulp promise"},
+       entries<0>()},
+      {"box.slab_robust", "box", PrimitiveType::kBox, true,
+       Contract{true, false, 4.0, true,
+                "Ize 2013 conservative slab test; never misses a touched box; t within 4 ulps (|t| >= 2^-100)"},
+       entries<1>()},
+      {"obb.slab", "box", PrimitiveType::kObb, false,
+       Contract{false, false, -1.0, true, "ray moved into the box frame in float, then the fast slab test"},
+       entries<2>()},
+      {"obb.slab_robust", "box", PrimitiveType::kObb, true,
+       Contract{true, false, -1.0, true,
+                "frame transform with error bounds, widened slab intervals; never misses a touched OBB"},
+       entries<3>()},
+      {"grid.dda", "box", PrimitiveType::kGrid, true,
+       Contract{false, false, -1.0, true,
+                "Amanatides-Woo walk, half-open cells in the travel direction, ties step together"},
+       entries<4>()},
+  };
+  return v;
+}
+
+}  // namespace
+
+std::span<const Variant> variants() { return registry(); }
+
+const Variant* find_variant(std::string_view name) {
+  for (const Variant& v : registry())
+    if (v.name == name) return &v;
+  return nullptr;
+}
+
+const Variant& default_variant(PrimitiveType t) {
+  for (const Variant& v : registry())
+    if (v.primitive == t && v.is_default) return v;
+  throw std::logic_error("no default variant for a primitive type");
+}
+
+void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,
+                 std::span<const Variant* const> chosen, TraceResult& out) {
+  check_request(req);
+  if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
+  for (const Variant* v : chosen)
+    if (v == nullptr) throw std::invalid_argument("null variant");
+  auto pick = [&](PrimitiveType t) -> const Variant& {
+    const Variant* found = nullptr;
+    for (const Variant* v : chosen)
+      if (v->primitive == t) {
+        if (found) throw std::invalid_argument("two variants given for primitive type " + std::string(primitive_name(t)));
+        found = v;
+      }
+    return found ? *found : default_variant(t);
+  };
+
+  const std::pair<PrimitiveType, bool> present[] = {{PrimitiveType::kBox, !scene.boxes.empty()},
+                                                    {PrimitiveType::kObb, !scene.obbs.empty()},
+                                                    {PrimitiveType::kGrid, !scene.grids.empty()}};
+  for (const Variant* v : chosen) {
+    bool used = false;
+    for (const auto& [t, has] : present) used |= (t == v->primitive && has);
+    if (!used)
+      throw std::invalid_argument("kernel " + std::string(v->name) + " is for " + std::string(primitive_name(v->primitive)) +
+                                  " primitives, which the scene does not contain");
+  }
+  // Merging closest hits of several types compares t, then id: compute both even when not asked for.
+  int types = 0;
+  for (const auto& [t, has] : present) types += has;
+  TraceRequest inner = req;
+  if (req.query == Query::kClosest && types > 1) inner.fields |= kFieldT | kFieldId;
+  out.hits.reset(rays.padded_size(), inner.fields, req.query);
+  out.all.clear();
+  HitBuffer& h = out.hits;
+  for (std::size_t i = 0; i < rays.padded_size(); ++i)
+    h.status[i] = i < rays.size() && is_valid(rays.get(i)) ? kMiss : kInvalid;
+  TraceResult part;
+  for (const auto& [type, has] : present) {
+    if (!has) continue;
+    const Variant& v = pick(type);
+    const TraceFn fn = v.trace[static_cast<int>(isa)];
+    if (!fn) throw std::invalid_argument("kernel " + std::string(v.name) + " was not built for " + std::string(isa_name(isa)));
+    fn(scene, rays, inner, part);
+    const HitBuffer& p = part.hits;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      if (p.status[i] != kHit) continue;
+      switch (req.query) {
+        case Query::kAny: h.status[i] = kHit; break;
+        case Query::kCount:
+          h.status[i] = kHit;
+          h.count[i] += p.count[i];
+          break;
+        case Query::kAll: h.status[i] = kHit; break;
+        case Query::kClosest: {
+          bool take = h.status[i] != kHit;
+          if (!take) take = p.t[i] < h.t[i] || (p.t[i] == h.t[i] && !p.id.empty() && p.id[i] < h.id[i]);
+          if (!take) break;
+          h.status[i] = kHit;
+          auto copy = [&](auto& dst, const auto& src) {
+            if (!src.empty()) dst[i] = src[i];
+          };
+          copy(h.t, p.t);
+          copy(h.t_exit, p.t_exit);
+          copy(h.id, p.id);
+          copy(h.sub, p.sub);
+          for (int a = 0; a < 3; ++a) copy(h.ng[a], p.ng[a]);
+          copy(h.u, p.u);
+          copy(h.v, p.v);
+          break;
+        }
+      }
+    }
+    if (req.query == Query::kAll) out.all.insert(out.all.end(), part.all.begin(), part.all.end());
+  }
+  if (req.query == Query::kAll) std::sort(out.all.begin(), out.all.end(), record_less);
+  if (inner.fields != req.fields) {
+    if (!(req.fields & kFieldT)) h.t.clear(), h.t_exit.clear();
+    if (!(req.fields & kFieldId)) h.id.clear(), h.sub.clear();
+    h.fields = req.fields;
+  }
+}
+
+}  // namespace isect

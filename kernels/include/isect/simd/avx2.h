@@ -90,8 +90,13 @@ ISECT_INLINE float reduce_min(vfloat8 a) {
   return _mm_cvtss_f32(m);
 }
 
+ISECT_INLINE vint8 floor_to_int(vfloat8 x) { return _mm256_cvttps_epi32(_mm256_floor_ps(x)); }
+ISECT_INLINE vfloat8 to_float(vint8 i) { return _mm256_cvtepi32_ps(i); }
+ISECT_INLINE vfloat8 gather(const float* base, vint8 idx) { return _mm256_i32gather_ps(base, idx, 4); }
+
 ISECT_INLINE vint8 operator+(vint8 a, vint8 b) { return _mm256_add_epi32(a, b); }
 ISECT_INLINE vint8 operator-(vint8 a, vint8 b) { return _mm256_sub_epi32(a, b); }
+ISECT_INLINE vint8 operator*(vint8 a, vint8 b) { return _mm256_mullo_epi32(a, b); }
 ISECT_INLINE vint8 operator&(vint8 a, vint8 b) { return _mm256_and_si256(a, b); }
 ISECT_INLINE vint8 operator|(vint8 a, vint8 b) { return _mm256_or_si256(a, b); }
 ISECT_INLINE vbool8 operator==(vint8 a, vint8 b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b)); }

@@ -98,8 +98,15 @@ ISECT_INLINE float reduce_min(vfloat16 a) {
   return _mm_cvtss_f32(m);
 }
 
+ISECT_INLINE vint16 floor_to_int(vfloat16 x) {
+  return _mm512_cvttps_epi32(_mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+}
+ISECT_INLINE vfloat16 to_float(vint16 i) { return _mm512_cvtepi32_ps(i); }
+ISECT_INLINE vfloat16 gather(const float* base, vint16 idx) { return _mm512_i32gather_ps(idx, base, 4); }
+
 ISECT_INLINE vint16 operator+(vint16 a, vint16 b) { return _mm512_add_epi32(a, b); }
 ISECT_INLINE vint16 operator-(vint16 a, vint16 b) { return _mm512_sub_epi32(a, b); }
+ISECT_INLINE vint16 operator*(vint16 a, vint16 b) { return _mm512_mullo_epi32(a, b); }
 ISECT_INLINE vint16 operator&(vint16 a, vint16 b) { return _mm512_and_si512(a, b); }
 ISECT_INLINE vint16 operator|(vint16 a, vint16 b) { return _mm512_or_si512(a, b); }
 ISECT_INLINE vbool16 operator==(vint16 a, vint16 b) { return _mm512_cmpeq_epi32_mask(a, b); }

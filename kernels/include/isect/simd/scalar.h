@@ -50,6 +50,11 @@ ISECT_INLINE std::uint32_t movemask(bool m) { return m ? 1u : 0u; }
 ISECT_INLINE float extract(float v, int) { return v; }
 ISECT_INLINE std::int32_t extract(std::int32_t v, int) { return v; }
 ISECT_INLINE float reduce_min(float v) { return v; }
+/// floor(x) converted to int32 (x must be within the int32 range).
+ISECT_INLINE std::int32_t floor_to_int(float x) { return static_cast<std::int32_t>(std::floor(x)); }
+ISECT_INLINE float to_float(std::int32_t i) { return static_cast<float>(i); }
+/// base[idx] per lane.
+ISECT_INLINE float gather(const float* base, std::int32_t idx) { return base[idx]; }
 
 namespace simd_detail {
 ISECT_INLINE float load1(const float* p) { return *p; }

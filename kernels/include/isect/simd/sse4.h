@@ -5,6 +5,9 @@
 #pragma once
 
 #include <smmintrin.h>
+#if defined(__FMA__)
+#include <immintrin.h>
+#endif
 
 #include <cmath>
 #include <cstdint>
@@ -136,9 +139,18 @@ ISECT_INLINE vfloat4 fmadd(vfloat4 a, vfloat4 b, vfloat4 c) {
 ISECT_INLINE vfloat4 fmsub(vfloat4 a, vfloat4 b, vfloat4 c) { return fmadd(a, b, -c); }
 ISECT_INLINE vfloat4 fnmadd(vfloat4 a, vfloat4 b, vfloat4 c) { return fmadd(-a, b, c); }
 
+ISECT_INLINE vint4 floor_to_int(vfloat4 x) { return _mm_cvttps_epi32(_mm_floor_ps(x)); }
+ISECT_INLINE vfloat4 to_float(vint4 i) { return _mm_cvtepi32_ps(i); }
+ISECT_INLINE vfloat4 gather(const float* base, __m128i idx) {
+  alignas(16) std::int32_t i[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(i), idx);
+  return _mm_setr_ps(base[i[0]], base[i[1]], base[i[2]], base[i[3]]);
+}
+
 // --- vint4
 ISECT_INLINE vint4 operator+(vint4 a, vint4 b) { return _mm_add_epi32(a, b); }
 ISECT_INLINE vint4 operator-(vint4 a, vint4 b) { return _mm_sub_epi32(a, b); }
+ISECT_INLINE vint4 operator*(vint4 a, vint4 b) { return _mm_mullo_epi32(a, b); }
 ISECT_INLINE vint4 operator&(vint4 a, vint4 b) { return _mm_and_si128(a, b); }
 ISECT_INLINE vint4 operator|(vint4 a, vint4 b) { return _mm_or_si128(a, b); }
 ISECT_INLINE vbool4 operator==(vint4 a, vint4 b) { return _mm_castsi128_ps(_mm_cmpeq_epi32(a, b)); }

@@ -1,0 +1,278 @@
+// isect/box.h — ray–box slab tests: `box.slab` (BoxFast) and `box.slab_robust` (BoxRobust).
+//
+// Usage (one ray, one box):
+//   isect::SingleHit h = isect::intersect_single<isect::BoxRobust>(ray, box);
+// Packets of K rays: load_rays<K>() → precompute_box<Policy>() → box_test() → box_finalize().
+//
+// Algorithm. Slab test (Kay & Kajiya 1986) with the near/far plane chosen per axis from the sign of
+// the direction (Williams, Barrus, Morley & Shirley 2005), so a zero direction component needs no
+// branch: 1/±0 = ±inf makes its slab either unbounded or empty.
+//
+// Semantics (docs/semantics.md, docs/box.md). A box is a closed solid; a ray is the closed segment
+// [tnear, tfar]. The reported t is the first point of the segment inside the box,
+// max(tnear, t_enter), clamped into [tnear, tfar]; t_exit is the last. The normal is the outward
+// normal of the face the segment enters through (−sign(dir) on the entry axis; ties take the lowest
+// axis) and (0,0,0) when the segment starts inside. (u, v) is the entry point on that face,
+// normalized to [0,1] along axes (a+1)%3 and (a+2)%3. Invalid rays are kInvalid, never a NaN t.
+//
+// NaN rule. min/max return their second operand when either is NaN (simd/scalar.h). A slab value is
+// NaN only for 0·inf, i.e. an origin exactly on a slab plane with a zero direction component: that
+// plane then constrains nothing, so every reduction puts the slab value first and the running
+// bound second.
+//
+// BoxFast (`box.slab`). t = fmsub(plane, 1/d, org·(1/d)): one FMA per plane. Direction components
+// with |d| < 2^-64 are replaced by ±2^-64 so org·(1/d) stays finite for |org| < 2^64. Contract:
+// no false-miss/false-hit promise near the boundary, no ulp bound (org·(1/d) cancels for origins far
+// from the box); identical bits at every width.
+//
+// BoxRobust (`box.slab_robust`). Ize 2013, "Robust BVH Ray Traversal" (JCGT 2(2)):
+// t = (plane − org)·(1/d) has relative error ≤ γ(3) (γ(n) = nu/(1−nu), u = 2^-24). The decision
+// compares t_lo·(1 − 2γ(3)) − 2^-125 against t_hi·(1 + 2γ(3)) + 2^-125 (magnitudes scaled), and the
+// same bounds against tfar/tnear, so the test never misses a box that the exact segment touches,
+// including origins on a slab plane with a zero direction component; the absolute 2^-125 covers
+// products that underflow (with or without FTZ). Reported t is within 4 ulps of the correctly
+// rounded t for |t| ≥ 2^-100 (tests check it). Identical bits at every width.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include "isect/hit.h"
+#include "isect/primitives.h"
+#include "isect/ray.h"
+#include "isect/simd/simd.h"
+
+namespace isect {
+
+/// Policy: fast slab test with FMA (`box.slab`).
+struct BoxFast {
+  static constexpr bool kRobust = false;
+};
+/// Policy: conservative slab test after Ize 2013 (`box.slab_robust`).
+struct BoxRobust {
+  static constexpr bool kRobust = true;
+};
+
+/// γ(n) = n·u / (1 − n·u) with u = 2^-24, the relative error bound of n roundings.
+constexpr float gamma_bound(int n) {
+  constexpr double u = 0x1p-24;
+  return static_cast<float>(n * u / (1.0 - n * u));
+}
+/// Absolute slack that covers products which underflow (2^-125 > 2^-126, the FTZ flush size).
+inline constexpr float kUnderflowSlack = 0x1p-125f;
+inline constexpr float kInf = __builtin_huge_valf();
+
+/// One-ray result, for the scalar entry points and the Embree callbacks.
+struct SingleHit {
+  bool hit = false;
+  float t = 0.0f, t_exit = 0.0f;
+  glm::vec3 ng{0.0f};
+  float u = 0.0f, v = 0.0f;
+};
+
+/// K rays as registers, direction already canonical (subnormal components read as signed zero).
+template <int K>
+struct RayK {
+  vfloat<K> org[3], dir[3], tnear, tfar;
+  vbool<K> valid;
+};
+
+template <int K>
+ISECT_INLINE vfloat<K> canonical_dir(vfloat<K> d) {
+  return select(abs(d) < vfloat<K>(kMinNormal), copysign(vfloat<K>(0.0f), d), d);
+}
+
+template <int K>
+ISECT_INLINE RayK<K> make_ray(const vfloat<K> (&o)[3], const vfloat<K> (&d)[3], vfloat<K> tn, vfloat<K> tf) {
+  RayK<K> r;
+  vbool<K> ok = tn <= tf;
+  for (int a = 0; a < 3; ++a) {
+    r.org[a] = o[a];
+    r.dir[a] = canonical_dir<K>(d[a]);
+    ok = ok & is_finite(o[a]) & is_finite(d[a]);
+  }
+  r.tnear = tn;
+  r.tfar = tf;
+  r.valid = ok & is_finite(tn) & is_finite(tf);
+  return r;
+}
+
+/// Rays first … first+K−1 of a batch (first is a multiple of K).
+template <int K>
+ISECT_INLINE RayK<K> load_rays(const RayBatch& b, std::size_t first) {
+  vfloat<K> o[3], d[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = load<K>(b.org(a) + first);
+    d[a] = load<K>(b.dir(a) + first);
+  }
+  return make_ray<K>(o, d, load<K>(b.tnear() + first), load<K>(b.tfar() + first));
+}
+
+/// One ray in every lane.
+template <int K>
+ISECT_INLINE RayK<K> broadcast_ray(const Ray& ray) {
+  vfloat<K> o[3], d[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = vfloat<K>(ray.org[a]);
+    d[a] = vfloat<K>(ray.dir[a]);
+  }
+  return make_ray<K>(o, d, vfloat<K>(ray.tnear), vfloat<K>(ray.tfar));
+}
+
+/// Per-ray precomputation for the slab test.
+template <class Policy, int K>
+struct BoxRay {
+  vfloat<K> org[3], dir[3], rdir[3];
+  vfloat<K> org_rdir[3];  ///< BoxFast only: org·rdir
+  vbool<K> neg[3];        ///< sign bit of dir: the near plane is hi
+  vfloat<K> tnear, tfar;
+  vbool<K> valid;
+};
+
+template <class Policy, int K>
+ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
+  BoxRay<Policy, K> p;
+  for (int a = 0; a < 3; ++a) {
+    p.org[a] = r.org[a];
+    p.dir[a] = r.dir[a];
+    // The sign bit, not d < 0: −0 must pick hi as the near plane, matching 1/−0 = −inf.
+    p.neg[a] = copysign(vfloat<K>(1.0f), r.dir[a]) < vfloat<K>(0.0f);
+    if constexpr (Policy::kRobust) {
+      p.rdir[a] = vfloat<K>(1.0f) / r.dir[a];
+    } else {
+      const vfloat<K> tiny(0x1p-64f);
+      const vfloat<K> d = select(abs(r.dir[a]) < tiny, copysign(tiny, r.dir[a]), r.dir[a]);
+      p.rdir[a] = vfloat<K>(1.0f) / d;
+      p.org_rdir[a] = r.org[a] * p.rdir[a];
+    }
+  }
+  p.tnear = r.tnear;
+  p.tfar = r.tfar;
+  p.valid = r.valid;
+  return p;
+}
+
+/// Box corners in registers: one box broadcast, or K boxes side by side (SIMD across boxes).
+template <int K>
+struct BoxK {
+  vfloat<K> lo[3], hi[3];
+};
+
+template <int K>
+ISECT_INLINE BoxK<K> broadcast_box(const Box& b) {
+  BoxK<K> r;
+  for (int a = 0; a < 3; ++a) {
+    r.lo[a] = vfloat<K>(b.lo[a]);
+    r.hi[a] = vfloat<K>(b.hi[a]);
+  }
+  return r;
+}
+
+/// The box every ray misses (lo = +inf, hi = −inf): what a degenerate box is replaced by.
+inline Box empty_box() { return Box{glm::vec3(kInf), glm::vec3(-kInf)}; }
+
+template <int K>
+struct BoxTestResult {
+  vbool<K> hit;
+  vfloat<K> t;       ///< first point of the segment in the box (valid where hit)
+  vfloat<K> t_exit;  ///< last point
+  vfloat<K> t_enter; ///< slab entry before clamping to tnear (for the entry face)
+};
+
+/// The slab test: masks and t, no division.
+template <class Policy, int K>
+ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>& b) {
+  vfloat<K> tn[3], tf[3];
+  for (int a = 0; a < 3; ++a) {
+    const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
+    const vfloat<K> far_plane = select(r.neg[a], b.lo[a], b.hi[a]);
+    if constexpr (Policy::kRobust) {
+      tn[a] = (near_plane - r.org[a]) * r.rdir[a];
+      tf[a] = (far_plane - r.org[a]) * r.rdir[a];
+    } else {
+      tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
+      tf[a] = fmsub(far_plane, r.rdir[a], r.org_rdir[a]);
+    }
+  }
+  BoxTestResult<K> res;
+  res.t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
+  const vfloat<K> lo = max(res.t_enter, r.tnear);
+  const vfloat<K> hi = min(tf[0], min(tf[1], min(tf[2], r.tfar)));
+  if constexpr (Policy::kRobust) {
+    const vfloat<K> g(2.0f * gamma_bound(3));
+    const vfloat<K> slack(kUnderflowSlack);
+    const vfloat<K> lo_dn = (lo - abs(lo) * g) - slack;
+    const vfloat<K> hi_up = (hi + abs(hi) * g) + slack;
+    res.hit = r.valid & (lo_dn <= hi_up) & (lo_dn <= r.tfar) & (hi_up >= r.tnear);
+  } else {
+    res.hit = r.valid & (lo <= hi);
+  }
+  // Keep t and t_exit inside [tnear, tfar] even where the robust margin accepted a touching box.
+  res.t = min(lo, r.tfar);
+  res.t_exit = max(min(hi, r.tfar), res.t);
+  return res;
+}
+
+template <int K>
+struct BoxFinal {
+  vfloat<K> ng[3];
+  vfloat<K> u, v;
+};
+
+/// Normal and (u, v) at the entry point, computed only for the fields asked for.
+template <class Policy, int K>
+ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>& b, const BoxTestResult<K>& h,
+                                      Fields fields) {
+  BoxFinal<K> f;
+  const vfloat<K> zero(0.0f);
+  // Entry through a face when the slab entry is inside the segment; otherwise the segment starts inside.
+  const vbool<K> on_face = h.t_enter >= r.tnear;
+  vfloat<K> tn[3];
+  for (int a = 0; a < 3; ++a) {
+    const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
+    if constexpr (Policy::kRobust) tn[a] = (near_plane - r.org[a]) * r.rdir[a];
+    else tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
+  }
+  const vbool<K> ax0 = on_face & (tn[0] == h.t_enter);
+  const vbool<K> ax1 = on_face & !ax0 & (tn[1] == h.t_enter);
+  const vbool<K> ax2 = on_face & !ax0 & !ax1;
+  if (fields & kFieldNormal) {
+    const vbool<K> ax[3] = {ax0, ax1, ax2};
+    for (int a = 0; a < 3; ++a)
+      f.ng[a] = select(ax[a], select(r.neg[a], vfloat<K>(1.0f), vfloat<K>(-1.0f)), zero);
+  }
+  if (fields & kFieldUV) {
+    vfloat<K> w[3];
+    for (int a = 0; a < 3; ++a) {
+      const vfloat<K> p = r.org[a] + h.t * r.dir[a];
+      const vfloat<K> ext = b.hi[a] - b.lo[a];
+      const vfloat<K> q = (p - b.lo[a]) / ext;
+      // Clamp to [0, 1]; an axis of zero extent gives 0 (the NaN from 0/0 falls to the second operand).
+      w[a] = select(ext > zero, min(max(q, zero), vfloat<K>(1.0f)), zero);
+    }
+    f.u = select(ax0, w[1], select(ax1, w[2], select(ax2, w[0], zero)));
+    f.v = select(ax0, w[2], select(ax1, w[0], select(ax2, w[1], zero)));
+  }
+  return f;
+}
+
+/// One ray against one box (K = 1): the scalar entry point.
+template <class Policy>
+inline SingleHit intersect_single(const Ray& ray, const Box& box) {
+  SingleHit out;
+  if (is_degenerate(box)) return out;
+  const RayK<1> r = broadcast_ray<1>(ray);
+  const BoxRay<Policy, 1> p = precompute_box<Policy, 1>(r);
+  const BoxK<1> b = broadcast_box<1>(box);
+  const BoxTestResult<1> h = box_test<Policy, 1>(p, b);
+  if (!h.hit) return out;
+  const BoxFinal<1> f = box_finalize<Policy, 1>(p, b, h, kFieldNormal | kFieldUV);
+  out.hit = true;
+  out.t = h.t;
+  out.t_exit = h.t_exit;
+  out.ng = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
+  out.u = f.u;
+  out.v = f.v;
+  return out;
+}
+
+}  // namespace isect

@@ -1,0 +1,120 @@
+// isect/grid.h — `grid.dda`: Amanatides & Woo 1987, "A Fast Voxel Traversal Algorithm for Ray Tracing",
+// over an nx×ny×nz uniform grid, K rays at a time (every lane steps its own ray; a packet runs until
+// its last lane leaves the grid).
+//
+// What is visited (docs/box.md). The segment [tnear, tfar] clipped to the closed grid box is cut
+// into pieces by the cell boundaries b_i = grid_boundary(g, a, i). Cells are half-open in the
+// direction of travel: along axis a a point x is in column i when b_i ≤ x < b_{i+1} for d_a ≥ 0 or
+// d_a = ±0, and b_i < x ≤ b_{i+1} for d_a < 0; points on the outer boundary belong to the outermost
+// column. Every cell with a non-empty piece is reported once, in order of t, with its entry and exit
+// t (a piece can be a single point: t_enter = t_exit). When the ray crosses two or three boundaries
+// at the same t (through a cell edge or corner) all those axes step at once: the walk moves
+// diagonally and never reports a cell the segment only touches at that edge. A zero direction
+// component never steps.
+//
+// Float decisions. Boundary crossings are t = (b − o)·(1/d), recomputed from the boundary each step
+// (no accumulated increments); ties are ties of those float values. The entry cell comes from the
+// entry point o + t·d with one correction step against the boundaries. The exact reference makes
+// the same walk in rationals; fuzz counts where the two differ. The grid box clip is the robust
+// slab test (box.slab_robust), so a ray that touches the grid is never dropped before the walk.
+//
+// Normal: the outward normal of the face the piece is entered through (−step on the axis that
+// stepped, lowest axis on ties; the grid box's entry face for the first cell; 0 when the segment
+// starts inside). Identical bits at every width.
+#pragma once
+
+#include "isect/box.h"
+
+namespace isect {
+
+/// Boundary tables of a grid: b[a][0 … n[a]] from grid_boundary(). Built once per grid by the caller.
+struct GridBoundaries {
+  const float* b[3];
+  std::int32_t n[3];
+};
+
+/// One step of the walk for K lanes.
+template <int K>
+struct GridStep {
+  vbool<K> active;     ///< lanes that report a cell this step
+  vint<K> cell;        ///< x + nx·(y + ny·z)
+  vfloat<K> t_enter, t_exit;
+  vint<K> entry_axis;  ///< 0, 1, 2, or −1 when the segment starts inside the cell
+  vfloat<K> ng[3];     ///< outward normal of the entry face (0 when entry_axis = −1)
+};
+
+/// Walks the grid for K rays; calls emit(const GridStep<K>&) once per step while any lane is
+/// active. emit returns false to stop early (closest hit: after the first step).
+template <int K, class Emit>
+ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundaries& gb, Emit&& emit) {
+  using F = vfloat<K>;
+  using I = vint<K>;
+  const BoxRay<BoxRobust, K> pre = precompute_box<BoxRobust, K>(r);
+  const BoxK<K> gbox = broadcast_box<K>(Box{g.lo, g.hi});
+  const BoxTestResult<K> clip = box_test<BoxRobust, K>(pre, gbox);
+  vbool<K> active = clip.hit;
+  if (none(active)) return;
+  const BoxFinal<K> face = box_finalize<BoxRobust, K>(pre, gbox, clip, kFieldNormal);
+
+  const F zero(0.0f);
+  I c[3], step[3];
+  F t_next[3];
+  const F t_end = clip.t_exit;
+  for (int a = 0; a < 3; ++a) {
+    const I n(gb.n[a]);
+    const I last = n - I(1);
+    const F size = (F(g.hi[a]) - F(g.lo[a])) / F(static_cast<float>(gb.n[a]));
+    const F x = r.org[a] + clip.t * r.dir[a];
+    // Initial guess, clamped in float first so NaN and huge values cannot reach the conversion.
+    const F q = min(max((x - F(g.lo[a])) / size, zero), to_float(last));
+    I ci = select(active, floor_to_int(q), I(0));
+    const vbool<K> pos = r.dir[a] > zero, neg = r.dir[a] < zero;
+    // One correction step each way against the float boundaries (the guess is off by at most one).
+    const F b_lo = gather(gb.b[a], ci), b_hi = gather(gb.b[a], ci + I(1));
+    const vbool<K> below = select(neg, x <= b_lo, x < b_lo) & (I(0) < ci);
+    const vbool<K> above = select(neg, x > b_hi, x >= b_hi) & (ci < last);
+    ci = select(below, ci - I(1), select(above, ci + I(1), ci));
+    c[a] = ci;
+    step[a] = select(pos, I(1), select(neg, I(-1), I(0)));
+    const F plane = gather(gb.b[a], select(pos, ci + I(1), ci));
+    t_next[a] = select(pos | neg, (plane - r.org[a]) * pre.rdir[a], F(kInf));
+  }
+
+  GridStep<K> s;
+  s.t_enter = clip.t;
+  s.entry_axis = select(face.ng[0] != zero, I(0), select(face.ng[1] != zero, I(1), select(face.ng[2] != zero, I(2), I(-1))));
+  for (int a = 0; a < 3; ++a) s.ng[a] = face.ng[a];
+  const I nx(gb.n[0]), nxy(gb.n[0] * gb.n[1]);
+  while (any(active)) {
+    s.active = active;
+    s.cell = c[0] + c[1] * nx + c[2] * nxy;
+    s.t_exit = min(t_next[0], min(t_next[1], min(t_next[2], t_end)));
+    if (!emit(static_cast<const GridStep<K>&>(s))) return;
+    // Step every axis whose boundary is crossed at t_exit (ties step together).
+    vbool<K> stepped[3];
+    vbool<K> any_step = splat_mask<K>(false);
+    vbool<K> inside = active;
+    for (int a = 0; a < 3; ++a) {
+      stepped[a] = active & (t_next[a] == s.t_exit) & (t_next[a] <= t_end);
+      any_step = any_step | stepped[a];
+      c[a] = select(stepped[a], c[a] + step[a], c[a]);
+      inside = inside & (I(-1) < c[a]) & (c[a] < I(gb.n[a]));
+    }
+    for (int a = 0; a < 3; ++a) {
+      const vbool<K> pos = step[a] == I(1);
+      const I idx = min(max(select(pos, c[a] + I(1), c[a]), I(0)), I(gb.n[a]));
+      const F plane = gather(gb.b[a], idx);
+      t_next[a] = select(stepped[a], (plane - r.org[a]) * pre.rdir[a], t_next[a]);
+    }
+    active = active & any_step & inside;
+    s.t_enter = s.t_exit;
+    s.entry_axis = select(stepped[0], I(0), select(stepped[1], I(1), select(stepped[2], I(2), s.entry_axis)));
+    for (int a = 0; a < 3; ++a) {
+      const vbool<K> first = (a == 0) ? stepped[0] : (a == 1) ? (stepped[1] & !stepped[0]) : (stepped[2] & !stepped[0] & !stepped[1]);
+      const F n = to_float(I(0) - step[a]);
+      s.ng[a] = select(any_step, select(first, n, zero), s.ng[a]);
+    }
+  }
+}
+
+}  // namespace isect
