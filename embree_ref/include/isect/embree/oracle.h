@@ -1,0 +1,146 @@
+// isect/embree/oracle.h — the Embree oracle: an isect::Scene as an Embree 3 scene of user
+// geometry, traced through Embree's own entry points and reported as an isect::TraceResult.
+//
+// Embree decides which primitives a ray reaches (its BVH); what a ray–primitive test computes is a
+// pluggable CallbackTable: reference_callbacks() (the exact reference, isect/reference.h) or
+// kernel_callbacks() (the scalar kernels, isect/box.h). Conventions (docs/embree.md):
+//   * one geometry per primitive type; primID = index in that type's array (grids: one primitive
+//     per cell, primID = cells of the earlier grids + x + nx·(y + ny·z)); ids map back to the
+//     isect::Scene global id, the cell to HitRecord::sub;
+//   * the callbacks always see the original isect::Ray (found through the Embree ray id) and accept
+//     t in the closed interval [tnear, current tfar]; equal t is broken by (id, sub) like the library;
+//   * Embree's segments start at 0: a ray with tnear < 0 is traced as two exact Embree rays, the
+//     forward part [max(tnear, 0), tfar] and the reversed part (−dir) [max(−tfar, 0), −tnear];
+//   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds, unbounded OBBs,
+//     grids with too many cells) are left out and listed in EmbreeScene::unrepresentable();
+//   * RTC_SCENE_FLAG_ROBUST by default (BuildOptions::robust);
+//   * MXCSR is left as the caller set it (ScopedFtzDaz in isect/embree/ftz.h).
+//
+//   isect::embree::Device device("threads=1");
+//   isect::embree::EmbreeScene es(device, scene, isect::embree::reference_callbacks());
+//   isect::TraceResult out;
+//   isect::embree::trace(es, rays, {isect::Query::kClosest, isect::kAllFields},
+//                        isect::embree::EntryPoint::k16, out);
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "isect/dispatch.h"
+#include "isect/embree/ftz.h"
+#include "isect/embree/handles.h"
+#include "isect/hit.h"
+#include "isect/ray.h"
+#include "isect/scene.h"
+
+namespace isect::embree {
+
+/// What a ray–primitive callback reports: t and t_exit in the ray's own parameter, the outward
+/// normal of the entered face and the (u, v) of the entry point (the family's conventions).
+struct UserHit {
+  float t = 0.0f, t_exit = 0.0f;
+  glm::vec3 ng{0.0f};
+  float u = 0.0f, v = 0.0f;
+};
+
+/// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
+/// an isect::Box (boxes and grid cells) or an isect::Obb.
+using PrimitiveFn = bool (*)(const Ray& ray, const void* primitive, UserHit& hit);
+
+/// The per-primitive-type tests the Embree callbacks run.
+struct CallbackTable {
+  std::string_view name;  ///< "reference", "box.slab", …
+  PrimitiveFn box = nullptr;
+  PrimitiveFn obb = nullptr;
+  PrimitiveFn cell = nullptr;  ///< a grid cell, passed as the closed isect::Box of grid_boundary planes
+};
+
+/// isect::ref::box / isect::ref::obb (exact; cells through ref::box on the cell box).
+const CallbackTable& reference_callbacks();
+/// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`).
+const CallbackTable& kernel_callbacks();
+/// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`).
+const CallbackTable& robust_kernel_callbacks();
+
+/// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than
+/// 1.844E18f" are dropped). Bounds reaching it are reported unrepresentable.
+inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
+/// Most grid cells the oracle turns into user primitives (one BVH leaf each).
+inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
+
+struct BuildOptions {
+  /// RTC_SCENE_FLAG_ROBUST (conservative BVH node tests; the oracle's default) or
+  /// RTC_SCENE_FLAG_NONE (Embree's fast traversal, which may skip user primitives the ray grazes).
+  bool robust = true;
+  RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
+};
+
+/// A primitive the oracle cannot hand to Embree; comparisons count these apart.
+struct Unrepresentable {
+  PrimitiveType type = PrimitiveType::kBox;
+  std::int32_t index = -1;  ///< index in the scene's array of that type
+  std::int32_t id = -1;     ///< global id in the isect::Scene
+  std::string reason;       ///< one line, e.g. "bounds exceed Embree's 1.844e18 range"
+};
+
+/// How the oracle calls Embree.
+enum class EntryPoint {
+  k1,   ///< rtcIntersect1 / rtcOccluded1, one ray at a time
+  k4,   ///< rtcIntersect4 / rtcOccluded4 packets (valid mask for the tail)
+  k8,   ///< rtcIntersect8 / rtcOccluded8
+  k16,  ///< rtcIntersect16 / rtcOccluded16
+  k1M,  ///< rtcIntersect1M / rtcOccluded1M, one stream of every ray
+};
+inline constexpr std::array<EntryPoint, 5> kAllEntryPoints = {EntryPoint::k1, EntryPoint::k4, EntryPoint::k8,
+                                                              EntryPoint::k16, EntryPoint::k1M};
+/// "1", "4", "8", "16", "1M".
+std::string_view entry_point_name(EntryPoint e);
+
+/// Counters of one trace, to show which packet widths Embree really handed to the callbacks.
+struct TraceStats {
+  std::array<std::uint64_t, 17> calls_by_width{};  ///< callback invocations by N (1 … 16)
+  std::uint64_t active_lanes = 0;                  ///< valid lanes over all invocations
+  std::uint64_t filter_calls = 0;                  ///< rtcFilterIntersection calls (all, count)
+  std::uint64_t embree_rays = 0;                   ///< Embree rays traced (rays with tnear < 0 ≤ tfar count twice)
+};
+
+/// An isect::Scene built as an Embree scene. Keeps a copy of the primitives (the callbacks read it).
+class EmbreeScene {
+ public:
+  /// Builds and commits the Embree scene. Throws EmbreeError on Embree failures.
+  EmbreeScene(const Device& device, const isect::Scene& scene, const CallbackTable& callbacks,
+              BuildOptions options = {});
+  ~EmbreeScene();
+  EmbreeScene(EmbreeScene&&) noexcept;
+  EmbreeScene& operator=(EmbreeScene&&) noexcept;
+
+  /// Primitives left out of the Embree scene, in order of global id.
+  const std::vector<Unrepresentable>& unrepresentable() const;
+  /// Embree geometry id of a primitive type; RTC_INVALID_GEOMETRY_ID when the scene has none.
+  unsigned geom_id(PrimitiveType type) const;
+  const isect::Scene& scene() const;
+  const CallbackTable& callbacks() const;
+  const BuildOptions& options() const;
+  RTCScene handle() const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Traces every ray of the batch with the chosen Embree entry point and fills `out` exactly as the
+/// library does (dispatch.h): closest (t, t_exit, id, sub, normal, uv as requested), any
+/// (rtcOccluded*), all (every hit recorded by an intersection filter that rejects it, sorted by
+/// ray, t, id, sub), count. Rays invalid per isect::is_valid are not traced: status kInvalid.
+void trace(const EmbreeScene& scene, const RayBatch& rays, const TraceRequest& request, EntryPoint entry,
+           TraceResult& out, TraceStats* stats = nullptr);
+
+}  // namespace isect::embree

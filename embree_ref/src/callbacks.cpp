@@ -1,0 +1,65 @@
+// The two callback tables the oracle ships: the exact reference and the scalar kernels.
+// Grid cells arrive as the closed isect::Box between grid_boundary planes (primitives.h).
+#include "isect/box.h"
+#include "isect/embree/oracle.h"
+#include "isect/obb.h"
+#include "isect/reference.h"
+
+namespace isect::embree {
+namespace {
+
+bool from_exact(const ref::ExactHit& e, UserHit& hit) {
+  if (e.status != kHit) return false;
+  hit.t = e.t;
+  hit.t_exit = e.t_exit;
+  hit.ng = e.ng;
+  hit.u = e.u;
+  hit.v = e.v;
+  return true;
+}
+
+bool ref_box(const Ray& ray, const void* p, UserHit& hit) {
+  return from_exact(ref::box(ray, *static_cast<const Box*>(p)), hit);
+}
+bool ref_obb(const Ray& ray, const void* p, UserHit& hit) {
+  return from_exact(ref::obb(ray, *static_cast<const Obb*>(p)), hit);
+}
+
+bool from_single(const SingleHit& s, UserHit& hit) {
+  if (!s.hit) return false;
+  hit.t = s.t;
+  hit.t_exit = s.t_exit;
+  hit.ng = s.ng;
+  hit.u = s.u;
+  hit.v = s.v;
+  return true;
+}
+
+template <class Policy>
+bool kernel_box(const Ray& ray, const void* p, UserHit& hit) {
+  return from_single(intersect_single<Policy>(ray, *static_cast<const Box*>(p)), hit);
+}
+template <class Policy>
+bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
+  return from_single(intersect_single<Policy>(ray, *static_cast<const Obb*>(p)), hit);
+}
+
+}  // namespace
+
+const CallbackTable& reference_callbacks() {
+  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box};
+  return table;
+}
+
+const CallbackTable& kernel_callbacks() {
+  static const CallbackTable table{"box.slab", kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>};
+  return table;
+}
+
+const CallbackTable& robust_kernel_callbacks() {
+  static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
+                                   kernel_box<BoxRobust>};
+  return table;
+}
+
+}  // namespace isect::embree

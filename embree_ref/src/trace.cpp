@@ -1,0 +1,517 @@
+// Tracing through Embree: the user-geometry callbacks (packets of any N, valid mask honoured), the
+// all-hits intersection filter, and the five entry points (rtcIntersect1/4/8/16/1M, rtcOccluded…).
+//
+// A ray of the batch becomes one or two Embree rays ("jobs"): Embree segments start at 0, so a ray
+// with tnear < 0 is split at t = 0 into its forward part and its reversed part (direction negated,
+// which is exact, parameter s = −t). The Embree ray id is the job index; callbacks find the job,
+// and through it the original isect::Ray, from that id, never from the lane (Embree's 1M streams
+// and single-ray fallbacks repack rays). Per-ray state (best hit, occlusion) lives beside the
+// batch, so both halves of a split ray share it.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "oracle_impl.h"
+
+namespace isect::embree {
+namespace {
+
+constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+
+struct Job {
+  std::uint32_t ray = 0;
+  bool backward = false;
+};
+
+struct Best {
+  bool hit = false;
+  UserHit h;
+  std::int32_t id = -1, sub = -1;
+  unsigned geom = RTC_INVALID_GEOMETRY_ID, prim = RTC_INVALID_GEOMETRY_ID;
+};
+
+enum class Mode { kClosest, kAny, kAll };
+
+struct Pending {
+  UserHit h;
+  std::int32_t id = -1, sub = -1;
+  unsigned job = 0;
+};
+
+// Embree hands the context pointer given to the query unchanged to every callback
+// (rtcInitIntersectContext(3)), so the per-query state rides behind it.
+struct QueryContext {
+  RTCIntersectContext rtc;
+  const EmbreeScene::Impl* impl;
+  const std::vector<Ray>* rays;
+  const std::vector<Job>* jobs;
+  Mode mode;
+  std::vector<Best>* best;
+  std::vector<std::uint8_t>* occluded;
+  std::vector<HitRecord>* records;
+  TraceStats* stats;
+  std::string* error;  ///< first failure inside a callback (callbacks must not throw into Embree)
+  Pending pending[16];
+};
+static_assert(std::is_standard_layout_v<QueryContext>);
+
+void fail(const QueryContext* ctx, const std::string& what) {
+  if (ctx->error->empty()) *ctx->error = what;
+}
+
+bool before(const UserHit& h, std::int32_t id, std::int32_t sub, const Best& b) {
+  if (!b.hit) return true;
+  return std::tie(h.t, id, sub) < std::tie(b.h.t, b.id, b.sub);
+}
+
+void write_hit(RTCHitN* hit, unsigned n, unsigned i, const UserHit& h, unsigned geom, unsigned prim,
+               const RTCIntersectContext* context) {
+  RTCHitN_Ng_x(hit, n, i) = h.ng.x;
+  RTCHitN_Ng_y(hit, n, i) = h.ng.y;
+  RTCHitN_Ng_z(hit, n, i) = h.ng.z;
+  RTCHitN_u(hit, n, i) = h.u;
+  RTCHitN_v(hit, n, i) = h.v;
+  RTCHitN_primID(hit, n, i) = prim;
+  RTCHitN_geomID(hit, n, i) = geom;
+  RTCHitN_instID(hit, n, i, 0) = context->instID[0];
+}
+
+// Closest-hit commit: the interval is closed, so a hit at exactly the current best t is taken when
+// its (id, sub) is smaller — the library's tie rule, independent of Embree's visiting order.
+void commit(QueryContext* ctx, const RTCIntersectFunctionNArguments* args, RTCRayN* ray, RTCHitN* hit,
+            unsigned i, const Job& job, const UserHit& h, std::int32_t id, std::int32_t sub) {
+  Best& b = (*ctx->best)[job.ray];
+  if (!before(h, id, sub, b)) return;
+  b.hit = true;
+  b.h = h;
+  b.id = id;
+  b.sub = sub;
+  b.geom = args->geomID;
+  b.prim = args->primID;
+  // Forward part: Embree's tfar becomes the hit t, so it culls what lies beyond. The reversed
+  // part keeps its whole segment: s = −t is searched for its largest value, which Embree cannot cull.
+  if (!job.backward) RTCRayN_tfar(ray, args->N, i) = h.t > 0.0f ? h.t : 0.0f;
+  write_hit(hit, args->N, i, h, args->geomID, args->primID, args->context);
+}
+
+}  // namespace
+
+void intersect_fn(const RTCIntersectFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+  try {
+    const auto* gd = static_cast<const GeomData*>(args->geometryUserPtr);
+    const EmbreeScene::Impl& im = *gd->impl;
+    const unsigned n = args->N;
+    if (n == 0 || n > 16) return fail(ctx, "intersect callback: unexpected packet size " + std::to_string(n));
+    ++ctx->stats->calls_by_width[n];
+    const PrimitiveRef p = im.primitive(gd->type, args->primID);
+    if (p.skip) return;
+    const PrimitiveFn fn = im.fn(gd->type);
+    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, n);
+    RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
+    int filter_valid[16] = {};
+    bool any_pending = false;
+    for (unsigned i = 0; i < n; ++i) {
+      if (args->valid[i] == 0) continue;
+      ++ctx->stats->active_lanes;
+      const unsigned job_index = RTCRayN_id(ray, n, i);
+      const Job& job = (*ctx->jobs)[job_index];
+      const Ray& r = (*ctx->rays)[job.ray];
+      UserHit h;
+      if (!fn(r, p.ptr, h)) continue;
+      if (!(h.t >= r.tnear && h.t <= r.tfar)) continue;
+      if (ctx->mode == Mode::kAll) {
+        ctx->pending[i] = Pending{h, p.id, p.sub, job_index};
+        filter_valid[i] = -1;
+        any_pending = true;
+      } else {
+        commit(ctx, args, ray, hit, i, job, h, p.id, p.sub);
+      }
+    }
+    if (!any_pending) return;
+
+    // Every candidate of this packet goes through the geometry's intersection filter at once, with
+    // the hit distance in tfar as the filter expects (rtcSetGeometryIntersectFilterFunction(3)).
+    alignas(64) unsigned hit_storage[16 * 8] = {};
+    RTCHitN* candidates = reinterpret_cast<RTCHitN*>(hit_storage);
+    bool candidate[16] = {};
+    float saved_tfar[16] = {};
+    for (unsigned i = 0; i < n; ++i) {
+      if (!filter_valid[i]) continue;
+      const Pending& pd = ctx->pending[i];
+      candidate[i] = true;
+      write_hit(candidates, n, i, pd.h, args->geomID, args->primID, args->context);
+      saved_tfar[i] = RTCRayN_tfar(ray, n, i);
+      RTCRayN_tfar(ray, n, i) = (*ctx->jobs)[pd.job].backward ? -pd.h.t : pd.h.t;
+    }
+    RTCFilterFunctionNArguments fargs{filter_valid, args->geometryUserPtr, args->context, ray, candidates, n};
+    ++ctx->stats->filter_calls;
+    rtcFilterIntersection(args, &fargs);
+    for (unsigned i = 0; i < n; ++i) {
+      if (!candidate[i]) continue;
+      RTCRayN_tfar(ray, n, i) = saved_tfar[i];
+      // Only a hit the filter kept may update the ray (rtcFilterIntersection(3)).
+      if (filter_valid[i] == -1) {
+        const Pending& pd = ctx->pending[i];
+        commit(ctx, args, ray, hit, i, (*ctx->jobs)[pd.job], pd.h, pd.id, pd.sub);
+      }
+    }
+  } catch (const std::exception& e) {
+    fail(ctx, std::string("intersect callback: ") + e.what());
+  }
+}
+
+
+void occluded_fn(const RTCOccludedFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+  try {
+    const auto* gd = static_cast<const GeomData*>(args->geometryUserPtr);
+    const EmbreeScene::Impl& im = *gd->impl;
+    const unsigned n = args->N;
+    if (n == 0 || n > 16) return fail(ctx, "occluded callback: unexpected packet size " + std::to_string(n));
+    ++ctx->stats->calls_by_width[n];
+    const PrimitiveRef p = im.primitive(gd->type, args->primID);
+    if (p.skip) return;
+    const PrimitiveFn fn = im.fn(gd->type);
+    for (unsigned i = 0; i < n; ++i) {
+      if (args->valid[i] == 0) continue;
+      ++ctx->stats->active_lanes;
+      const Job& job = (*ctx->jobs)[RTCRayN_id(args->ray, n, i)];
+      const Ray& r = (*ctx->rays)[job.ray];
+      UserHit h;
+      if (!fn(r, p.ptr, h) || !(h.t >= r.tnear && h.t <= r.tfar)) continue;
+      (*ctx->occluded)[job.ray] = 1;
+      RTCRayN_tfar(args->ray, n, i) = kNegInf;  // Embree's "occluded" mark
+    }
+  } catch (const std::exception& e) {
+    fail(ctx, std::string("occluded callback: ") + e.what());
+  }
+}
+
+// The all-hits filter: records every hit it is shown and rejects it, so traversal goes on.
+void record_filter_fn(const RTCFilterFunctionNArguments* args) {
+  const auto* ctx = reinterpret_cast<const QueryContext*>(args->context);
+  const EmbreeScene::Impl& im = *ctx->impl;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned job_index = RTCRayN_id(args->ray, args->N, i);
+    const Pending& pd = ctx->pending[i];
+    PrimitiveType type;
+    if (pd.job != job_index || !im.type_of(RTCHitN_geomID(args->hit, args->N, i), type)) {
+      fail(ctx, "intersection filter: lane " + std::to_string(i) + " does not match the candidate it was given");
+      args->valid[i] = 0;
+      continue;
+    }
+    const PrimitiveRef p = im.primitive(type, RTCHitN_primID(args->hit, args->N, i));
+    HitRecord rec;
+    rec.ray = (*ctx->jobs)[job_index].ray;
+    rec.id = p.id;
+    rec.sub = p.sub;
+    rec.t = pd.h.t;
+    rec.t_exit = pd.h.t_exit;
+    rec.ng = glm::vec3(RTCHitN_Ng_x(args->hit, args->N, i), RTCHitN_Ng_y(args->hit, args->N, i),
+                       RTCHitN_Ng_z(args->hit, args->N, i));
+    rec.u = RTCHitN_u(args->hit, args->N, i);
+    rec.v = RTCHitN_v(args->hit, args->N, i);
+    ctx->records->push_back(rec);
+    args->valid[i] = 0;
+  }
+}
+
+
+namespace {
+
+struct EmbreeRay {
+  float org[3], dir[3], tnear, tfar;
+};
+
+// The Embree ray of a job. Directions are canonical (subnormal components as signed zeros) so that
+// Embree culls along the same line the callbacks intersect.
+EmbreeRay embree_ray(const Ray& r, bool backward) {
+  EmbreeRay e;
+  for (int a = 0; a < 3; ++a) {
+    e.org[a] = r.org[a];
+    const float d = canonical_dir(r.dir[a]);
+    e.dir[a] = backward ? -d : d;
+  }
+  if (!backward) {
+    e.tnear = r.tnear > 0.0f ? r.tnear : 0.0f;
+    e.tfar = r.tfar;
+  } else {
+    e.tnear = r.tfar < 0.0f ? -r.tfar : 0.0f;
+    e.tfar = -r.tnear;
+  }
+  return e;
+}
+
+void put_ray(RTCRayN* ray, unsigned n, unsigned i, const EmbreeRay& e, unsigned id) {
+  RTCRayN_org_x(ray, n, i) = e.org[0];
+  RTCRayN_org_y(ray, n, i) = e.org[1];
+  RTCRayN_org_z(ray, n, i) = e.org[2];
+  RTCRayN_tnear(ray, n, i) = e.tnear;
+  RTCRayN_dir_x(ray, n, i) = e.dir[0];
+  RTCRayN_dir_y(ray, n, i) = e.dir[1];
+  RTCRayN_dir_z(ray, n, i) = e.dir[2];
+  RTCRayN_time(ray, n, i) = 0.0f;
+  RTCRayN_tfar(ray, n, i) = e.tfar;
+  RTCRayN_mask(ray, n, i) = ~0u;
+  RTCRayN_id(ray, n, i) = id;
+  RTCRayN_flags(ray, n, i) = 0;
+}
+
+void put_no_hit(RTCHitN* hit, unsigned n, unsigned i) {
+  RTCHitN_Ng_x(hit, n, i) = RTCHitN_Ng_y(hit, n, i) = RTCHitN_Ng_z(hit, n, i) = 0.0f;
+  RTCHitN_u(hit, n, i) = RTCHitN_v(hit, n, i) = 0.0f;
+  RTCHitN_primID(hit, n, i) = RTCHitN_geomID(hit, n, i) = RTC_INVALID_GEOMETRY_ID;
+  RTCHitN_instID(hit, n, i, 0) = RTC_INVALID_GEOMETRY_ID;
+}
+
+/// What Embree handed back for one job.
+struct JobOut {
+  float tfar = 0.0f;
+  unsigned geom = RTC_INVALID_GEOMETRY_ID, prim = RTC_INVALID_GEOMETRY_ID;
+};
+
+template <int K, class Packet, class Fn>
+void intersect_packets(QueryContext& ctx, RTCScene scene, const std::vector<EmbreeRay>& er, Fn fn,
+                       std::vector<JobOut>& out) {
+  for (std::size_t base = 0; base < er.size(); base += K) {
+    Packet pk{};
+    int valid[K];
+    auto* rh = reinterpret_cast<RTCRayHitN*>(&pk);
+    RTCRayN* ray = RTCRayHitN_RayN(rh, K);
+    RTCHitN* hit = RTCRayHitN_HitN(rh, K);
+    for (unsigned i = 0; i < K; ++i) {
+      const std::size_t j = base + i;
+      valid[i] = j < er.size() ? -1 : 0;
+      // Inactive tail lanes still get a well-formed, empty segment.
+      put_ray(ray, K, i, j < er.size() ? er[j] : EmbreeRay{{0, 0, 0}, {0, 0, 1}, 1.0f, 0.0f}, static_cast<unsigned>(j));
+      put_no_hit(hit, K, i);
+    }
+    fn(valid, scene, &ctx.rtc, &pk);
+    for (unsigned i = 0; i < K && base + i < er.size(); ++i)
+      out[base + i] = JobOut{RTCRayN_tfar(ray, K, i), RTCHitN_geomID(hit, K, i), RTCHitN_primID(hit, K, i)};
+  }
+}
+
+template <int K, class Packet, class Fn>
+void occluded_packets(QueryContext& ctx, RTCScene scene, const std::vector<EmbreeRay>& er, Fn fn,
+                      std::vector<JobOut>& out) {
+  for (std::size_t base = 0; base < er.size(); base += K) {
+    Packet pk{};
+    int valid[K];
+    RTCRayN* ray = reinterpret_cast<RTCRayN*>(&pk);
+    for (unsigned i = 0; i < K; ++i) {
+      const std::size_t j = base + i;
+      valid[i] = j < er.size() ? -1 : 0;
+      put_ray(ray, K, i, j < er.size() ? er[j] : EmbreeRay{{0, 0, 0}, {0, 0, 1}, 1.0f, 0.0f}, static_cast<unsigned>(j));
+    }
+    fn(valid, scene, &ctx.rtc, &pk);
+    for (unsigned i = 0; i < K && base + i < er.size(); ++i) out[base + i].tfar = RTCRayN_tfar(ray, K, i);
+  }
+}
+
+void run_intersect(QueryContext& ctx, RTCScene scene, EntryPoint entry, const std::vector<EmbreeRay>& er,
+                   std::vector<JobOut>& out) {
+  switch (entry) {
+    case EntryPoint::k1:
+      intersect_packets<1, RTCRayHit>(ctx, scene, er,
+          [](const int*, RTCScene s, RTCIntersectContext* c, RTCRayHit* p) { rtcIntersect1(s, c, p); }, out);
+      return;
+    case EntryPoint::k4:
+      intersect_packets<4, RTCRayHit4>(ctx, scene, er, rtcIntersect4, out);
+      return;
+    case EntryPoint::k8:
+      intersect_packets<8, RTCRayHit8>(ctx, scene, er, rtcIntersect8, out);
+      return;
+    case EntryPoint::k16:
+      intersect_packets<16, RTCRayHit16>(ctx, scene, er, rtcIntersect16, out);
+      return;
+    case EntryPoint::k1M: {
+      std::vector<RTCRayHit> stream(er.size());
+      for (std::size_t j = 0; j < er.size(); ++j) {
+        auto* rh = reinterpret_cast<RTCRayHitN*>(&stream[j]);
+        put_ray(RTCRayHitN_RayN(rh, 1), 1, 0, er[j], static_cast<unsigned>(j));
+        put_no_hit(RTCRayHitN_HitN(rh, 1), 1, 0);
+      }
+      if (!stream.empty())
+        rtcIntersect1M(scene, &ctx.rtc, stream.data(), static_cast<unsigned>(stream.size()), sizeof(RTCRayHit));
+      for (std::size_t j = 0; j < er.size(); ++j)
+        out[j] = JobOut{stream[j].ray.tfar, stream[j].hit.geomID, stream[j].hit.primID};
+      return;
+    }
+  }
+}
+
+void run_occluded(QueryContext& ctx, RTCScene scene, EntryPoint entry, const std::vector<EmbreeRay>& er,
+                  std::vector<JobOut>& out) {
+  switch (entry) {
+    case EntryPoint::k1:
+      occluded_packets<1, RTCRay>(ctx, scene, er,
+          [](const int*, RTCScene s, RTCIntersectContext* c, RTCRay* p) { rtcOccluded1(s, c, p); }, out);
+      return;
+    case EntryPoint::k4:
+      occluded_packets<4, RTCRay4>(ctx, scene, er, rtcOccluded4, out);
+      return;
+    case EntryPoint::k8:
+      occluded_packets<8, RTCRay8>(ctx, scene, er, rtcOccluded8, out);
+      return;
+    case EntryPoint::k16:
+      occluded_packets<16, RTCRay16>(ctx, scene, er, rtcOccluded16, out);
+      return;
+    case EntryPoint::k1M: {
+      std::vector<RTCRay> stream(er.size());
+      for (std::size_t j = 0; j < er.size(); ++j)
+        put_ray(reinterpret_cast<RTCRayN*>(&stream[j]), 1, 0, er[j], static_cast<unsigned>(j));
+      if (!stream.empty())
+        rtcOccluded1M(scene, &ctx.rtc, stream.data(), static_cast<unsigned>(stream.size()), sizeof(RTCRay));
+      for (std::size_t j = 0; j < er.size(); ++j) out[j].tfar = stream[j].tfar;
+      return;
+    }
+  }
+}
+
+[[noreturn]] void write_back_lost(std::size_t ray, const char* what) {
+  throw std::logic_error("embree oracle: ray " + std::to_string(ray) + ": " + what);
+}
+
+}  // namespace
+
+std::string_view entry_point_name(EntryPoint e) {
+  switch (e) {
+    case EntryPoint::k1: return "1";
+    case EntryPoint::k4: return "4";
+    case EntryPoint::k8: return "8";
+    case EntryPoint::k16: return "16";
+    case EntryPoint::k1M: return "1M";
+  }
+  return "?";
+}
+
+void trace(const EmbreeScene& scene, const RayBatch& rays, const TraceRequest& request, EntryPoint entry,
+           TraceResult& out, TraceStats* stats) {
+  const EmbreeScene::Impl& im = scene.impl();
+  const std::size_t n = rays.size();
+  const Fields f = request.fields;
+  out.hits.reset(rays.padded_size(), f, request.query);
+  out.all.clear();
+
+  std::vector<Ray> original(n);
+  std::vector<std::uint8_t> valid(n, 0);
+  std::vector<Job> jobs;
+  std::vector<EmbreeRay> er;
+  jobs.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    original[i] = rays.get(i);
+    if (!is_valid(original[i])) continue;
+    valid[i] = 1;
+    const auto ray = static_cast<std::uint32_t>(i);
+    if (original[i].tfar >= 0.0f) jobs.push_back(Job{ray, false});
+    if (original[i].tnear < 0.0f) jobs.push_back(Job{ray, true});
+  }
+  for (const Job& j : jobs) er.push_back(embree_ray(original[j.ray], j.backward));
+
+  TraceStats local_stats;
+  std::string error;
+  std::vector<Best> best(n);
+  std::vector<std::uint8_t> occluded(n, 0);
+  std::vector<HitRecord> records;
+  QueryContext ctx;
+  rtcInitIntersectContext(&ctx.rtc);
+  ctx.impl = &im;
+  ctx.rays = &original;
+  ctx.jobs = &jobs;
+  ctx.mode = request.query == Query::kClosest ? Mode::kClosest : request.query == Query::kAny ? Mode::kAny : Mode::kAll;
+  ctx.best = &best;
+  ctx.occluded = &occluded;
+  ctx.records = &records;
+  ctx.stats = stats ? stats : &local_stats;
+  ctx.error = &error;
+  ctx.stats->embree_rays += jobs.size();
+
+  std::vector<JobOut> job_out(jobs.size());
+  if (ctx.mode == Mode::kAny) run_occluded(ctx, im.rtc.get(), entry, er, job_out);
+  else run_intersect(ctx, im.rtc.get(), entry, er, job_out);
+  if (!error.empty()) throw std::runtime_error("embree oracle: " + error);
+  im.rtc.check("rtcIntersect/rtcOccluded");
+
+  // What Embree returned must agree with what the callbacks committed: a lane the callbacks wrote
+  // but Embree did not carry back would be a silently lost hit.
+  if (ctx.mode == Mode::kAny) {
+    std::vector<std::uint8_t> embree_occluded(n, 0);
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      if (job_out[j].tfar == kNegInf) embree_occluded[jobs[j].ray] = 1;
+    for (std::size_t i = 0; i < n; ++i)
+      if (embree_occluded[i] != occluded[i]) write_back_lost(i, "rtcOccluded result disagrees with the callbacks");
+  } else {
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      const Ray& r = original[jobs[j].ray];
+      if (jobs[j].backward || r.tnear < 0.0f) continue;
+      const Best& b = best[jobs[j].ray];
+      const JobOut& o = job_out[j];
+      const bool agrees = b.hit ? (o.geom == b.geom && o.prim == b.prim && o.tfar == b.h.t)
+                                : (o.geom == RTC_INVALID_GEOMETRY_ID && o.tfar == r.tfar);
+      if (!agrees) write_back_lost(jobs[j].ray, "rtcIntersect result disagrees with the callbacks");
+    }
+  }
+
+  HitBuffer& hb = out.hits;
+  for (std::size_t i = 0; i < hb.status.size(); ++i)
+    if (i >= n || !valid[i]) hb.status[i] = kInvalid;
+
+  if (ctx.mode == Mode::kClosest) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid[i] || !best[i].hit) continue;
+      const Best& b = best[i];
+      hb.status[i] = kHit;
+      if (f & kFieldT) {
+        hb.t[i] = b.h.t;
+        hb.t_exit[i] = b.h.t_exit;
+      }
+      if (f & kFieldId) {
+        hb.id[i] = b.id;
+        hb.sub[i] = b.sub;
+      }
+      if (f & kFieldNormal)
+        for (int a = 0; a < 3; ++a) hb.ng[a][i] = b.h.ng[a];
+      if (f & kFieldUV) {
+        hb.u[i] = b.h.u;
+        hb.v[i] = b.h.v;
+      }
+    }
+    return;
+  }
+  if (ctx.mode == Mode::kAny) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (valid[i] && occluded[i]) hb.status[i] = kHit;
+    return;
+  }
+
+  // All and count. A primitive straddling t = 0 is reported by both halves of a split ray (and a
+  // high-quality BVH may show a primitive twice): one primitive has one hit per ray.
+  std::sort(records.begin(), records.end(), [](const HitRecord& a, const HitRecord& b) {
+    return std::tie(a.ray, a.t, a.id, a.sub) < std::tie(b.ray, b.t, b.id, b.sub);
+  });
+  records.erase(std::unique(records.begin(), records.end(),
+                            [](const HitRecord& a, const HitRecord& b) {
+                              return a.ray == b.ray && a.id == b.id && a.sub == b.sub;
+                            }),
+                records.end());
+  for (const HitRecord& r : records) {
+    hb.status[r.ray] = kHit;
+    if (request.query == Query::kCount) ++hb.count[r.ray];
+  }
+  if (request.query == Query::kCount) return;
+  for (HitRecord& r : records) {
+    if (!(f & kFieldT)) r.t = r.t_exit = 0.0f;
+    if (!(f & kFieldId)) r.id = r.sub = -1;
+    if (!(f & kFieldNormal)) r.ng = glm::vec3(0.0f);
+    if (!(f & kFieldUV)) r.u = r.v = 0.0f;
+  }
+  out.all = std::move(records);
+}
+
+}  // namespace isect::embree
