@@ -333,6 +333,8 @@ void append_vec3(std::string& out, const glm::vec3& v, FloatFormat format) {
     if (format == FloatFormat::kHex) out += '"';
     append_float(out, v[i], format);
     if (format == FloatFormat::kHex) out += '"';
+    // "-0" would be read as the JSON integer 0 and lose its sign.
+    else if (v[i] == 0.0f && std::signbit(v[i])) out += ".0";
   }
   out += ']';
 }

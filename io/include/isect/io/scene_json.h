@@ -7,7 +7,8 @@
 //
 // Primitive ids are array indices. A float may be a JSON number or a string holding a decimal or
 // hex float ("0x1.8p+1"); JSON numbers are rounded to float directly from their text (never via
-// double). Strict: unknown or duplicate keys, unknown types, missing fields, wrong array sizes,
+// double); JSON integers are exact or rounded once, and have no negative zero (`-0` reads as +0;
+// write `-0.0` or "-0"). Strict: unknown or duplicate keys, unknown types, missing fields, wrong array sizes,
 // non-finite values, cells outside 1 … 2^20 per axis (or more than 2^31−1 cells in all) and OBB
 // axes (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 are errors.
 // Primitives that are well-formed but degenerate (a box with lo > hi, an OBB with a negative
