@@ -1,1 +1,18 @@
-# Google Benchmark suite; owned by benchmarks/.
+# Google Benchmark suite of the box kernels (isect_benchmarks). Timing helpers, baselines and the
+# workload come from isect::perf; the box kernels are instantiated here once per ISA, in a
+# translation unit compiled with that ISA's flags (the same flags as kernels/CMakeLists.txt).
+set(ISECT_BENCH_ISA_FLAGS_0 "")
+set(ISECT_BENCH_ISA_FLAGS_1 -march=x86-64-v2)
+set(ISECT_BENCH_ISA_FLAGS_2 -march=x86-64-v3)
+set(ISECT_BENCH_ISA_FLAGS_3 -march=x86-64-v4 -mprefer-vector-width=512)
+set(bench_isa_objects)
+foreach(isa RANGE 0 3)
+  add_library(isect_bench_box_${isa} OBJECT box_isa.cpp)
+  target_compile_definitions(isect_bench_box_${isa} PRIVATE ISECT_BENCH_ISA=${isa})
+  target_compile_options(isect_bench_box_${isa} PRIVATE ${ISECT_BENCH_ISA_FLAGS_${isa}})
+  target_link_libraries(isect_bench_box_${isa} PRIVATE isect_perf)
+  list(APPEND bench_isa_objects $<TARGET_OBJECTS:isect_bench_box_${isa}>)
+endforeach()
+
+add_executable(isect_benchmarks main.cpp ${bench_isa_objects})
+target_link_libraries(isect_benchmarks PRIVATE isect_perf isect_dispatch benchmark::benchmark)

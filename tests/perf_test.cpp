@@ -117,8 +117,9 @@ TEST(PerfBaseline, PlainSlabAgreesWithRegisteredRobustKernel) {
       const bool kernel_hit = out.hits.status[i] == kHit;
       ASSERT_EQ(status[i] == 1, kernel_hit)
           << "seed " << seed << " ray " << i << " isa " << isa_name(isa) << ": " << ray_text(rays.get(i));
-      if (kernel_hit)  // both are the entry point; the margin keeps them far from any tie
+      if (kernel_hit) {  // both are the entry point; the margin keeps them far from any tie
         ASSERT_NEAR(t[i], out.hits.t[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+      }
     }
   }
   EXPECT_GT(isas_checked, 0);
@@ -359,7 +360,9 @@ TEST(PerfEmbree, AgreesWithPlainLoopAwayFromBoundary) {
   e.trace(rays, te.data(), se.data());
   for (std::size_t i = 0; i < rays.size(); ++i) {
     ASSERT_EQ(s[i], se[i]) << "seed " << seed << " ray " << i << ": " << ray_text(rays.get(i));
-    if (s[i] == 1) ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+    if (s[i] == 1) {
+      ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+    }
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "isect/aligned.h"
 #include "isect/primitives.h"
@@ -29,8 +30,9 @@ inline constexpr double kBytesPerRay = 8 * 4 + 4 + 4;
 /// entries. `t` may be nullptr (occlusion: only the status is written).
 void plain_slab_rays(const RayBatch& rays, const Box& box, float* t, std::int32_t* status);
 
-/// Boxes in structure-of-arrays form, padded to a multiple of kMaxWidth with degenerate boxes
-/// (lo = 1 > hi = 0 on every axis) that no ray hits.
+/// Boxes in structure-of-arrays form, padded to a multiple of kMaxWidth with boxes at infinity
+/// (lo = hi = +∞) that no ray hits. Not lo > hi: the textbook slab test orders each slab's two
+/// distances, so it would read lo > hi as the box [hi, lo].
 struct BoxArray {
   std::size_t count = 0;
   AlignedVector<float> lo[3], hi[3];
@@ -39,8 +41,8 @@ struct BoxArray {
   explicit BoxArray(std::size_t n) {
     count = n;
     for (int a = 0; a < 3; ++a) {
-      lo[a].assign(padded_count(n), 1.0f);
-      hi[a].assign(padded_count(n), 0.0f);
+      lo[a].assign(padded_count(n), std::numeric_limits<float>::infinity());
+      hi[a].assign(padded_count(n), std::numeric_limits<float>::infinity());
     }
   }
   void set(std::size_t i, const Box& b) {
