@@ -35,6 +35,7 @@ if(ISECT_BUILD_TOOLS)
   add_subdirectory(io)
   add_subdirectory(embree_ref)
   add_subdirectory(campaign)
+  add_subdirectory(perf)
   add_subdirectory(cli)
 endif()
 

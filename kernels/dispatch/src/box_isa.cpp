@@ -2,6 +2,7 @@
 // Compiled once per ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include "jobs.h"
 #include "isect/box.h"
+#include "isect/box_block.h"
 #include "isect/grid.h"
 #include "isect/obb.h"
 
@@ -227,7 +228,12 @@ void box_robust(const Job<Box>& j) { trace_prims<BoxAdapter<BoxRobust>>(j); }
 void obb_fast(const Job<Obb>& j) { trace_prims<ObbAdapter<BoxFast>>(j); }
 void obb_robust(const Job<Obb>& j) { trace_prims<ObbAdapter<BoxRobust>>(j); }
 
-constexpr KernelTable kTable{box_fast, box_robust, obb_fast, obb_robust, trace_grids};
+void block_fast(const Ray& r, const BoxBlockView& b, float* t, std::uint32_t* w) { intersect_block<BoxFast, kK>(r, b, t, w); }
+void block_robust(const Ray& r, const BoxBlockView& b, float* t, std::uint32_t* w) {
+  intersect_block<BoxRobust, kK>(r, b, t, w);
+}
+
+constexpr KernelTable kTable{box_fast, box_robust, obb_fast, obb_robust, trace_grids, block_fast, block_robust};
 
 }  // namespace
 

@@ -313,6 +313,12 @@ const Variant& default_variant(PrimitiveType t) {
   throw std::logic_error("no default variant for a primitive type");
 }
 
+BlockFn box_block_function(bool robust, Isa isa) {
+  if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
+  const KernelTable& t = table(static_cast<int>(isa));
+  return robust ? t.block_robust : t.block_fast;
+}
+
 void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,
                  std::span<const Variant* const> chosen, TraceResult& out) {
   check_request(req);

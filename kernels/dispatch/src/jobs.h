@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "isect/box_block.h"
 #include "isect/grid.h"
 #include "isect/hit.h"
 #include "isect/primitives.h"
@@ -52,6 +53,8 @@ struct KernelTable {
   void (*obb_fast)(const Job<Obb>&);
   void (*obb_robust)(const Job<Obb>&);
   void (*grid_dda)(const Job<Grid>&);
+  void (*block_fast)(const Ray&, const BoxBlockView&, float*, std::uint32_t*);
+  void (*block_robust)(const Ray&, const BoxBlockView&, float*, std::uint32_t*);
 };
 
 /// One table per ISA index (0 scalar, 1 sse4, 2 avx2, 3 avx512), each defined in its own unit.

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "isect/box_block.h"
 #include "isect/hit.h"
 #include "isect/ray.h"
 #include "isect/scene.h"
@@ -80,5 +81,10 @@ const Variant& default_variant(PrimitiveType t);
 /// Throws std::invalid_argument if a chosen variant does not match its type or the ISA is missing.
 void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,
                  std::span<const Variant* const> chosen, TraceResult& out);
+
+/// One ray × M boxes (a BoxBlock), SIMD across boxes at the given ISA: writes t per padded slot and
+/// hit bits (bit m of words[m / 32]). `robust` picks box.slab_robust, else box.slab.
+using BlockFn = void (*)(const Ray&, const BoxBlockView&, float* t, std::uint32_t* hit_words);
+BlockFn box_block_function(bool robust, Isa isa);
 
 }  // namespace isect
