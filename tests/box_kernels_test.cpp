@@ -318,7 +318,7 @@ TEST(GridDda, CellsAgreeWithRobustSlabTestsOverAllCells) {
         glm::vec3 lo{grid_boundary(g, 0, cx), grid_boundary(g, 1, cy), grid_boundary(g, 2, cz)};
         glm::vec3 hi{grid_boundary(g, 0, cx + 1), grid_boundary(g, 1, cy + 1), grid_boundary(g, 2, cz + 1)};
         const glm::vec3 margin = (hi - lo) * 1e-3f;
-        const SingleHit h = intersect_single<BoxFast>(r, Box{lo + margin, hi - margin});
+        const SingleHit h = intersect_single<BoxRobust>(r, Box{lo + margin, hi - margin});
         ASSERT_FALSE(h.hit && h.t_exit - h.t > 1e-3f) << "cell " << c << " crossed but not reported";
       }
     }
