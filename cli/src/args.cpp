@@ -55,7 +55,11 @@ std::string format_help(std::string_view usage, std::string_view description, st
   std::size_t width = 0;
   for (const OptionSpec& s : specs) width = std::max(width, s.name.size() + 1 + s.value_name.size());
   for (const OptionSpec& s : specs) {
-    std::string left = std::string(s.name) + (s.value_name.empty() ? "" : " " + std::string(s.value_name));
+    std::string left(s.name);
+    if (!s.value_name.empty()) {
+      left += ' ';
+      left += s.value_name;
+    }
     left.resize(width, ' ');
     out += "  " + left + "  " + std::string(s.help) + (s.required ? " (required)" : "") + "\n";
   }

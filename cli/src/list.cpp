@@ -28,13 +28,19 @@ std::string yes_no(bool b) { return b ? "yes" : "no"; }
 std::string list_text() {
   std::string out = "ISAs on this CPU:";
   for (Isa isa : kAllIsas)
-    if (isa_supported(isa)) out += " " + std::string(isa_name(isa));
+    if (isa_supported(isa)) {
+      out += ' ';
+      out += isa_name(isa);
+    }
   out += " (best: " + std::string(isa_name(best_isa())) + ")\n";
   if (variants().empty()) return out + "no kernel variants registered\n";
   out += "\n";
   for (const Variant& v : variants()) {
     std::string isas;
-    for (Isa isa : runnable_isas(v)) isas += (isas.empty() ? "" : ",") + std::string(isa_name(isa));
+    for (Isa isa : runnable_isas(v)) {
+      if (!isas.empty()) isas += ',';
+      isas += isa_name(isa);
+    }
     char ulp[32];
     if (v.contract.max_ulp < 0) std::snprintf(ulp, sizeof ulp, "none");
     else std::snprintf(ulp, sizeof ulp, "%g", v.contract.max_ulp);
