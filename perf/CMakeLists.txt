@@ -21,3 +21,7 @@ if(TARGET perf_test)
 else()
   cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL isect_perf_link_test)
 endif()
+
+# Command-line front end of run_bench (the same library `isect bench` calls).
+add_executable(isect_perf_bench tools/perf_bench.cpp)
+target_link_libraries(isect_perf_bench PRIVATE isect_perf)
