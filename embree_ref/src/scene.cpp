@@ -25,6 +25,24 @@ float round_up(const mpq_class& q) {
 bool representable(float x) { return std::fabs(x) < kEmbreeMaxCoordinate; }  // false for NaN too
 bool representable(const glm::vec3& v) { return representable(v.x) && representable(v.y) && representable(v.z); }
 
+// Bounds handed to Embree are the exact bounds padded outward by kBoundsPadding·|x| + kBoundsPaddingAbs.
+// Embree's BVH traversal, even with RTC_SCENE_FLAG_ROBUST, skips a node when the ray lies in one of
+// its planes with a zero direction component on that axis, and its packet paths (4/8/16, 1M) skip
+// a node whose entry equals tfar (both frozen in tests/embree_ref_test.cpp). With padding, no point
+// of a primitive lies on a node plane, so neither case can skip a primitive the segment touches;
+// the callbacks still decide on the exact primitive.
+float pad_down(float x) { return x - (std::fabs(x) * kBoundsPadding + kBoundsPaddingAbs); }
+float pad_up(float x) { return x + (std::fabs(x) * kBoundsPadding + kBoundsPaddingAbs); }
+
+RTCBounds padded(float lx, float ly, float lz, float ux, float uy, float uz) {
+  return RTCBounds{pad_down(lx), pad_down(ly), pad_down(lz), 0.0f, pad_up(ux), pad_up(uy), pad_up(uz), 0.0f};
+}
+RTCBounds box_bounds(const Box& b) { return padded(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z); }
+bool representable(const RTCBounds& r) {
+  return representable(glm::vec3(r.lower_x, r.lower_y, r.lower_z)) &&
+         representable(glm::vec3(r.upper_x, r.upper_y, r.upper_z));
+}
+
 // The axis-aligned bounds of { p : |a_i·(p − c)| ≤ h_i } exactly: with A the matrix of rows a_i,
 // p = c + A⁻¹q for |q_i| ≤ h_i, so the half-extent on axis r is Σ_c |A⁻¹[r][c]|·h_c.
 // False when A is singular (the set is an unbounded prism).
@@ -46,14 +64,12 @@ bool obb_bounds(const Obb& b, RTCBounds& out) {
     lo[r] = round_down(center - ext);
     hi[r] = round_up(center + ext);
   }
-  out = RTCBounds{lo[0], lo[1], lo[2], 0.0f, hi[0], hi[1], hi[2], 0.0f};
+  out = padded(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
   return true;
 }
 
 // Bounds Embree ignores (lower > upper: RTC_GEOMETRY_TYPE_USER(3)), for primitives left out.
 constexpr RTCBounds kEmptyBounds{1.0f, 1.0f, 1.0f, 0.0f, -1.0f, -1.0f, -1.0f, 0.0f};
-
-RTCBounds box_bounds(const Box& b) { return RTCBounds{b.lo.x, b.lo.y, b.lo.z, 0.0f, b.hi.x, b.hi.y, b.hi.z, 0.0f}; }
 
 void bounds_fn(const RTCBoundsFunctionArguments* args) {
   const auto* gd = static_cast<const GeomData*>(args->geometryUserPtr);
@@ -142,7 +158,7 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
     const Box& b = scene.boxes.items[i];
     if (is_degenerate(b)) {
       skip[0][i] = 1;
-    } else if (!representable(b.lo) || !representable(b.hi)) {
+    } else if (!representable(box_bounds(b))) {
       skip[0][i] = 1;
       leave_out(PrimitiveType::kBox, i, scene.boxes.ids[i], "bounds exceed Embree's 1.844e18 range");
     }
@@ -157,9 +173,7 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       skip[1][i] = 1;
       leave_out(PrimitiveType::kObb, i, scene.obbs.ids[i], "axes are linearly dependent: the OBB is unbounded");
     } else {
-      const RTCBounds& r = obb_bounds[i];
-      if (!representable(glm::vec3(r.lower_x, r.lower_y, r.lower_z)) ||
-          !representable(glm::vec3(r.upper_x, r.upper_y, r.upper_z))) {
+      if (!representable(obb_bounds[i])) {
         skip[1][i] = 1;
         leave_out(PrimitiveType::kObb, i, scene.obbs.ids[i], "bounds exceed Embree's 1.844e18 range");
       }
@@ -173,7 +187,7 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
                                                 : std::int64_t{g.cells.x} * std::int64_t{g.cells.y} * g.cells.z;
     if (is_degenerate(g)) {
       skip[2][i] = 1;
-    } else if (!representable(g.lo) || !representable(g.hi)) {
+    } else if (!representable(box_bounds(Box{g.lo, g.hi}))) {
       skip[2][i] = 1;
       leave_out(PrimitiveType::kGrid, i, scene.grids.ids[i], "bounds exceed Embree's 1.844e18 range");
     } else if (cells > kMaxGridCells || cell_offset.back() + cells > std::int64_t{1} << 31) {

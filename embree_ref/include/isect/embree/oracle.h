@@ -11,6 +11,8 @@
 //     t in the closed interval [tnear, current tfar]; equal t is broken by (id, sub) like the library;
 //   * Embree's segments start at 0: a ray with tnear < 0 is traced as two exact Embree rays, the
 //     forward part [max(tnear, 0), tfar] and the reversed part (−dir) [max(−tfar, 0), −tnear];
+//   * bounds given to Embree are padded outward (kBoundsPadding), so Embree's culling never decides
+//     a boundary case: the callbacks decide on the exact primitive;
 //   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds, unbounded OBBs,
 //     grids with too many cells) are left out and listed in EmbreeScene::unrepresentable();
 //   * RTC_SCENE_FLAG_ROBUST by default (BuildOptions::robust);
@@ -71,6 +73,10 @@ const CallbackTable& robust_kernel_callbacks();
 /// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than
 /// 1.844E18f" are dropped). Bounds reaching it are reported unrepresentable.
 inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
+/// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
+/// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
+inline constexpr float kBoundsPadding = 0x1p-20f;
+inline constexpr float kBoundsPaddingAbs = 0x1p-100f;
 /// Most grid cells the oracle turns into user primitives (one BVH leaf each).
 inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 
