@@ -1,7 +1,8 @@
 // isect/io/error.h — the one exception type every reader throws for bad input.
 //
 // what() is always a single line that starts with the place: `FILE:LINE: message` for text
-// formats, `FILE:LINE:COLUMN: message` for JSON syntax errors, and `FILE: primitives[3].hi: message`
+// formats, `FILE:LINE:COLUMN: message` for JSON syntax errors (the column of the last character read, i.e. the end
+// of the offending token), and `FILE: primitives[3].hi: message`
 // for a JSON value that parses but is wrong. Callers print it as is.
 #pragma once
 
