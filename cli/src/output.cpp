@@ -63,8 +63,11 @@ void write_output(const std::optional<std::string_view>& path, const std::string
 
 Progress::Progress() : tty_(::isatty(STDERR_FILENO) == 1) {}
 
-Progress::~Progress() {
+Progress::~Progress() { clear(); }
+
+void Progress::clear() {
   if (tty_ && shown_) std::fputs("\r\033[K", stderr);
+  shown_ = false;
 }
 
 void Progress::step(std::string_view message) {

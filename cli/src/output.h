@@ -18,6 +18,8 @@ class Progress {
   Progress();
   ~Progress();
   void step(std::string_view message);
+  /// Erases the status line (before anything is written to a terminal stdout).
+  void clear();
 
  private:
   bool tty_;

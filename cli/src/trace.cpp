@@ -159,6 +159,7 @@ int run_trace(const Args& args) {
   for (const Variant* v : used) out.kernels.emplace_back(v->name);
   progress.step("writing results");
   const std::string text = format == "json" ? io::format_trace_json(rays, result, out) : io::format_trace_csv(rays, result, out);
+  progress.clear();
   write_output(args.value("--out"), text);
   return kExitOk;
 }

@@ -133,6 +133,7 @@ void json_float(std::string& out, float v, FloatFormat f) {
   if (as_string) out += '"';
 }
 
+// Members of one hit, each written as ", name: value".
 void json_fields(std::string& out, const HitView& h, const OutputOptions& o) {
   if (o.fields & kFieldT) {
     out += ", \"t\": ";
@@ -239,11 +240,10 @@ std::string format_trace_json(const RayBatch& rays, const TraceResult& result, c
       bool any = false;
       for (; k < result.all.size() && result.all[k].ray == i; ++k) {
         if (s == kInvalid) continue;
+        std::string members;
+        json_fields(members, view_of(result.all[k]), o);
         hits += any ? ", {" : "{";
-        const HitView h = view_of(result.all[k]);
-        json_fields(hits, h, o);
-        // json_fields starts every member with ", ".
-        hits.erase(hits.rfind('{') + 1, 2);
+        hits.append(members, members.empty() ? 0 : 2);  // drop the leading ", "
         hits += "}";
         any = true;
       }
