@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -736,7 +736,10 @@ TEST(ReferenceSpeed, ReportsMicrosecondsPerCall) {
     boxes.push_back(s.box(4));
     rays.push_back(s.ray(4, boxes.back()));
   }
-  using Clock = std::chrono::steady_clock;
+  // Process CPU time: the build machine is shared, so wall time would measure the neighbours.
+  struct Clock {
+    static double now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+  };
   int hits = 0;
   auto t0 = Clock::now();
   for (std::size_t i = 0; i < rays.size(); ++i) hits += ref::box(rays[i], boxes[i]).status == kHit;
@@ -749,7 +752,7 @@ TEST(ReferenceSpeed, ReportsMicrosecondsPerCall) {
   for (std::size_t i = 0; i < rays.size(); ++i) visited += ref::grid_cells(rays[i], g).size();
   auto t3 = Clock::now();
   const double n = static_cast<double>(rays.size());
-  auto us = [&](auto a, auto b) { return std::chrono::duration<double, std::micro>(b - a).count() / n; };
+  auto us = [&](double a, double b) { return (b - a) * 1e6 / n; };
   std::printf("reference speed: box %.2f us/call, obb %.2f us/call, grid 8x8x8 %.2f us/call (%.2f cells/ray)\n",
               us(t0, t1), us(t1, t2), us(t2, t3), static_cast<double>(visited) / n);
   EXPECT_GT(hits, 0);

@@ -41,9 +41,11 @@ struct Frac {
 };
 
 int cmp(const Frac& a, const Frac& b) {
-  const mpz_class l = a.n * b.d;
-  const mpz_class r = b.n * a.d;
-  return ::cmp(l, r);
+  // Scratch integers reused across calls: the comparison is the hot path and GMP allocation dominates.
+  thread_local mpz_class l, r;
+  mpz_mul(l.get_mpz_t(), a.n.get_mpz_t(), b.d.get_mpz_t());
+  mpz_mul(r.get_mpz_t(), b.n.get_mpz_t(), a.d.get_mpz_t());
+  return mpz_cmp(l.get_mpz_t(), r.get_mpz_t());
 }
 
 Frac from_float(float t) { return {fixed(t), kS()}; }
@@ -298,7 +300,11 @@ struct GridAxis {
   /// Compares the coordinate o + t·d at t = f with the float value b: sign(x − b).
   int compare_at(const Frac& f, float b) const {
     // x − b = ((o − b)·D + N·d) / D with D > 0.
-    const mpz_class v = (fo - fixed(b)) * f.d + f.n * fd;
+    thread_local mpz_class v, w;
+    v = fo - fixed(b);
+    mpz_mul(v.get_mpz_t(), v.get_mpz_t(), f.d.get_mpz_t());
+    mpz_mul(w.get_mpz_t(), f.n.get_mpz_t(), fd.get_mpz_t());
+    mpz_add(v.get_mpz_t(), v.get_mpz_t(), w.get_mpz_t());
     return sgn(v);
   }
 
