@@ -88,16 +88,24 @@ ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundarie
   while (any(active)) {
     s.active = active;
     s.cell = c[0] + c[1] * nx + c[2] * nxy;
-    s.t_exit = min(t_next[0], min(t_next[1], min(t_next[2], t_end)));
+    // Never a reversed piece: where the robust clip accepted a segment that only touches the grid
+    // within its error margin, boundary crossings can fall before the entry point.
+    s.t_exit = max(min(t_next[0], min(t_next[1], min(t_next[2], t_end))), s.t_enter);
     if (!emit(static_cast<const GridStep<K>&>(s))) return;
     // Step every axis whose boundary is crossed at t_exit (ties step together).
+    // At the end of the segment a step out of the grid is not taken: the end point belongs to the
+    // outermost column, so the other tied axes still move it into a (single-point) piece.
+    const vbool<K> at_end = s.t_exit == t_end;
     vbool<K> stepped[3];
     vbool<K> any_step = splat_mask<K>(false);
     vbool<K> inside = active;
     for (int a = 0; a < 3; ++a) {
       stepped[a] = active & (t_next[a] == s.t_exit) & (t_next[a] <= t_end);
+      const I moved = c[a] + step[a];
+      const vbool<K> leaves = (moved < I(0)) | (I(gb.n[a]) < moved + I(1));
+      stepped[a] = stepped[a] & !(leaves & at_end);
       any_step = any_step | stepped[a];
-      c[a] = select(stepped[a], c[a] + step[a], c[a]);
+      c[a] = select(stepped[a], moved, c[a]);
       inside = inside & (I(-1) < c[a]) & (c[a] < I(gb.n[a]));
     }
     for (int a = 0; a < 3; ++a) {
