@@ -206,6 +206,21 @@ TEST_F(Cli, AllQueryListsEveryHitSortedByT) {
             "5,hit,4,6,0\n");
 }
 
+TEST_F(Cli, GridCellsAreReportedAsSubIndices) {
+  // Cells 0 and 1 of a 1x1x2 grid span z 6–7 and 7–8: t 11–12 and 12–13 from z = -5.
+  write_file(dir_ / "grid.json", R"({"primitives": [
+      {"type": "box", "lo": [-1, -1, -1], "hi": [1, 1, 1]},
+      {"type": "grid", "lo": [-1, -1, 6], "hi": [1, 1, 8], "cells": [1, 1, 2]}]})");
+  write_file(dir_ / "one.csv", "0.25,0.25,-5,0,0,1\n");
+  const CliRun r = run({"trace", "--scene", path("grid.json"), "--rays", path("one.csv"), "--query", "all"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "ray,status,t,t_exit,id,sub\n"
+            "0,hit,4,6,0,-1\n"
+            "0,hit,11,12,1,0\n"
+            "0,hit,12,13,1,1\n");
+}
+
 TEST_F(Cli, CountAndAnyQueries) {
   EXPECT_EQ(trace({"--query", "count"}),
             "ray,status,count\n0,hit,2\n1,miss,0\n2,invalid,\n3,hit,1\n4,hit,2\n5,hit,1\n");
