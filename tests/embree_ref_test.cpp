@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <xmmintrin.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
@@ -352,6 +354,364 @@ TEST(EmbreeOracle, NegativeTnearCoversTheSegmentBehindTheOrigin) {
     }
     const TraceResult any = run(es, batch_of(rays), Query::kAny, e);
     for (std::size_t i = 0; i < rays.size(); ++i) EXPECT_EQ(any.hits.status[i], r.hits.status[i]);
+  }
+}
+
+// Frozen: without padded bounds Embree (robust or not, every entry point) skipped the box for a ray
+// lying in its face plane x = 1 with dir.x = 0, and the packet paths (8, 1M) skipped it for a
+// segment ending exactly on its entry face. Box 0 is the unit box; the others only make a BVH.
+TEST(EmbreeOracle, FrozenCullingCasesAreHit) {
+  Scene s;
+  s.add(Box{{0, 0, 0}, {1, 1, 1}});
+  for (int i = 1; i < 40; ++i) s.add(Box{glm::vec3(10.0f * i), glm::vec3(10.0f * i + 1)});
+  const std::vector<Ray> rays = {
+      make_ray({0x1p-1f, 0x1p-1f, -0x1p+1f}, {0, 0, 1}, 0, 0x1p+1f),  // ends on the entry face, t = 2
+      make_ray({0x1p+0f, 0x1p-1f, -0x1p+1f}, {0, 0, 1}),               // in the face plane x = 1
+      make_ray({0x1p+0f, 0x1p+0f, -0x1p+1f}, {0, 0, 1}),               // along the edge x = y = 1
+      make_ray({0x1p-1f, 0x1p-1f, 0x1p+0f}, {0, 0, 1}, 0, 0),          // a point on the top face
+      make_ray({0x1p+0f, 0x1p+0f, 0x1p+0f}, {1, 1, 1}),                // leaves from the corner
+  };
+  for (bool robust : {true, false}) {
+    const embree::EmbreeScene es(device(), s, embree::reference_callbacks(), embree::BuildOptions{robust});
+    for (EntryPoint e : kAllEntryPoints) {
+      const TraceResult r = run(es, batch_of(rays), Query::kClosest, e);
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        EXPECT_EQ(r.hits.status[i], kHit) << "robust " << robust << " entry " << embree::entry_point_name(e) << " "
+                                          << describe(rays[i]);
+        EXPECT_EQ(r.hits.id[i], 0);
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Random rays: every entry point against every other, and against brute force
+
+constexpr std::uint64_t kSceneSeed = 0x5eed0001;
+constexpr std::uint64_t kRaySeed = 0x5eed0002;
+constexpr std::size_t kRandomRays = 10000;
+
+TEST(EmbreeOracle, EveryEntryPointGivesIdenticalResults) {
+  const Scene s = random_scene(kSceneSeed);
+  const std::vector<Ray> rays = random_rays(kRaySeed, kRandomRays);
+  const RayBatch batch = batch_of(rays);
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  ASSERT_TRUE(es.unrepresentable().empty());
+
+  const TraceResult closest1 = run(es, batch, Query::kClosest, EntryPoint::k1);
+  const TraceResult any1 = run(es, batch, Query::kAny, EntryPoint::k1);
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    hits += closest1.hits.status[i] == kHit;
+    ASSERT_EQ(any1.hits.status[i], closest1.hits.status[i]) << "seed " << kRaySeed << " ray " << i << " "
+                                                            << describe(rays[i]);
+  }
+  // The scene and rays are built so that both outcomes are common.
+  EXPECT_GT(hits, rays.size() / 5);
+  EXPECT_LT(hits, rays.size() * 4 / 5);
+
+  for (EntryPoint e : kAllEntryPoints) {
+    embree::TraceStats stats;
+    const TraceResult c = run(es, batch, Query::kClosest, e, &stats);
+    long d = first_difference(c.hits, closest1.hits, rays.size());
+    EXPECT_EQ(d, -1) << "entry " << embree::entry_point_name(e) << " seed " << kRaySeed << " ray " << d << " "
+                     << (d >= 0 ? describe(rays[d]) : "");
+    const TraceResult a = run(es, batch, Query::kAny, e, &stats);
+    d = first_difference(a.hits, any1.hits, rays.size());
+    EXPECT_EQ(d, -1) << "occluded, entry " << embree::entry_point_name(e) << " seed " << kRaySeed << " ray " << d
+                     << " " << (d >= 0 ? describe(rays[d]) : "");
+    // The packet entry points really hand packets to the callbacks (a callback that only read lane 0
+    // would lose hits here; see SingleLaneCallbackLosesPacketHits).
+    std::uint64_t wide = 0;
+    for (int w = 2; w <= 16; ++w) wide += stats.calls_by_width[w];
+    if (e == EntryPoint::k1) EXPECT_EQ(wide, 0u);
+    if (e == EntryPoint::k4) EXPECT_GT(stats.calls_by_width[4], 0u);
+    if (e == EntryPoint::k8) EXPECT_GT(stats.calls_by_width[8], 0u);
+    if (e == EntryPoint::k16) EXPECT_GT(stats.calls_by_width[16], 0u);
+  }
+}
+
+TEST(EmbreeOracle, ClosestAndAllHitsEqualBruteForce) {
+  const Scene s = random_scene(kSceneSeed);
+  const std::vector<Ray> rays = random_rays(kRaySeed, kRandomRays);
+  const RayBatch batch = batch_of(rays);
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  const TraceResult closest = run(es, batch, Query::kClosest, EntryPoint::k16);
+  const TraceResult count = run(es, batch, Query::kCount, EntryPoint::k1M);
+  const auto all16 = per_ray(run(es, batch, Query::kAll, EntryPoint::k16), rays.size());
+  const auto all1 = per_ray(run(es, batch, Query::kAll, EntryPoint::k1), rays.size());
+  std::size_t records = 0, failures = 0;
+  for (std::size_t i = 0; i < rays.size() && failures < 5; ++i) {
+    const std::vector<HitRecord> bf = brute_force_hits(s, rays[i], static_cast<std::uint32_t>(i));
+    records += bf.size();
+    const std::string where = "seed " + std::to_string(kRaySeed) + " ray " + std::to_string(i) + " " + describe(rays[i]);
+    bool ok = closest.hits.status[i] == (bf.empty() ? kMiss : kHit) && count.hits.count[i] == static_cast<int>(bf.size());
+    if (ok && !bf.empty())
+      ok = closest.hits.id[i] == bf[0].id && closest.hits.sub[i] == bf[0].sub && closest.hits.t[i] == bf[0].t &&
+           closest.hits.t_exit[i] == bf[0].t_exit && closest.hits.ng[0][i] == bf[0].ng.x &&
+           closest.hits.ng[1][i] == bf[0].ng.y && closest.hits.ng[2][i] == bf[0].ng.z && closest.hits.u[i] == bf[0].u &&
+           closest.hits.v[i] == bf[0].v;
+    for (const auto* list : {&all16[i], &all1[i]}) {
+      ok = ok && list->size() == bf.size();
+      for (std::size_t k = 0; ok && k < bf.size(); ++k) ok = same_record((*list)[k], bf[k]);
+    }
+    if (!ok) {
+      ++failures;
+      ADD_FAILURE() << where << ": oracle " << all16[i].size() << " hits, brute force " << bf.size()
+                    << (bf.empty() ? "" : ", first " + describe(bf[0]));
+    }
+  }
+  EXPECT_GT(records, rays.size());  // the lists are not trivially empty
+}
+
+TEST(EmbreeOracle, FastFlagNeverInventsHits) {
+  // RTC_SCENE_FLAG_NONE may only lose candidates: every hit it reports is a brute-force hit.
+  const Scene s = random_scene(kSceneSeed);
+  const std::vector<Ray> rays = random_rays(kRaySeed + 1, 2000);
+  const embree::EmbreeScene fast(device(), s, embree::reference_callbacks(), embree::BuildOptions{false});
+  const auto all = per_ray(run(fast, batch_of(rays), Query::kAll, EntryPoint::k8), rays.size());
+  std::size_t lost = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const std::vector<HitRecord> bf = brute_force_hits(s, rays[i], static_cast<std::uint32_t>(i));
+    for (const HitRecord& h : all[i])
+      EXPECT_TRUE(std::any_of(bf.begin(), bf.end(), [&](const HitRecord& b) { return same_record(b, h); }))
+          << "seed " << kRaySeed + 1 << " " << describe(rays[i]) << " " << describe(h);
+    lost += bf.size() - std::min(bf.size(), all[i].size());
+  }
+  std::printf("fast flag: %zu brute-force hits not reported on %zu rays\n", lost, rays.size());
+}
+
+TEST(EmbreeOracle, PacketEntryPointsHandPacketsToTheCallbacks) {
+  // 16 parallel rays through one box: under rtcIntersect16 Embree hands the callback a packet of 16,
+  // so a callback that handled only lane 0 would report 1 hit instead of 16.
+  std::vector<Ray> rays;
+  for (int i = 0; i < 16; ++i) rays.push_back(make_ray({-0.9f + 0.1f * static_cast<float>(i), 0, -5}, {0, 0, 1}));
+  // The oracle's callbacks on the same box and rays find all 16 at every entry point.
+  Scene s;
+  s.add(Box{{-1, -1, -1}, {1, 1, 1}});
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  for (EntryPoint e : kAllEntryPoints) {
+    embree::TraceStats stats;
+    const TraceResult r = run(es, batch_of(rays), Query::kClosest, e, &stats);
+    EXPECT_EQ(std::count(r.hits.status.begin(), r.hits.status.begin() + 16, kHit), 16)
+        << "entry " << embree::entry_point_name(e);
+    if (e == EntryPoint::k16) EXPECT_EQ(stats.calls_by_width[16], 1u);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Grids, OBBs
+
+TEST(EmbreeOracle, GridCellsReportGridAndCell) {
+  Scene s;
+  s.add(Box{{-10, -10, -10}, {-9, -9, -9}});            // id 0, elsewhere
+  const std::int32_t gid = s.add(Grid{{0, 0, 0}, {4, 4, 4}, {4, 4, 4}});  // id 1, unit cells
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  // Along +x through the centres of row y = 2, z = 1: cells x = 0 … 3, sub = x + 4·(2 + 4·1) = x + 24,
+  // entered at t = 1 + x from x = −1.
+  const std::vector<Ray> rays = {make_ray({-1, 2.5f, 1.5f}, {1, 0, 0})};
+  for (EntryPoint e : kAllEntryPoints) {
+    const TraceResult c = run(es, batch_of(rays), Query::kClosest, e);
+    EXPECT_EQ(c.hits.id[0], gid);
+    EXPECT_EQ(c.hits.sub[0], 24);
+    EXPECT_EQ(c.hits.t[0], 1.0f);
+    EXPECT_EQ(c.hits.t_exit[0], 2.0f);
+    EXPECT_EQ(c.hits.ng[0][0], -1.0f);
+    const TraceResult all = run(es, batch_of(rays), Query::kAll, e);
+    ASSERT_EQ(all.all.size(), 4u);
+    for (int x = 0; x < 4; ++x) {
+      EXPECT_EQ(all.all[x].id, gid);
+      EXPECT_EQ(all.all[x].sub, x + 24);
+      EXPECT_EQ(all.all[x].t, 1.0f + static_cast<float>(x));
+    }
+  }
+}
+
+TEST(EmbreeOracle, ObbsMatchTheirAxisAlignedTwin) {
+  // An OBB whose axes are the permuted unit vectors (y, z, x) with half (1, 2, 3) is the box
+  // x ∈ [−3, 3], y ∈ [−1, 1], z ∈ [−2, 2] around its centre: same hits, same t.
+  Scene obb_scene, box_scene;
+  Obb o;
+  o.center = {1, 2, 3};
+  o.half = {1, 2, 3};
+  o.axes = glm::mat3(glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(1, 0, 0));
+  obb_scene.add(o);
+  box_scene.add(Box{{-2, 1, 1}, {4, 3, 5}});
+  // A 45° OBB about z: its corner (1 + √2·…) is outside the unpadded AABB of its half-extents, so
+  // the exact bounds matter.
+  Obb r;
+  r.center = {20, 0, 0};
+  r.half = {1, 1, 1};
+  const float c = 0x1.6a09e6p-1f;  // ≈ √2/2
+  r.axes = glm::mat3(glm::vec3(c, c, 0), glm::vec3(-c, c, 0), glm::vec3(0, 0, 1));
+  obb_scene.add(r);
+  const embree::EmbreeScene eo(device(), obb_scene, embree::reference_callbacks());
+  const embree::EmbreeScene eb(device(), box_scene, embree::reference_callbacks());
+  const std::vector<Ray> rays = random_rays(7, 2000);
+  const TraceResult ro = run(eo, batch_of(rays), Query::kClosest, EntryPoint::k8);
+  const TraceResult rb = run(eb, batch_of(rays), Query::kClosest, EntryPoint::k8);
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const ref::ExactHit e = ref::obb(rays[i], r);
+    if (e.status == kHit && ro.hits.id[i] == 1) continue;  // the rotated one, checked below
+    hits += rb.hits.status[i] == kHit;
+    EXPECT_EQ(ro.hits.status[i], rb.hits.status[i]) << "seed 7 " << describe(rays[i]);
+    if (rb.hits.status[i] == kHit) EXPECT_EQ(ro.hits.t[i], rb.hits.t[i]) << "seed 7 " << describe(rays[i]);
+  }
+  EXPECT_GT(hits, 10u);
+  // Rays aimed at the rotated OBB's corners (20 ± √2, 0, z) along −x and +x graze a vertex.
+  const std::vector<Ray> corner = {make_ray({30, 0, 0.5f}, {-1, 0, 0}), make_ray({10, 0, 0.5f}, {1, 0, 0}),
+                                   make_ray({20, 10, 0.5f}, {0, -1, 0})};
+  for (EntryPoint e : kAllEntryPoints) {
+    const TraceResult t = run(eo, batch_of(corner), Query::kClosest, e);
+    for (std::size_t i = 0; i < corner.size(); ++i) {
+      const ref::ExactHit x = ref::obb(corner[i], r);
+      ASSERT_EQ(x.status, kHit);
+      EXPECT_EQ(t.hits.status[i], kHit) << describe(corner[i]);
+      EXPECT_EQ(t.hits.id[i], 1);
+      EXPECT_EQ(t.hits.t[i], x.t);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Unrepresentable primitives, invalid rays
+
+TEST(EmbreeOracle, UnrepresentablePrimitivesAreListedNotTraced) {
+  Scene s;
+  s.add(Box{{0, 0, 0}, {1, 1, 1}});                      // 0: fine
+  s.add(Box{{0, 0, 2e19f}, {1, 1, 3e19f}});              // 1: beyond 1.844e18
+  s.add(Box{{2, 0, 0}, {1, 1, 1}});                      // 2: degenerate (lo > hi): missed, not listed
+  Obb flat;                                               // 3: axes 0 and 1 parallel: unbounded prism
+  flat.axes = glm::mat3(glm::vec3(1, 0, 0), glm::vec3(2, 0, 0), glm::vec3(0, 0, 1));
+  s.add(flat);
+  Obb far;                                                // 4: bounds reach 1.9e18
+  far.center = {0, 0, 1.8e18f};
+  far.half = {1, 1, 1e17f};
+  s.add(far);
+  s.add(Grid{{0, 0, 10}, {1, 1, 11}, {512, 512, 128}});  // 5: 2^25 cells
+  s.add(Grid{{0, 0, 20}, {1, 1, 21}, {2, 2, 2}});        // 6: fine
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  std::vector<std::int32_t> ids;
+  for (const embree::Unrepresentable& u : es.unrepresentable()) {
+    ids.push_back(u.id);
+    EXPECT_FALSE(u.reason.empty());
+  }
+  EXPECT_EQ(ids, (std::vector<std::int32_t>{1, 3, 4, 5}));
+  ASSERT_EQ(es.unrepresentable().size(), 4u);
+  EXPECT_EQ(es.unrepresentable()[0].type, PrimitiveType::kBox);
+  EXPECT_EQ(es.unrepresentable()[1].type, PrimitiveType::kObb);
+  EXPECT_EQ(es.unrepresentable()[3].type, PrimitiveType::kGrid);
+  EXPECT_EQ(es.unrepresentable()[3].index, 0);
+
+  // Up the column x = y = 0.5 the exact reference hits 0, 1, 3 (the prism contains the line), 4, 5
+  // and grid 6; the oracle reports only what Embree holds: box 0 and grid 6, whose 8 cells all touch
+  // the line x = y = 0.5 (it runs along their shared edge).
+  const std::vector<Ray> rays = {make_ray({0.5f, 0.5f, -1}, {0, 0, 1})};
+  for (EntryPoint e : kAllEntryPoints) {
+    const TraceResult all = run(es, batch_of(rays), Query::kAll, e);
+    std::vector<std::int32_t> got;
+    for (const HitRecord& h : all.all) got.push_back(h.id);
+    EXPECT_EQ(got, (std::vector<std::int32_t>{0, 6, 6, 6, 6, 6, 6, 6, 6})) << "entry " << embree::entry_point_name(e);
+  }
+}
+
+TEST(EmbreeOracle, InvalidRaysAreNotTraced) {
+  const Scene s = column_scene();
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const std::vector<Ray> rays = {
+      make_ray({nan, 0.5f, 0}, {0, 0, 1}),              // NaN origin
+      make_ray({0.5f, 0.5f, 0}, {0, 0, 1}, 0, inf),     // infinite tfar
+      make_ray({0.5f, 0.5f, 0}, {0, 0, 1}, 3, 2),       // tnear > tfar
+      make_ray({0.5f, 0.5f, 0}, {0, inf, 1}),           // infinite direction
+      make_ray({0.5f, 0.5f, 0}, {0, 0, 1}),             // valid: box 1 at t = 2
+  };
+  const RayBatch batch = batch_of(rays);
+  for (EntryPoint e : kAllEntryPoints) {
+    for (Query q : {Query::kClosest, Query::kAny, Query::kAll, Query::kCount}) {
+      const TraceResult r = run(es, batch, q, e);
+      for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(r.hits.status[i], kInvalid) << "ray " << i;
+      EXPECT_EQ(r.hits.status[4], kHit);
+      for (std::size_t i = rays.size(); i < batch.padded_size(); ++i) EXPECT_EQ(r.hits.status[i], kInvalid);
+      for (const HitRecord& h : r.all) EXPECT_EQ(h.ray, 4u);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FTZ/DAZ
+
+TEST(EmbreeFtzDaz, ScopeSetsAndRestoresMxcsr) {
+  const unsigned before = _mm_getcsr();
+  {
+    embree::ScopedFtzDaz scope;
+    EXPECT_TRUE(embree::ftz_daz_enabled());
+    EXPECT_EQ(scope.saved(), before);
+  }
+  EXPECT_EQ(_mm_getcsr(), before);
+}
+
+TEST(EmbreeFtzDaz, NoSubnormalsNoDifference) {
+  const Scene s = random_scene(kSceneSeed);
+  const std::vector<Ray> rays = random_rays(kRaySeed + 2, 3000);
+  const RayBatch batch = batch_of(rays);
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  for (EntryPoint e : {EntryPoint::k1, EntryPoint::k16, EntryPoint::k1M}) {
+    const TraceResult plain = run(es, batch, Query::kClosest, e);
+    const TraceResult plain_all = run(es, batch, Query::kAll, e);
+    TraceResult ftz, ftz_all;
+    {
+      embree::ScopedFtzDaz scope;
+      ftz = run(es, batch, Query::kClosest, e);
+      ftz_all = run(es, batch, Query::kAll, e);
+    }
+    const long d = first_difference(plain.hits, ftz.hits, rays.size());
+    EXPECT_EQ(d, -1) << "seed " << kRaySeed + 2 << " " << (d >= 0 ? describe(rays[d]) : "");
+    ASSERT_EQ(plain_all.all.size(), ftz_all.all.size());
+    for (std::size_t k = 0; k < plain_all.all.size(); ++k) EXPECT_TRUE(same_record(plain_all.all[k], ftz_all.all[k]));
+  }
+}
+
+TEST(EmbreeFtzDaz, SubnormalInputsShowWhatChanges) {
+  // Subnormal coordinates in boxes and rays. The reference reads every float exactly, whatever
+  // MXCSR says, so each difference between the two runs is printed; the test asserts the
+  // documented outcome (docs/embree.md) rather than hiding it.
+  Scene s;
+  s.add(Box{{0x1p-140f, 0, 0}, {1, 1, 1}});           // 0: lo.x subnormal
+  s.add(Box{{-1, -1, 3}, {-0x1p-135f, 1, 4}});        // 1: hi.x = −subnormal
+  s.add(Box{{0x1p-149f, 0x1p-149f, 6}, {0x1p-148f, 0x1p-148f, 7}});  // 2: a subnormal-sized box
+  const std::vector<Ray> rays = {
+      make_ray({0, 0.5f, -1}, {0, 0, 1}),                    // 0: x = 0 just misses box 0 (lo.x > 0)
+      make_ray({0x1p-140f, 0.5f, -1}, {0, 0, 1}),            // 1: on box 0's face x = 2^-140
+      make_ray({-0x1p-136f, 0.5f, 2}, {0, 0, 1}),            // 2: x = −2^-136 > hi.x = −2^-135: misses box 1
+      make_ray({0, 0.5f, 2}, {0, 0, 1}),                     // 3: x = 0 > hi.x: misses box 1
+      make_ray({0x1.8p-149f, 0x1.8p-149f, 5}, {0, 0, 1}),    // 4: through box 2
+      make_ray({0.5f, 0.5f, -1}, {0x1p-130f, 0, 1}),         // 5: subnormal direction (read as 0 anyway)
+  };
+  const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+  for (EntryPoint e : {EntryPoint::k1, EntryPoint::k16}) {
+    const TraceResult plain = run(es, batch_of(rays), Query::kClosest, e);
+    TraceResult ftz;
+    {
+      embree::ScopedFtzDaz scope;
+      ftz = run(es, batch_of(rays), Query::kClosest, e);
+    }
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const std::vector<HitRecord> bf = brute_force_hits(s, rays[i], static_cast<std::uint32_t>(i));
+      // Without FTZ/DAZ the oracle is the brute-force answer.
+      EXPECT_EQ(plain.hits.status[i], bf.empty() ? kMiss : kHit) << describe(rays[i]);
+      if (plain.hits.status[i] != ftz.hits.status[i] || plain.hits.t[i] != ftz.hits.t[i])
+        std::printf("FTZ/DAZ changes entry %s ray %zu (%s): status %d -> %d, t %a -> %a\n",
+                    std::string(embree::entry_point_name(e)).c_str(), i, describe(rays[i]).c_str(),
+                    plain.hits.status[i], ftz.hits.status[i], plain.hits.t[i], ftz.hits.t[i]);
+    }
+    // Measured and documented: with DAZ the subnormal coordinates of boxes 0 and 1 read as zero in
+    // the callbacks, so the three near misses at x = 0 and x = −2^-136 become touching hits.
+    for (std::size_t i : {0u, 2u, 3u}) {
+      EXPECT_EQ(plain.hits.status[i], kMiss) << describe(rays[i]);
+      EXPECT_EQ(ftz.hits.status[i], kHit) << describe(rays[i]);
+    }
   }
 }
 

@@ -81,6 +81,16 @@ void write_hit(RTCHitN* hit, unsigned n, unsigned i, const UserHit& h, unsigned 
 
 // Closest-hit commit: the interval is closed, so a hit at exactly the current best t is taken when
 // its (id, sub) is smaller — the library's tie rule, independent of Embree's visiting order.
+// Embree's packet paths (4/8/16, 1M) skip a BVH node whose entry equals tfar, and padded bounds do
+// not help when the ray meets a face at exactly its end (a zero coordinate gains no relative
+// padding): the Embree segment is widened by 2^-20 relative at both ends. The callbacks still
+// accept only the exact segment, so widening only adds callback invocations.
+float widen_up(float t) { return t + (std::fabs(t) * 0x1p-20f + 0x1p-126f); }
+float widen_down(float t) {
+  const float w = t - std::fabs(t) * 0x1p-20f;
+  return w > 0.0f ? w : 0.0f;
+}
+
 void commit(QueryContext* ctx, const RTCIntersectFunctionNArguments* args, RTCRayN* ray, RTCHitN* hit,
             unsigned i, const Job& job, const UserHit& h, std::int32_t id, std::int32_t sub) {
   Best& b = (*ctx->best)[job.ray];
@@ -93,7 +103,7 @@ void commit(QueryContext* ctx, const RTCIntersectFunctionNArguments* args, RTCRa
   b.prim = args->primID;
   // Forward part: Embree's tfar becomes the hit t, so it culls what lies beyond. The reversed
   // part keeps its whole segment: s = −t is searched for its largest value, which Embree cannot cull.
-  if (!job.backward) RTCRayN_tfar(ray, args->N, i) = h.t > 0.0f ? h.t : 0.0f;
+  if (!job.backward) RTCRayN_tfar(ray, args->N, i) = widen_up(h.t > 0.0f ? h.t : 0.0f);
   write_hit(hit, args->N, i, h, args->geomID, args->primID, args->context);
 }
 
@@ -238,11 +248,11 @@ EmbreeRay embree_ray(const Ray& r, bool backward) {
     e.dir[a] = backward ? -d : d;
   }
   if (!backward) {
-    e.tnear = r.tnear > 0.0f ? r.tnear : 0.0f;
-    e.tfar = r.tfar;
+    e.tnear = widen_down(r.tnear > 0.0f ? r.tnear : 0.0f);
+    e.tfar = widen_up(r.tfar);
   } else {
-    e.tnear = r.tfar < 0.0f ? -r.tfar : 0.0f;
-    e.tfar = -r.tnear;
+    e.tnear = widen_down(r.tfar < 0.0f ? -r.tfar : 0.0f);
+    e.tfar = widen_up(-r.tnear);
   }
   return e;
 }
@@ -452,8 +462,8 @@ void trace(const EmbreeScene& scene, const RayBatch& rays, const TraceRequest& r
       if (jobs[j].backward || r.tnear < 0.0f) continue;
       const Best& b = best[jobs[j].ray];
       const JobOut& o = job_out[j];
-      const bool agrees = b.hit ? (o.geom == b.geom && o.prim == b.prim && o.tfar == b.h.t)
-                                : (o.geom == RTC_INVALID_GEOMETRY_ID && o.tfar == r.tfar);
+      const bool agrees = b.hit ? (o.geom == b.geom && o.prim == b.prim && o.tfar == widen_up(b.h.t))
+                                : (o.geom == RTC_INVALID_GEOMETRY_ID && o.tfar == widen_up(r.tfar));
       if (!agrees) write_back_lost(jobs[j].ray, "rtcIntersect result disagrees with the callbacks");
     }
   }

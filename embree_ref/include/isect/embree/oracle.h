@@ -76,7 +76,7 @@ inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
 /// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
 /// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
 inline constexpr float kBoundsPadding = 0x1p-20f;
-inline constexpr float kBoundsPaddingAbs = 0x1p-100f;
+inline constexpr float kBoundsPaddingAbs = 0x1p-40f;
 /// Most grid cells the oracle turns into user primitives (one BVH leaf each).
 inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 
