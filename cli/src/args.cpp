@@ -72,7 +72,8 @@ std::vector<std::string_view> split_list(std::string_view option, std::string_vi
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view item = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::size_t len = comma == std::string_view::npos ? std::string_view::npos : comma - start;
+    const std::string_view item = text.substr(start, len);
     if (item.empty()) throw UsageError(std::string(option) + ": empty item in list '" + std::string(text) + "'");
     out.push_back(item);
     if (comma == std::string_view::npos) break;

@@ -44,7 +44,13 @@ std::string list_text() {
     char ulp[32];
     if (v.contract.max_ulp < 0) std::snprintf(ulp, sizeof ulp, "none");
     else std::snprintf(ulp, sizeof ulp, "%g", v.contract.max_ulp);
-    out += std::string(v.name) + (v.is_default ? "  (default for " + std::string(primitive_name(v.primitive)) + ")" : "") + "\n";
+    out += v.name;
+    if (v.is_default) {
+      out += "  (default for ";
+      out += primitive_name(v.primitive);
+      out += ")";
+    }
+    out += "\n";
     out += "  family " + std::string(v.family) + ", primitive " + std::string(primitive_name(v.primitive)) +
            ", ISAs " + (isas.empty() ? std::string("none") : isas) + "\n";
     out += "  never_false_miss " + yes_no(v.contract.never_false_miss) + ", never_false_hit " +
@@ -66,7 +72,8 @@ std::string list_json() {
     nlohmann::ordered_json contract = {
         {"never_false_miss", v.contract.never_false_miss},
         {"never_false_hit", v.contract.never_false_hit},
-        {"max_ulp", v.contract.max_ulp < 0 ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v.contract.max_ulp)},
+        {"max_ulp",
+         v.contract.max_ulp < 0 ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v.contract.max_ulp)},
         {"isa_identical", v.contract.isa_identical},
         {"text", v.contract.text},
     };

@@ -23,7 +23,7 @@ constexpr OptionSpec kTraceOptions[] = {
     {"--query", "Q", "closest | any | all | count (default: closest)"},
     {"--fields", "F[,F...]", "t,id,normal,uv for closest and all (default: t,id); not allowed with any or count"},
     {"--isa", "ISA", "scalar | sse4 | avx2 | avx512 | auto (default: auto, the widest this CPU runs)"},
-    {"--out", "FILE", "write here (replaced only on success) instead of stdout"},
+    {"--out", "FILE", "write here (replaced only on success) instead of stdout (\"-\")"},
     {"--format", "FMT", "csv | json (default: csv)"},
     {"--hex", "", "print floats as C99 hex floats instead of shortest round-trip decimals"},
 };
@@ -57,9 +57,11 @@ std::string supported_isas() {
 Isa choose_isa(std::string_view s) {
   if (s == "auto") return best_isa();
   const std::optional<Isa> isa = parse_isa(s);
-  if (!isa) throw UsageError("--isa: unknown ISA '" + std::string(s) + "' (expected scalar, sse4, avx2, avx512 or auto)");
+  if (!isa)
+    throw UsageError("--isa: unknown ISA '" + std::string(s) + "' (expected scalar, sse4, avx2, avx512 or auto)");
   if (!isa_supported(*isa))
-    throw UsageError("--isa: " + std::string(s) + " is not supported on this CPU (supported: " + supported_isas() + ")");
+    throw UsageError("--isa: " + std::string(s) + " is not supported on this CPU (supported: " + supported_isas() +
+                     ")");
   return *isa;
 }
 
@@ -121,8 +123,9 @@ int run_trace(const Args& args) {
 
   for (const Variant* v : chosen)
     if (!scene_has(scene, v->primitive))
-      throw UsageError("--kernel: " + std::string(v->name) + " intersects " + std::string(primitive_name(v->primitive)) +
-                       " primitives but " + std::string(scene_path) + " has none");
+      throw UsageError("--kernel: " + std::string(v->name) + " intersects " +
+                       std::string(primitive_name(v->primitive)) + " primitives but " + std::string(scene_path) +
+                       " has none");
   // Every type in the scene, with the variant that will trace it.
   std::vector<const Variant*> used;
   for (PrimitiveType t : kPrimitiveTypes) {
@@ -158,9 +161,12 @@ int run_trace(const Args& args) {
   out.isa = std::string(isa_name(isa));
   for (const Variant* v : used) out.kernels.emplace_back(v->name);
   progress.step("writing results");
-  const std::string text = format == "json" ? io::format_trace_json(rays, result, out) : io::format_trace_csv(rays, result, out);
+  const std::string text =
+      format == "json" ? io::format_trace_json(rays, result, out) : io::format_trace_csv(rays, result, out);
   progress.clear();
-  write_output(args.value("--out"), text);
+  // "-" is stdout, as for the inputs.
+  const auto out_path = args.value("--out");
+  write_output(out_path && *out_path != "-" ? out_path : std::nullopt, text);
   return kExitOk;
 }
 

@@ -134,7 +134,10 @@ class Reader {
   Reader sub(std::string_view field) const { return Reader(file_, field_path(field)); }
 
   static std::string kind(const Json& j) {
-    if (j.is_string()) return !j.get_ref<const std::string&>().empty() && j.get_ref<const std::string&>()[0] == kRawNumber ? "a number" : "a string";
+    if (j.is_string()) {
+      const std::string& s = j.get_ref<const std::string&>();
+      return !s.empty() && s[0] == kRawNumber ? "a number" : "a string";
+    }
     if (j.is_number()) return "a number";
     if (j.is_array()) return "an array";
     if (j.is_object()) return "an object";
@@ -178,7 +181,9 @@ class Reader {
     for (int i = 0; i < 3; ++i) v[i] = to_float(j[i], where + "[" + std::to_string(i) + "]");
     return v;
   }
-  glm::vec3 vec3(const Json& obj, std::string_view field) const { return vec3_at(member(obj, field), field_path(field)); }
+  glm::vec3 vec3(const Json& obj, std::string_view field) const {
+    return vec3_at(member(obj, field), field_path(field));
+  }
 
  private:
   std::string_view file_;
@@ -282,7 +287,8 @@ Scene parse_scene_json(std::string_view text, std::string_view file) {
     throw InputError::at_column(file, line, col, dom.syntax_error());
   }
   const Json& root = dom.root();
-  if (!root.is_object()) throw InputError::at_file(file, "expected a JSON object {\"primitives\": [...]}, got " + Reader::kind(root));
+  if (!root.is_object())
+    throw InputError::at_file(file, "expected a JSON object {\"primitives\": [...]}, got " + Reader::kind(root));
   for (const auto& [key, value] : root.items())
     if (key != "primitives")
       throw InputError::at_field(file, printable(key), "unknown key (the top level holds only \"primitives\")");
@@ -298,7 +304,8 @@ Scene parse_scene_json(std::string_view text, std::string_view file) {
     const Reader r(file, "primitives[" + std::to_string(i) + "]");
     if (!obj.is_object()) r.fail("", "expected an object, got " + Reader::kind(obj));
     const Json& type = r.member(obj, "type");
-    if (!type.is_string() || Reader::kind(type) != "a string") r.fail("type", "expected a string, got " + Reader::kind(type));
+    if (!type.is_string() || Reader::kind(type) != "a string")
+      r.fail("type", "expected a string, got " + Reader::kind(type));
     const std::string& name = type.get_ref<const std::string&>();
     const PrimitiveType* pt = nullptr;
     for (const PrimitiveType& t : primitive_types())
