@@ -241,6 +241,20 @@ TEST(ObbSlab, RotatedBoxKnownAnswers) {
   }
 }
 
+// Regression: a ray parallel to a slab of an axis-aligned OBB (d' = 0 exactly, so the error bound
+// E_d is 0 too) and outside it was reported as a hit by obb.slab_robust.
+TEST(ObbSlabRobust, ParallelRayOutsideASlabMisses) {
+  const Obb b{{0x0p+0f, 0x0p+0f, 0x0p+0f}, {0x1p+0f, 0x1p+0f, 0x1p+0f}, glm::mat3(1.0f)};
+  const Ray rays[] = {Ray{{0x1.4p+2f, 0x0p+0f, -0x1.4p+2f}, {0x0p+0f, 0x0p+0f, 0x1p+0f}, 0, kMaxFloat},
+                      Ray{{0x1.4p+2f, 0x0p+0f, 0x0p+0f}, {0x0p+0f, 0x0p+0f, 0x1p+0f}, 0, kMaxFloat}};
+  for (const Ray& r : rays) {
+    EXPECT_FALSE(intersect_single<BoxRobust>(r, b).hit) << describe(r);
+    EXPECT_FALSE(intersect_single<BoxFast>(r, b).hit) << describe(r);
+  }
+  // Inside the slab (and on its plane) it is still a hit.
+  EXPECT_TRUE(intersect_single<BoxRobust>(Ray{{0x1p+0f, 0x0p+0f, -0x1.4p+2f}, {0, 0, 1}, 0, kMaxFloat}, b).hit);
+}
+
 // The walk for one ray through the registry (all-hits), as (cell, t_enter, t_exit).
 std::vector<HitRecord> walk(const Grid& g, const Ray& r, Isa isa = Isa::kScalar) {
   Scene s;
