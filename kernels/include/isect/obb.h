@@ -13,7 +13,8 @@
 // (one more γ step than the operations need, to cover rounding of the bounds themselves). Every t
 // that satisfies the exact slab satisfies |o'_c + t·d'_c| ≤ h + E_o + |t|·E_d; for D = |d'_c| > E_d
 // that set lies in [(−h' − o'_c)/(D ∓ E_d), (h' − o'_c)/(D ± E_d)] (sign-normalized, h' = h + E_o,
-// taking the wider end of each), and for D ≤ E_d the slab is treated as unbounded. The interval
+// taking the wider end of each). For D ≤ E_d the slab is unbounded, except that a direction known
+// to be exactly zero (every a_ij·d_j = 0) keeps or rejects the whole ray by |o'_c| ≤ h'. The interval
 // ends are then widened by 2γ(3) and 2^-125 like box.slab_robust. Contract: never a false miss;
 // identical bits at every width. t is as accurate as the transform allows: no ulp bound is promised.
 //
@@ -88,9 +89,15 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       const vfloat<K> lo = min(n_lo / dm, n_lo / dp);
       const vfloat<K> hi = max(n_hi / dm, n_hi / dp);
       const vbool<K> bounded = dm > zero;
-      // An unbounded slab (D ≤ E_d) constrains nothing: −inf/+inf, so the reductions ignore it.
-      tn[i] = select(bounded, lo, vfloat<K>(-kInf));
-      tf[i] = select(bounded, hi, vfloat<K>(kInf));
+      // D ≤ E_d: the direction along this axis may be zero. If it is exactly zero the slab
+      // holds for every t or none, by |o'| ≤ h'. Otherwise the sign of d' is unknown and the slab
+      // is treated as unbounded (−inf … +inf, which the reductions ignore).
+      // Exactly zero means every product a_ij·d_j is zero as a real number (not merely underflowed).
+      vbool<K> exact_zero = splat_mask<K>(true);
+      for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (r.dir[j] == zero));
+      const vbool<K> open = !exact_zero | (abs(o_n) <= hp);
+      tn[i] = select(bounded, lo, select(open, vfloat<K>(-kInf), vfloat<K>(kInf)));
+      tf[i] = select(bounded, hi, select(open, vfloat<K>(kInf), vfloat<K>(-kInf)));
     } else {
       const vfloat<K> tiny(0x1p-64f);
       const vfloat<K> d = select(abs(ds) < tiny, copysign(tiny, ds), ds);
