@@ -11,3 +11,14 @@ foreach(src IN LISTS ISECT_TEST_SOURCES)
   add_dependencies(${name} isect)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# find_package(isect) after cmake --install, from a separate consumer project.
+add_test(NAME InstallConsumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
+         ${CMAKE_CURRENT_SOURCE_DIR}/install)
+set_tests_properties(InstallConsumer PROPERTIES TIMEOUT 300)
+
+# The suite as a machine without AVX-512 (or without AVX2) runs it: the wider ISAs skip visibly.
+foreach(cap avx2 sse4)
+  add_test(NAME BoxKernelsMaxIsa_${cap} COMMAND box_kernels_test)
+  set_tests_properties(BoxKernelsMaxIsa_${cap} PROPERTIES ENVIRONMENT ISECT_MAX_ISA=${cap} TIMEOUT 300)
+endforeach()
