@@ -2,19 +2,28 @@
 #include "args.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace isect::cli {
 
-Args::Args(std::string_view command, std::span<const OptionSpec> specs, std::span<const std::string_view> argv) {
+Args::Args(std::string_view command, std::span<const OptionSpec> specs, std::span<const std::string_view> argv,
+           std::string_view operands) {
   const std::string see = " (see 'isect " + std::string(command) + " --help')";
+  bool options_done = false;
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
+    if (!options_done && (arg == "--help" || arg == "-h")) {
       help_ = true;
       return;
     }
-    if (arg.size() < 3 || arg.substr(0, 2) != "--") {
-      throw UsageError("unexpected argument '" + std::string(arg) + "'" + see);
+    if (!options_done && arg == "--" && !operands.empty()) {
+      options_done = true;
+      continue;
+    }
+    if (options_done || arg.size() < 3 || arg.substr(0, 2) != "--") {
+      if (operands.empty()) throw UsageError("unexpected argument '" + std::string(arg) + "'" + see);
+      operands_.emplace_back(arg);
+      continue;
     }
     const std::size_t eq = arg.find('=');
     const std::string_view name = arg.substr(0, eq);
@@ -80,6 +89,26 @@ std::vector<std::string_view> split_list(std::string_view option, std::string_vi
     start = comma + 1;
   }
   return out;
+}
+
+std::uint64_t parse_integer(std::string_view option, std::string_view text, std::uint64_t lo, std::uint64_t hi) {
+  // Built by appending: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string here.
+  std::string shown(1, '\'');
+  shown.append(text.substr(0, 40));
+  shown.append(text.size() > 40 ? "...'" : "'");
+  std::string range(" (expected an integer from ");
+  range.append(std::to_string(lo)).append(" to ").append(std::to_string(hi)).append(")");
+  if (text.empty()) throw UsageError(std::string(option) + ": empty value" + range);
+  std::uint64_t n = 0;
+  for (char c : text) {
+    if (c < '0' || c > '9') throw UsageError(std::string(option) + ": " + shown + " is not an integer" + range);
+    const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
+    if (n > (std::numeric_limits<std::uint64_t>::max() - d) / 10)
+      throw UsageError(std::string(option) + ": " + shown + " is out of range" + range);
+    n = n * 10 + d;
+  }
+  if (n < lo || n > hi) throw UsageError(std::string(option) + ": " + shown + " is out of range" + range);
+  return n;
 }
 
 }  // namespace isect::cli

@@ -1,9 +1,12 @@
 // cli/src/args.h — the command-line parser every subcommand uses, and the errors that end in exit 2.
 //
-// Options are `--name VALUE`, `--name=VALUE` or bare `--name` flags; each may appear once. There
-// are no positional arguments. `--help` / `-h` anywhere asks for the command's help.
+// Options are `--name VALUE`, `--name=VALUE` or bare `--name` flags; each may appear once. A
+// command that names its operands (Command::operands, e.g. `FILE...`) also takes positional
+// arguments, in any place between the options; after `--` every argument is an operand. `--help` /
+// `-h` anywhere asks for the command's help.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
@@ -35,8 +38,10 @@ struct OptionSpec {
 /// Parsed options of one subcommand.
 class Args {
  public:
-  /// Throws UsageError naming the offending argument; `command` is used in messages.
-  Args(std::string_view command, std::span<const OptionSpec> specs, std::span<const std::string_view> argv);
+  /// Throws UsageError naming the offending argument; `command` is used in messages. Positional
+  /// arguments are accepted only when `operands` (their name for messages, e.g. "FILE") is not empty.
+  Args(std::string_view command, std::span<const OptionSpec> specs, std::span<const std::string_view> argv,
+       std::string_view operands = {});
 
   bool help_requested() const { return help_; }
   bool has(std::string_view name) const { return values_.count(std::string(name)) != 0; }
@@ -44,9 +49,12 @@ class Args {
   std::optional<std::string_view> value(std::string_view name) const;
   /// The value, or `fallback` when not given.
   std::string_view value_or(std::string_view name, std::string_view fallback) const;
+  /// Positional arguments, in the order given.
+  const std::vector<std::string>& operands() const { return operands_; }
 
  private:
   bool help_ = false;
+  std::vector<std::string> operands_;
   std::map<std::string, std::string> values_;
 };
 
@@ -55,5 +63,8 @@ std::string format_help(std::string_view usage, std::string_view description, st
 
 /// Splits "a,b,c" at commas; throws UsageError (naming `option`) on an empty item.
 std::vector<std::string_view> split_list(std::string_view option, std::string_view text);
+
+/// A decimal integer in [lo, hi] (no sign, no blanks); throws UsageError naming `option` otherwise.
+std::uint64_t parse_integer(std::string_view option, std::string_view text, std::uint64_t lo, std::uint64_t hi);
 
 }  // namespace isect::cli

@@ -19,9 +19,13 @@ struct Command {
   std::string_view description;  ///< a paragraph for `isect NAME --help`
   std::span<const OptionSpec> options;
   int (*run)(const Args& args);
+  std::string_view operands;     ///< name of the positional arguments ("FILE"); empty: none allowed
 };
 
 extern const Command kListCommand;
 extern const Command kTraceCommand;
+extern const Command kFuzzCommand;
+extern const Command kMergeCommand;
+extern const Command kBenchCommand;
 
 }  // namespace isect::cli

@@ -104,6 +104,7 @@ const Command kListCommand = {
     "In JSON, max_ulp is null when the variant promises no bound.",
     kListOptions,
     run_list,
+    {},
 };
 
 }  // namespace isect::cli

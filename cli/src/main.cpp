@@ -16,6 +16,9 @@ namespace {
 const Command* const kCommands[] = {
     &kListCommand,
     &kTraceCommand,
+    &kFuzzCommand,
+    &kMergeCommand,
+    &kBenchCommand,
 };
 
 std::string main_help() {
@@ -64,7 +67,7 @@ int run(int argc, char** argv) {
   }
   const std::string prefix = "isect " + std::string(command->name);
   try {
-    const Args parsed(command->name, command->options, std::span(args).subspan(1));
+    const Args parsed(command->name, command->options, std::span(args).subspan(1), command->operands);
     if (parsed.help_requested()) {
       std::fputs(format_help(command->usage, command->description, command->options).c_str(), stdout);
       return kExitOk;

@@ -183,6 +183,7 @@ const Command kTraceCommand = {
     "Formats are described in docs/cli.md.",
     kTraceOptions,
     run_trace,
+    {},
 };
 
 }  // namespace isect::cli
