@@ -635,6 +635,56 @@ TEST(ReferenceBoxRandom, EntryPointLiesOnTheEnteredFace) {
   }
 }
 
+TEST(ReferenceObbRandom, RotatedAgreesWithLongDoubleWhereItIsAccurate) {
+  const std::uint64_t seed = 0x5eed0007;
+  Sampler s(seed);
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    // A rotation from a random unit quaternion, rounded to float: orthonormal only to float precision,
+    // which the reference must not care about (it uses the axes as given, and so does this check).
+    double q[4], l2 = 0;
+    for (double& x : q) {
+      x = std::uniform_real_distribution<double>(-1, 1)(s.rng);
+      l2 += x * x;
+    }
+    for (double& x : q) x /= std::sqrt(l2);
+    const double x = q[0], y = q[1], z = q[2], w = q[3];
+    Obb o;
+    o.axes = glm::mat3(glm::vec3(1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)),
+                       glm::vec3(2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)),
+                       glm::vec3(2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)));
+    o.center = {s.value(-4, 4), s.value(-4, 4), s.value(-4, 4)};
+    o.half = {s.uniform(0.1f, 2), s.uniform(0.1f, 2), s.uniform(0.1f, 2)};
+    const Ray r = s.ray(4, Box{o.center - o.half, o.center + o.half});
+    const ExactHit h = ref::obb(r, o);
+    long double te = r.tnear, tx = r.tfar;
+    bool empty = false;
+    for (int k = 0; k < 3; ++k) {
+      long double s0 = 0, rate = 0;
+      for (int j = 0; j < 3; ++j) {
+        s0 += static_cast<long double>(o.axes[k][j]) * (static_cast<long double>(r.org[j]) - o.center[j]);
+        rate += static_cast<long double>(o.axes[k][j]) * canonical_dir(r.dir[j]);
+      }
+      if (rate == 0) {
+        empty |= std::fabs(s0) > o.half[k];
+        continue;
+      }
+      long double t0 = (-o.half[k] - s0) / rate, t1 = (o.half[k] - s0) / rate;
+      if (t0 > t1) std::swap(t0, t1);
+      te = std::max(te, t0);
+      tx = std::min(tx, t1);
+    }
+    SCOPED_TRACE("seed " + std::to_string(seed) + " case " + std::to_string(i) + ": " + describe(r));
+    if (empty || std::fabs(tx - te) < 1e-9L * std::max(std::fabs(te) + std::fabs(tx), 1e-30L)) continue;
+    ASSERT_EQ(h.status, te <= tx ? kHit : kMiss);
+    if (h.status != kHit) continue;
+    ++compared;
+    ASSERT_LE(std::llabs(ref::ulp_diff(h.t, static_cast<float>(te))), 1);
+    ASSERT_LE(std::llabs(ref::ulp_diff(h.t_exit, static_cast<float>(tx))), 1);
+  }
+  EXPECT_GT(compared, 3000);
+}
+
 /// The closed cell box (x, y, z) of a grid, from the shared boundary formula.
 Box cell_box(const Grid& g, int x, int y, int z) {
   const int c[3] = {x, y, z};
@@ -667,6 +717,18 @@ TEST(ReferenceGridRandom, CellsAreContiguousAndCoverTheBoxInterval) {
     ++walked;
     ASSERT_EQ(cells.front().t_enter, h.t);
     ASSERT_EQ(cells.back().t_exit, h.t_exit);
+    // On an axis the ray does not move along, every cell has the column of o_a by the rule
+    // b_i ≤ o_a < b_{i+1}, the last column taking o_a = hi (checked by a plain scan).
+    for (int a = 0; a < 3; ++a) {
+      if (canonical_dir(r.dir[a]) != 0.0f) continue;
+      int column = 0;
+      for (int k = 1; k < g.cells[a]; ++k)
+        if (grid_boundary(g, a, k) <= r.org[a]) column = k;
+      for (const ExactCell& c : cells) {
+        const int coords[3] = {c.cell % g.cells.x, (c.cell / g.cells.x) % g.cells.y, c.cell / (g.cells.x * g.cells.y)};
+        ASSERT_EQ(coords[a], column) << "axis " << a;
+      }
+    }
     for (std::size_t k = 0; k < cells.size(); ++k) {
       ASSERT_GE(cells[k].cell, 0);
       ASSERT_LT(cells[k].cell, g.cells.x * g.cells.y * g.cells.z);

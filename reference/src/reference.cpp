@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace isect::ref {
 namespace {
@@ -401,6 +402,9 @@ std::vector<ExactCell> grid_cells(const Ray& r, const Grid& g) {
       return out;
     }
     const Frac t_next = next_t[first];
+    // Only non-monotone boundaries (about 2^22 or more cells on an axis) can stall the walk.
+    if (cmp(t_next, t_cur) <= 0)
+      throw std::invalid_argument("isect::ref::grid_cells: grid boundaries are not increasing (too many cells on an axis)");
     const float t_next_rounded = round_frac(t_next);
     cell.t_exit = t_next_rounded;
     cell.zero_length = false;  // t_next > t_cur strictly: the column was chosen so the boundary lies ahead

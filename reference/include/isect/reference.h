@@ -58,7 +58,8 @@ ExactHit obb(const Ray& ray, const Obb& b);
 /// The cells the DDA definition visits (docs/reference.md): the segment clipped to [tnear, tfar]
 /// and to the closed grid box, split into cells half-open in the direction of travel, with exact
 /// ties (a ray through an edge or a corner steps on all tied axes at once). Empty for invalid
-/// rays, degenerate grids and misses.
+/// rays, degenerate grids and misses. Throws std::invalid_argument if grid_boundary is not
+/// increasing along the walk (possible only with about 2^22 or more cells on an axis).
 std::vector<ExactCell> grid_cells(const Ray& ray, const Grid& g);
 
 /// The exact rational value of a finite float (NaN and infinities are not rationals: undefined).
