@@ -13,9 +13,9 @@
 //   const isect::Ray r = box_ray(Dist::kGrazing, seed, i, b);
 //
 // Rays have tnear = 0 and tfar = kMaxFloat unless the distribution says otherwise; about one ray
-// in eight of every distribution but `invalid` ends (finite tfar) exactly at or one ulp beside the
-// point where it enters or leaves the primitive. The distributions are described in
-// docs/distributions.md.
+// in eight of every distribution but `invalid` has a finite tfar at, or one ulp beside, the t where
+// it enters or leaves the primitive (computed in double; at its closest approach if it misses).
+// The distributions are described in docs/distributions.md.
 #pragma once
 
 #include <array>
