@@ -7,7 +7,9 @@
 //   BM_PlainSlab/rays:N/Q                 the plain compiler-vectorized loop (perf/baseline.h)
 //   BM_EmbreeBox/rays:N                   Embree rtcIntersect16 on the one-box scene
 //   BM_StreamProbe/rays:N                 the streaming-bandwidth probe (DRAM batches)
-// and one ray × M boxes (M = 4, 8, 16, 64): BM_BoxRow<Fast|Robust,K>/boxes:M, BM_PlainBoxRow/boxes:M.
+// and one ray × M boxes (M = 4, 8, 16, 64): the registry's block kernels against the plain loop with
+// the same output (t per box, hit bits), BM_BoxBlock<variant,isa>/boxes:M and BM_PlainBoxBlock/boxes:M,
+// and the nearest hit over the boxes, BM_BoxRow<Fast|Robust,K>/boxes:M and BM_PlainBoxRow/boxes:M.
 // Rates are items (rays or boxes) per second via SetItemsProcessed. The counters x_plain,
 // x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process right
 // after the benchmark's own loop: median per-repetition ratios, side by side (docs/performance.md).
@@ -16,6 +18,7 @@
 // Extra flag (removed before Google Benchmark sees argv): --isect_batches=2048,16777216
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -134,6 +137,7 @@ void register_variant(const Variant& v, Isa isa, std::size_t n, Query q) {
     const Scene scene = perf::unit_scene(prim);
     const TraceRequest req{q, with_t ? kFieldT : Fields{0}};
     TraceResult out;
+    fn(scene, b.rays, req, out);  // sizes `out` outside the timed loop (a 16M batch runs few iterations)
     for (auto _ : state) {
       fn(scene, b.rays, req, out);
       benchmark::ClobberMemory();
@@ -224,6 +228,61 @@ void register_row(const char* policy, int width, BoxesFn fn, std::size_t m) {
   })->UseRealTime();
 }
 
+// The registry's block kernel (dispatch.h box_block_function) against the plain loop with the same
+// output (perf::plain_slab_block): t per box and hit bits.
+void register_block(bool robust, Isa isa, std::size_t m) {
+  const std::string name = std::string("BM_BoxBlock<") + (robust ? "box.slab_robust," : "box.slab,") +
+                           std::string(isa_name(isa)) + ">/boxes:" + std::to_string(m);
+  const BlockFn fn = box_block_function(robust, isa);
+  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
+    const RowData row(m);
+    std::vector<Box> list(m);
+    for (std::size_t j = 0; j < m; ++j)
+      list[j] = Box{{row.boxes.lo[0][j], row.boxes.lo[1][j], row.boxes.lo[2][j]},
+                    {row.boxes.hi[0][j], row.boxes.hi[1][j], row.boxes.hi[2][j]}};
+    const BoxBlock block(list);
+    const BoxBlockView view = block.view();
+    AlignedVector<float> t(std::max(block.padded_size(), row.boxes.padded_size()));
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    auto kernel = [&] {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      fn(r, view, t.data(), words.data());
+      benchmark::ClobberMemory();
+    };
+    for (auto _ : state) kernel();
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+    const perf::PairedMeasurement p = perf::measure_paired(
+        kernel,
+        [&] {
+          Ray r = ray;
+          benchmark::DoNotOptimize(r);
+          perf::plain_slab_block(r, row.boxes, t.data(), words.data());
+          benchmark::ClobberMemory();
+        },
+        kRatioMinTime, kRatioRepetitions);
+    state.counters["x_plain"] = p.ratio.median;
+  })->UseRealTime();
+}
+
+void register_plain_block(std::size_t m) {
+  const std::string name = "BM_PlainBoxBlock/boxes:" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
+    const RowData row(m);
+    AlignedVector<float> t(row.boxes.padded_size());
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    for (auto _ : state) {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      perf::plain_slab_block(r, row.boxes, t.data(), words.data());
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+  })->UseRealTime();
+}
+
 void register_plain_row(std::size_t m) {
   const std::string name = "BM_PlainBoxRow/boxes:" + std::to_string(m);
   benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
@@ -310,7 +369,15 @@ int main(int argc, char** argv) {
       register_row("Robust", k->width, k->robust_boxes, m);
     }
   }
-  for (std::size_t m : {4, 8, 16, 64}) register_plain_row(m);
+  for (std::size_t m : {4, 8, 16, 64}) {
+    register_plain_row(m);
+    register_plain_block(m);
+  }
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    for (bool robust : {false, true})
+      for (std::size_t m : {4, 8, 16, 64}) register_block(robust, isa, m);
+  }
   for (const Variant& v : variants()) {
     if (v.family != "box") continue;
     for (Isa isa : kAllIsas) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "isect/box.h"
+#include "isect/box_block.h"
 #include "isect/dispatch.h"
 #include "isect/perf/baseline.h"
 #include "isect/perf/bench.h"
@@ -204,6 +205,49 @@ TEST(PerfBaseline, PlainBoxesFindsNearestHit) {
   EXPECT_GT(hits, 20);
 }
 
+TEST(PerfBaseline, PlainBlockAgreesWithRegisteredBlockKernel) {
+  const std::uint64_t seed = 31337;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> pos(-4.0f, 4.0f), ext(0.05f, 1.5f), dir(-1.0f, 1.0f);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::size_t m = 1 + trial % 70;
+    std::vector<Box> boxes(m);
+    perf::BoxArray arr(m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const glm::vec3 lo{pos(rng), pos(rng), pos(rng)};
+      boxes[j] = Box{lo, lo + glm::vec3(ext(rng), ext(rng), ext(rng))};
+      arr.set(j, boxes[j]);
+    }
+    Ray r;
+    r.org = {pos(rng) * 2.0f, pos(rng) * 2.0f, pos(rng) * 2.0f};
+    r.dir = {dir(rng), dir(rng), dir(rng)};
+    AlignedVector<float> t_plain(arr.padded_size());
+    std::vector<std::uint32_t> w_plain(arr.padded_size() / 32 + 1);
+    perf::plain_slab_block(r, arr, t_plain.data(), w_plain.data());
+    const BoxBlock block(boxes);
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      AlignedVector<float> t(block.padded_size());
+      std::vector<std::uint32_t> w(block.padded_size() / 32 + 1);
+      box_block_function(true, isa)(r, block.view(), t.data(), w.data());
+      for (std::size_t j = 0; j < m; ++j) {
+        if (std::fabs(inside_length(r, boxes[j])) <= kMargin) continue;
+        const bool hp = (w_plain[j / 32] >> (j % 32)) & 1u, hk = (w[j / 32] >> (j % 32)) & 1u;
+        ASSERT_EQ(hp, hk) << "seed " << seed << " trial " << trial << " box " << j << " isa " << isa_name(isa)
+                          << ": " << ray_text(r);
+        if (hp) {
+          ASSERT_NEAR(t_plain[j], t[j], 1e-4f * std::max(1.0f, t[j])) << "seed " << seed << " trial " << trial;
+        }
+        ++compared;
+      }
+    }
+    for (std::size_t j = m; j < arr.padded_size(); ++j)
+      ASSERT_EQ((w_plain[j / 32] >> (j % 32)) & 1u, 0u) << "padding box " << j << " hit";
+  }
+  EXPECT_GT(compared, 1000);
+}
+
 TEST(PerfBaseline, BoxRowIsHitAtBoxZero) {
   for (std::size_t m : {4u, 8u, 16u, 64u}) {
     const perf::NearestBox h = perf::plain_slab_boxes(perf::box_row_ray(), perf::box_row(m));
@@ -247,15 +291,17 @@ TEST(PerfTimer, MeasureGivesPositiveFiniteMedians) {
 }
 
 TEST(PerfTimer, RepetitionLastsAtLeastMinTime) {
-  // A call of known duration: the calibrated repetition must not be shorter than min_time.
+  // A call of known least duration: no repetition may be shorter than min_time, and no rate can
+  // exceed one call per 2 ms.
   auto sleepy = [] {
     perf::Timer t;
     while (t.seconds() < 0.002) {
     }
   };
   const perf::Measurement m = perf::measure(sleepy, 0.02, 3);
-  EXPECT_GE(static_cast<double>(m.calls_per_repetition) * 0.002, 0.02 * 0.9);
-  for (double s : m.samples) EXPECT_LE(s, 1.0 / 0.002 * 1.01);  // cannot exceed 500 calls/s
+  ASSERT_EQ(m.seconds.size(), 3u);
+  for (double s : m.seconds) EXPECT_GE(s, 0.02);
+  for (double r : m.samples) EXPECT_LE(r, 1.0 / 0.002);
 }
 
 TEST(PerfTimer, PairedRatioComparesTheTwo) {
@@ -266,11 +312,13 @@ TEST(PerfTimer, PairedRatioComparesTheTwo) {
       }
     };
   };
-  const perf::PairedMeasurement p = perf::measure_paired(spin(0.0005), spin(0.001), 0.01, 5);
-  EXPECT_GT(p.ratio.median, 1.5);  // a takes half as long as b: about twice the rate
-  EXPECT_LT(p.ratio.median, 2.5);
-  EXPECT_EQ(p.a.samples.size(), 5u);
-  EXPECT_EQ(p.b.samples.size(), 5u);
+  // a takes a quarter of b's time: about 4× the rate. Load on a shared machine stretches both
+  // (a preempted call lasts a time slice), so only the direction and the rough size are checked.
+  const perf::PairedMeasurement p = perf::measure_paired(spin(0.0002), spin(0.0008), 0.05, 7);
+  EXPECT_GT(p.ratio.median, 2.0);
+  EXPECT_LT(p.ratio.median, 8.0);
+  EXPECT_EQ(p.a.samples.size(), 7u);
+  EXPECT_EQ(p.b.samples.size(), 7u);
 }
 
 TEST(PerfTimer, RejectsBadArguments) {

@@ -79,6 +79,41 @@ NearestBox plain_slab_boxes(const Ray& ray, const BoxArray& boxes) {
   return best;
 }
 
+void plain_slab_block(const Ray& ray, const BoxArray& boxes, float* t, std::uint32_t* hit_words) {
+  const std::size_t n = boxes.padded_size();
+  const float* __restrict lx = boxes.lo[0].data();
+  const float* __restrict ly = boxes.lo[1].data();
+  const float* __restrict lz = boxes.lo[2].data();
+  const float* __restrict hx = boxes.hi[0].data();
+  const float* __restrict hy = boxes.hi[1].data();
+  const float* __restrict hz = boxes.hi[2].data();
+  float* __restrict out = t;
+  const float ox = ray.org.x, oy = ray.org.y, oz = ray.org.z;
+  const float ix = 1.0f / ray.dir.x, iy = 1.0f / ray.dir.y, iz = 1.0f / ray.dir.z;
+  const float tn = ray.tnear, tf = ray.tfar;
+  // Hit flags go through a byte buffer so that the slab loop has no loop-carried bit packing and
+  // vectorizes; the packing pass is the plain-C++ way to build the words.
+  constexpr std::size_t kChunk = 256;
+  alignas(64) std::uint8_t hit[kChunk];
+  for (std::size_t w = 0; w < (n + 31) / 32; ++w) hit_words[w] = 0;
+  for (std::size_t base = 0; base < n; base += kChunk) {
+    const std::size_t m = std::min(kChunk, n - base);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t k = base + j;
+      const float ax = (lx[k] - ox) * ix, bx = (hx[k] - ox) * ix;
+      const float ay = (ly[k] - oy) * iy, by = (hy[k] - oy) * iy;
+      const float az = (lz[k] - oz) * iz, bz = (hz[k] - oz) * iz;
+      const float t0 = std::max(std::max(std::min(ax, bx), std::min(ay, by)), std::max(std::min(az, bz), tn));
+      const float t1 = std::min(std::min(std::max(ax, bx), std::max(ay, by)), std::min(std::max(az, bz), tf));
+      const bool h = t0 <= t1;
+      out[k] = h ? t0 : 0.0f;
+      hit[j] = h ? 1 : 0;
+    }
+    for (std::size_t j = 0; j < m; ++j)
+      hit_words[(base + j) / 32] |= static_cast<std::uint32_t>(hit[j]) << ((base + j) % 32);
+  }
+}
+
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i) {
   const std::size_t n = rays.padded_size();
   const float* __restrict ox = rays.org(0);

@@ -32,12 +32,24 @@ std::int64_t calibrate(const std::function<void()>& fn, double budget, double mi
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(n, 1e12)));
 }
 
-double run_repetition(const std::function<void()>& fn, std::int64_t calls) {
+struct Repetition {
+  double rate = 0.0;     // calls / second
+  double seconds = 0.0;  // wall time of the repetition
+};
+
+// Runs the calibrated number of calls, then more in chunks of the same size while less than
+// min_time has passed (the calibration can underestimate a call when the machine is loaded), so
+// that every repetition lasts at least min_time.
+Repetition run_repetition(const std::function<void()>& fn, std::int64_t calls, double min_time) {
   Timer timer;
-  for (std::int64_t i = 0; i < calls; ++i) fn();
-  // A clock that did not advance would give an infinite rate; one tick is the least we can claim.
-  const double s = std::max(timer.seconds(), 1e-9);
-  return static_cast<double>(calls) / s;
+  std::int64_t done = 0;
+  double s = 0.0;
+  do {
+    for (std::int64_t i = 0; i < calls; ++i) fn();
+    done += calls;
+    s = timer.seconds();
+  } while (s < min_time);
+  return {static_cast<double>(done) / s, s};
 }
 
 }  // namespace
@@ -61,7 +73,11 @@ Measurement measure(const std::function<void()>& fn, double min_time, int repeti
   m.calls_per_repetition = calibrate(fn, min_time / 4.0, min_time);
   m.repetitions = repetitions;
   m.samples.reserve(static_cast<std::size_t>(repetitions));
-  for (int r = 0; r < repetitions; ++r) m.samples.push_back(run_repetition(fn, m.calls_per_repetition));
+  for (int r = 0; r < repetitions; ++r) {
+    const Repetition rep = run_repetition(fn, m.calls_per_repetition, min_time);
+    m.samples.push_back(rep.rate);
+    m.seconds.push_back(rep.seconds);
+  }
   m.calls_per_s = summarize(m.samples);
   return m;
 }
@@ -75,17 +91,19 @@ PairedMeasurement measure_paired(const std::function<void()>& a, const std::func
   p.a.repetitions = p.b.repetitions = repetitions;
   std::vector<double> ratios;
   for (int r = 0; r < repetitions; ++r) {
-    double ra, rb;
+    Repetition ra, rb;
     if (r % 2 == 0) {
-      ra = run_repetition(a, p.a.calls_per_repetition);
-      rb = run_repetition(b, p.b.calls_per_repetition);
+      ra = run_repetition(a, p.a.calls_per_repetition, min_time);
+      rb = run_repetition(b, p.b.calls_per_repetition, min_time);
     } else {
-      rb = run_repetition(b, p.b.calls_per_repetition);
-      ra = run_repetition(a, p.a.calls_per_repetition);
+      rb = run_repetition(b, p.b.calls_per_repetition, min_time);
+      ra = run_repetition(a, p.a.calls_per_repetition, min_time);
     }
-    p.a.samples.push_back(ra);
-    p.b.samples.push_back(rb);
-    ratios.push_back(ra / rb);
+    p.a.samples.push_back(ra.rate);
+    p.a.seconds.push_back(ra.seconds);
+    p.b.samples.push_back(rb.rate);
+    p.b.seconds.push_back(rb.seconds);
+    ratios.push_back(ra.rate / rb.rate);
   }
   p.a.calls_per_s = summarize(p.a.samples);
   p.b.calls_per_s = summarize(p.b.samples);

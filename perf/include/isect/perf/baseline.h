@@ -63,6 +63,11 @@ struct NearestBox {
 /// One ray × M boxes: the slab test of the ray against every box, then the nearest hit.
 NearestBox plain_slab_boxes(const Ray& ray, const BoxArray& boxes);
 
+/// One ray × M boxes with the output of the registry's block kernels (dispatch.h BlockFn):
+/// t[m] for every padded slot (the entry t on a hit, 0 on a miss) and bit m of hit_words[m / 32]
+/// set for each box hit; hit_words holds (padded_size() + 31) / 32 words.
+void plain_slab_block(const Ray& ray, const BoxArray& boxes, float* t, std::uint32_t* hit_words);
+
 /// Streaming-bandwidth probe: reads the 8 SoA arrays of the batch and writes one float and one
 /// int per lane, kBytesPerRay per lane in all, doing a trivial sum so that no load is elided.
 /// `out_f` and `out_i` hold padded_size() entries.

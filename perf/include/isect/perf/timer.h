@@ -44,7 +44,9 @@ Rate summarize(std::vector<double> samples);
 struct Measurement {
   Rate calls_per_s;                    ///< per-repetition rates of calls
   std::vector<double> samples;         ///< calls/s of every repetition, in order
-  std::int64_t calls_per_repetition = 0;
+  std::vector<double> seconds;         ///< wall time of every repetition (each ≥ min_time)
+  std::int64_t calls_per_repetition = 0;  ///< calibrated calls per repetition (a repetition that
+                                          ///< finished early runs further multiples of it)
   int repetitions = 0;
 
   /// The rates multiplied by the items (rays, bytes) one call processes.
@@ -54,7 +56,8 @@ struct Measurement {
 };
 
 /// Times `fn`: warm-up (at least one call and about min_time / 4 seconds, which also calibrates
-/// the calls per repetition), then `repetitions` repetitions of at least `min_time` seconds each.
+/// the calls per repetition), then `repetitions` repetitions of at least `min_time` seconds each (a repetition that the
+/// calibration made too short is extended by further calibrated chunks of calls).
 /// Throws std::invalid_argument when min_time is not a positive finite number of seconds or
 /// repetitions < 1.
 Measurement measure(const std::function<void()>& fn, double min_time = 0.1, int repetitions = 7);
