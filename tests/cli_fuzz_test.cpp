@@ -132,7 +132,10 @@ TEST_F(CliFuzz, HelpListsTheNewCommands) {
 TEST_F(CliFuzz, SmallCampaignHoldsAndWritesTheDocumentedJson) {
   const CliRun r = fuzz("f.json");
   ASSERT_EQ(r.code, 0) << r.command << "\n" << r.out << r.err;
-  EXPECT_EQ(r.err, "") << "stderr is not a terminal, so no progress may appear";
+  // stderr is not a terminal, so no progress may appear; only ISAs this CPU lacks are named.
+  std::istringstream err(r.err);
+  for (std::string line; std::getline(err, line);)
+    EXPECT_EQ(line.rfind("isect fuzz: skipping ", 0), 0u) << "unexpected stderr line: " << line;
   const json j = read_json("f.json");
   EXPECT_EQ(j.at("format"), "isect-fuzz-1");
   EXPECT_EQ(j.at("seed"), 1);
@@ -314,6 +317,9 @@ TEST_F(CliFuzz, FuzzRejectsBadUsage) {
   }
   for (Isa isa : kAllIsas)
     if (!isa_supported(isa)) expect_usage_error(run({"fuzz", "--isa", std::string(isa_name(isa))}), "--isa");
+  // stdout holds the table, so the report cannot go there too.
+  expect_usage_error(run({"fuzz", "--json", "-"}), "--json");
+  expect_usage_error(run({"fuzz", "--json", ""}), "--json");
 }
 
 TEST_F(CliFuzz, FuzzWritesNothingWhenTheJsonCannotBeWritten) {

@@ -91,6 +91,13 @@ std::vector<std::string_view> split_list(std::string_view option, std::string_vi
   return out;
 }
 
+std::optional<std::string_view> output_file_option(const Args& args, std::string_view name) {
+  const auto v = args.value(name);
+  if (v && v->empty()) throw UsageError(std::string(name) + ": empty file name");
+  if (v && *v == "-") throw UsageError(std::string(name) + ": '-' is not allowed here, stdout gets the table");
+  return v;
+}
+
 std::uint64_t parse_integer(std::string_view option, std::string_view text, std::uint64_t lo, std::uint64_t hi) {
   // Built by appending: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string here.
   std::string shown(1, '\'');

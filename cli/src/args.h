@@ -64,6 +64,10 @@ std::string format_help(std::string_view usage, std::string_view description, st
 /// Splits "a,b,c" at commas; throws UsageError (naming `option`) on an empty item.
 std::vector<std::string_view> split_list(std::string_view option, std::string_view text);
 
+/// The file named by option `name`, or nullopt when not given; an empty name or "-" (stdout is
+/// taken by the table these options accompany) is a UsageError.
+std::optional<std::string_view> output_file_option(const Args& args, std::string_view name);
+
 /// A decimal integer in [lo, hi] (no sign, no blanks); throws UsageError naming `option` otherwise.
 std::uint64_t parse_integer(std::string_view option, std::string_view text, std::uint64_t lo, std::uint64_t hi);
 

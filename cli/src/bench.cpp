@@ -98,8 +98,7 @@ int run_bench_command(const Args& args) {
   if (const auto t = args.value("--min-time")) opt.min_time = parse_seconds("--min-time", *t);
   opt.seed = parse_integer("--seed", args.value_or("--seed", "1"), 0, UINT64_MAX);
   opt.embree = !args.has("--no-embree");
-  const auto json_path = args.value("--json");
-  if (json_path && json_path->empty()) throw UsageError("--json: empty file name");
+  const auto json_path = output_file_option(args, "--json");
   for (Isa isa : isas.skipped)
     std::fprintf(stderr, "isect bench: skipping %s (not supported on this CPU)\n", std::string(isa_name(isa)).c_str());
 

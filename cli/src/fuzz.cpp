@@ -157,8 +157,7 @@ int run_fuzz_command(const Args& args) {
   opt.threads = static_cast<int>(parse_integer("--threads", args.value_or("--threads", "0"), 0, 4096));
   parse_shard(args.value_or("--shard", "0/1"), opt.shard, opt.shards);
   opt.embree = !args.has("--no-embree");
-  const auto json_path = args.value("--json");
-  if (json_path && json_path->empty()) throw UsageError("--json: empty file name");
+  const auto json_path = output_file_option(args, "--json");
   for (const Variant* v : opt.kernels)
     for (Isa isa : opt.isas)
       if (v->trace[static_cast<int>(isa)] == nullptr)

@@ -248,8 +248,7 @@ void check_shards(const std::vector<std::string>& files, const std::vector<campa
 int run_merge(const Args& args) {
   const std::vector<std::string>& files = args.operands();
   if (files.empty()) throw UsageError("no report files given (usage: isect merge FILE... [--json OUT])");
-  const auto json_path = args.value("--json");
-  if (json_path && json_path->empty()) throw UsageError("--json: empty file name");
+  const auto json_path = output_file_option(args, "--json");
   std::vector<campaign::FuzzReport> parts;
   parts.reserve(files.size());
   for (const std::string& f : files) parts.push_back(read_report(f));
