@@ -9,7 +9,9 @@ set(bench_isa_objects)
 foreach(isa RANGE 0 3)
   add_library(isect_bench_box_${isa} OBJECT box_isa.cpp)
   target_compile_definitions(isect_bench_box_${isa} PRIVATE ISECT_BENCH_ISA=${isa})
-  target_compile_options(isect_bench_box_${isa} PRIVATE ${ISECT_BENCH_ISA_FLAGS_${isa}})
+  # -Wno-maybe-uninitialized: GCC 12's avx512fintrin.h passes _mm512_undefined_ps() to the masked
+  # min/max builtins and then warns about it (GCC bug 105593); the warning says nothing about our code.
+  target_compile_options(isect_bench_box_${isa} PRIVATE ${ISECT_BENCH_ISA_FLAGS_${isa}} -Wno-maybe-uninitialized)
   target_link_libraries(isect_bench_box_${isa} PRIVATE isect_perf)
   list(APPEND bench_isa_objects $<TARGET_OBJECTS:isect_bench_box_${isa}>)
 endforeach()

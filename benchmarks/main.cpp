@@ -12,7 +12,8 @@
 // and the nearest hit over the boxes, BM_BoxRow<Fast|Robust,K>/boxes:M and BM_PlainBoxRow/boxes:M.
 // Rates are items (rays or boxes) per second via SetItemsProcessed. The counters x_plain,
 // x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process right
-// after the benchmark's own loop: median per-repetition ratios, side by side (docs/performance.md).
+// after the benchmark's own loop: median per-repetition ratios, side by side (docs/performance.md);
+// x_plain and bw_frac pair the kernel with the plain loop and with the probe.
 // ISAs the CPU lacks are not registered, and a line says so.
 //
 // Extra flag (removed before Google Benchmark sees argv): --isect_batches=2048,16777216
@@ -48,7 +49,6 @@ struct Batch {
   AlignedVector<float> t;
   AlignedVector<std::int32_t> status;
   RaySoA soa{};
-  std::optional<double> probe_rays_per_s;
   std::optional<double> embree_rays_per_s;
   bool embree_measured = false;
 
@@ -77,15 +77,6 @@ const perf::EmbreeColumn& embree() {
   return column;
 }
 
-double probe_rate(Batch& b) {
-  if (!b.probe_rays_per_s) {
-    const perf::Measurement m =
-        perf::measure([&] { perf::stream_probe(b.rays, b.t.data(), b.status.data()); }, kRatioMinTime * 2, kRatioRepetitions);
-    b.probe_rays_per_s = m.calls_per_s.median * static_cast<double>(b.rays.size());
-  }
-  return *b.probe_rays_per_s;
-}
-
 std::optional<double> embree_rate(Batch& b) {
   if (!b.embree_measured && embree().available()) {
     const perf::Measurement m = embree().measure(b.rays, kRatioMinTime * 2, kRatioRepetitions);
@@ -96,7 +87,7 @@ std::optional<double> embree_rate(Batch& b) {
 }
 
 // After the benchmark's own loop: the same kernel paired with the plain loop on the same rays,
-// plus the Embree and probe rates of this batch measured once per process.
+// and, on DRAM batches, with the bandwidth probe; Embree is measured once per batch and process.
 void ratio_counters(benchmark::State& state, Batch& b, bool with_t, const std::function<void()>& kernel) {
   const double n = static_cast<double>(b.rays.size());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(b.rays.size()));
@@ -107,7 +98,14 @@ void ratio_counters(benchmark::State& state, Batch& b, bool with_t, const std::f
   const double kernel_rate = p.a.calls_per_s.median * n;
   state.counters["x_plain"] = p.ratio.median;
   if (const std::optional<double> e = embree_rate(b)) state.counters["x_embree"] = kernel_rate / *e;
-  if (b.dram()) state.counters["bw_frac"] = kernel_rate / probe_rate(b);
+  if (b.dram()) {
+    // Paired with the probe (separate output buffers) for the same reason as with the plain loop.
+    AlignedVector<float> pf(b.rays.padded_size());
+    AlignedVector<std::int32_t> pi(b.rays.padded_size());
+    const perf::PairedMeasurement bw = perf::measure_paired(
+        kernel, [&] { perf::stream_probe(b.rays, pf.data(), pi.data()); }, kRatioMinTime, kRatioRepetitions);
+    state.counters["bw_frac"] = bw.ratio.median;
+  }
 }
 
 std::string query_suffix(bool with_t) { return with_t ? "/closest" : "/any"; }

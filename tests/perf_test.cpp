@@ -357,7 +357,7 @@ TEST(PerfBench, JsonHasDocumentedKeys) {
   for (const auto& row : j["rows"]) {
     for (const char* key : {"variant", "primitive", "isa", "width", "rays", "query", "dram", "kernel_rays_per_s",
                             "plain_rays_per_s", "ratio_plain", "embree_rays_per_s", "ratio_embree",
-                            "bandwidth_fraction", "hit_fraction"})
+                            "bandwidth_fraction", "probe_gb_per_s", "hit_fraction"})
       ASSERT_TRUE(row.contains(key)) << "row missing key " << key << ": " << row.dump();
     for (const char* rate : {"kernel_rays_per_s", "plain_rays_per_s", "ratio_plain"}) {
       const double med = row[rate]["median"];
@@ -366,6 +366,7 @@ TEST(PerfBench, JsonHasDocumentedKeys) {
     EXPECT_EQ(row["rays"], 512);
     EXPECT_FALSE(row["dram"].get<bool>());
     EXPECT_TRUE(row["bandwidth_fraction"].is_null());  // only DRAM batches have one
+    EXPECT_TRUE(row["probe_gb_per_s"].is_null());
     // The kernel sees the same workload as the generator's own hit flags: about half hit.
     const double hf = row["hit_fraction"];
     EXPECT_GT(hf, 0.35) << row.dump();

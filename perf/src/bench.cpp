@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <stdexcept>
 
@@ -87,13 +88,10 @@ BenchResult run_bench(const BenchOptions& options) {
     const bool dram = static_cast<double>(n) * kBytesPerRay >= kDramBatchBytes;
     const double rays_per_call = static_cast<double>(n);
 
-    std::optional<Rate> probe_rays;
-    if (dram) {
-      const Measurement m =
-          measure([&] { stream_probe(rays, t.data(), status.data()); }, options.min_time, options.repetitions);
-      probe_rays = m.scaled(rays_per_call);
-      result.bandwidth.push_back({n, m.scaled(rays_per_call * kBytesPerRay * 1e-9)});
-    }
+    // The probe writes its own buffers so that pairing it with a kernel leaves the kernel's alone.
+    AlignedVector<float> probe_f(dram ? padded : 0);
+    AlignedVector<std::int32_t> probe_i(dram ? padded : 0);
+    const std::function<void()> probe = [&] { stream_probe(rays, probe_f.data(), probe_i.data()); };
 
     std::optional<Rate> embree_rate;
     if (embree.available()) {
@@ -132,10 +130,21 @@ BenchResult run_bench(const BenchOptions& options) {
             row.embree = embree_rate;
             row.ratio_embree = row.kernel.median / embree_rate->median;
           }
-          if (probe_rays) row.bandwidth_fraction = row.kernel.median / probe_rays->median;
+          if (dram) {
+            // Paired with the probe, like the plain loop: DRAM bandwidth drifts with the load on the
+            // machine (and with the page sizes the kernel happens to give the batch) more than anything.
+            const PairedMeasurement bw = measure_paired([&] { fn(scene, rays, req, out); }, probe, options.min_time,
+                                                        options.repetitions);
+            row.bandwidth_fraction = bw.ratio.median;
+            row.probe_gb_per_s = bw.b.scaled(rays_per_call * kBytesPerRay * 1e-9);
+          }
           result.rows.push_back(row);
         }
       }
+    }
+    if (dram) {
+      const Measurement m = measure(probe, options.min_time, options.repetitions);
+      result.bandwidth.push_back({n, m.scaled(rays_per_call * kBytesPerRay * 1e-9)});
     }
   }
   return result;
@@ -178,6 +187,7 @@ nlohmann::json to_json(const BenchResult& r) {
     e["embree_rays_per_s"] = row.embree ? rate_json(*row.embree) : nlohmann::json(nullptr);
     e["ratio_embree"] = row.ratio_embree ? nlohmann::json(*row.ratio_embree) : nlohmann::json(nullptr);
     e["bandwidth_fraction"] = row.bandwidth_fraction ? nlohmann::json(*row.bandwidth_fraction) : nlohmann::json(nullptr);
+    e["probe_gb_per_s"] = row.probe_gb_per_s ? rate_json(*row.probe_gb_per_s) : nlohmann::json(nullptr);
     e["hit_fraction"] = row.hit_fraction;
     j["rows"].push_back(e);
   }
@@ -190,7 +200,7 @@ std::string format_table(const BenchResult& r) {
   std::string s;
   char line[256];
   for (const BandwidthRow& b : r.bandwidth) {
-    std::snprintf(line, sizeof line, "bandwidth probe, %zu rays: %.2f GB/s (p10 %.2f, p90 %.2f)\n", b.rays,
+    std::snprintf(line, sizeof line, "bandwidth probe alone, %zu rays: %.2f GB/s (p10 %.2f, p90 %.2f)\n", b.rays,
                   b.gb_per_s.median, b.gb_per_s.p10, b.gb_per_s.p90);
     s += line;
   }

@@ -9,8 +9,8 @@
 //
 // Method (docs/performance.md): every rate is a median over repetitions (perf::measure); the
 // kernel and the plain loop are timed side by side (perf::measure_paired) and their ratio is the
-// median of the per-repetition ratios; Embree and the bandwidth probe are timed once per batch in
-// the same run. Rays/s counts the rays of the batch (not the padding lanes).
+// median of the per-repetition ratios; on DRAM batches the kernel is also paired with the bandwidth
+// probe (the bandwidth fraction is that median ratio); Embree is timed once per batch in the same run. Rays/s counts the rays of the batch (not the padding lanes).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -55,11 +55,12 @@ struct BenchRow {
   Rate ratio_plain;                     ///< kernel / plain, per-repetition ratios
   std::optional<Rate> embree;           ///< rtcIntersect16 on the one-primitive scene
   std::optional<double> ratio_embree;   ///< kernel median / Embree median
-  std::optional<double> bandwidth_fraction;  ///< DRAM batches: kernel median × kBytesPerRay / probe median
+  std::optional<double> bandwidth_fraction;  ///< DRAM batches: kernel / probe rays/s, paired, median ratio
+  std::optional<Rate> probe_gb_per_s;         ///< DRAM batches: the probe as timed beside this kernel
   double hit_fraction = 0.0;            ///< share of rays the kernel reported as hits (sanity)
 };
 
-/// The bandwidth probe on one batch size.
+/// The bandwidth probe alone on one batch size, timed after the rows of that batch.
 struct BandwidthRow {
   std::size_t rays = 0;
   Rate gb_per_s;  ///< 1e9 bytes/s of kBytesPerRay × rays
