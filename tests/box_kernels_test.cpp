@@ -255,6 +255,19 @@ TEST(ObbSlabRobust, ParallelRayOutsideASlabMisses) {
   EXPECT_TRUE(intersect_single<BoxRobust>(Ray{{0x1p+0f, 0x0p+0f, -0x1.4p+2f}, {0, 0, 1}, 0, kMaxFloat}, b).hit);
 }
 
+// Regression (campaign seed 7, degenerate distribution, case 19004): a subnormal-sized OBB and a
+// point ray (zero direction) inside it; the frame transform's products underflow, which the
+// relative error bounds alone did not cover, and obb.slab_robust missed.
+TEST(ObbSlabRobust, UnderflowingTransformStillHits) {
+  const Obb b{{-0x1.d0d88p-131f, 0x0p+0f, 0x0p+0f},
+              {0x1.d0d88p-131f, 0x1p-145f, 0x1.41f78p-128f},
+              glm::mat3(glm::vec3(-0x1.6cdccp-2f, 0x1.d4b746p-1f, -0x1.7f0126p-3f),
+                        glm::vec3(0x1.c2c504p-1f, 0x1.9579cap-2f, 0x1.0b319ep-2f),
+                        glm::vec3(0x1.406f6p-2f, -0x1.2595d2p-4f, -0x1.e4e64ap-1f))};
+  const Ray r{{-0x1.019dfp-129f, -0x1.ed4p-133f, 0x1.05f508p-128f}, {0x0p+0f, 0x0p+0f, 0x0p+0f}, 0x0p+0f, kMaxFloat};
+  EXPECT_TRUE(intersect_single<BoxRobust>(r, b).hit) << describe(r);
+}
+
 // The walk for one ray through the registry (all-hits), as (cell, t_enter, t_exit).
 std::vector<HitRecord> walk(const Grid& g, const Ray& r, Isa isa = Isa::kScalar) {
   Scene s;
