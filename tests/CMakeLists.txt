@@ -4,6 +4,8 @@ file(GLOB ISECT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_tes
 foreach(src IN LISTS ISECT_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  # GoogleTest macros inside if/else trip GCC 12's -Wdangling-else.
+  target_compile_options(${name} PRIVATE -Wno-dangling-else)
   target_link_libraries(${name} PRIVATE isect_campaign isect_io isect_embree_ref isect_reference isect_raygen
                         isect_dispatch GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ISECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -78,6 +78,10 @@ UlpHistogram UlpHistogram::from_json(const nlohmann::json& j) {
 
 // ---------------------------------------------------------------- cells
 
+namespace {
+void keep_failures(std::vector<std::pair<std::uint64_t, std::string>>& v);
+}  // namespace
+
 void CellResult::merge(const CellResult& o) {
   rays += o.rays;
   invalid_rays += o.invalid_rays;
@@ -96,8 +100,7 @@ void CellResult::merge(const CellResult& o) {
   embree_ref_sided_embree += o.embree_ref_sided_embree;
   embree_unrepresentable += o.embree_unrepresentable;
   first_failures.insert(first_failures.end(), o.first_failures.begin(), o.first_failures.end());
-  std::sort(first_failures.begin(), first_failures.end());
-  if (first_failures.size() > kMaxFailures) first_failures.resize(kMaxFailures);
+  keep_failures(first_failures);
 }
 
 bool FuzzReport::all_held() const {
@@ -146,11 +149,30 @@ std::string describe(const Grid& g) {
          "," + std::to_string(g.cells.z) + ")";
 }
 
+// What kind of failure a note describes: its text up to the first ':'.
+std::string failure_kind(const std::string& what) { return what.substr(0, what.find(':')); }
+
+// Keeps, per kind of failure, the kMaxFailures smallest case indices, so a rare kind (a false miss)
+// is never crowded out by a common one (false hits near the boundary). Deterministic whatever the
+// order the cases were run in.
+void keep_failures(std::vector<std::pair<std::uint64_t, std::string>>& v) {
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+    const std::string ka = failure_kind(a.second), kb = failure_kind(b.second);
+    return ka != kb ? ka < kb : a < b;
+  });
+  std::vector<std::pair<std::uint64_t, std::string>> kept;
+  std::size_t run = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    run = (i > 0 && failure_kind(v[i].second) == failure_kind(v[i - 1].second)) ? run + 1 : 0;
+    if (run < CellResult::kMaxFailures) kept.push_back(std::move(v[i]));
+  }
+  std::sort(kept.begin(), kept.end());
+  v = std::move(kept);
+}
+
 void note_failure(CellResult& c, std::uint64_t index, const std::string& what) {
-  if (c.first_failures.size() >= CellResult::kMaxFailures && index > c.first_failures.back().first) return;
   c.first_failures.emplace_back(index, what);
-  std::sort(c.first_failures.begin(), c.first_failures.end());
-  if (c.first_failures.size() > CellResult::kMaxFailures) c.first_failures.resize(CellResult::kMaxFailures);
+  if (c.first_failures.size() > 8 * CellResult::kMaxFailures) keep_failures(c.first_failures);
 }
 
 bool bits_equal(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }

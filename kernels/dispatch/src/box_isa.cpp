@@ -150,6 +150,7 @@ void trace_prims(const Job<typename A::Prim>& j) {
       store_f(j.out.t, i, select(hit, best_t, zero));
       store_f(j.out.t_exit, i, select(hit, best_exit, zero));
       store_i(j.out.id, i, best_id);
+      store_i(j.out.sub, i, I(-1));
       for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
       store_f(j.out.u, i, u);
       store_f(j.out.v, i, v);
@@ -218,6 +219,8 @@ void trace_grids(const Job<Grid>& j) {
       store_i(j.out.id, i, best_id);
       store_i(j.out.sub, i, best_cell);
       for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
+      store_f(j.out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
+      store_f(j.out.v, i, zero);
     }
     if (j.query == Query::kCount) store_i(j.out.count, i, count);
   }

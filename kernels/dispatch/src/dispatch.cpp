@@ -151,11 +151,25 @@ struct Prepared {
   std::vector<std::int32_t> ids;
   std::vector<std::vector<float>> tables;  // grids: boundary tables
   std::vector<GridBoundaries> bounds;
+  const P* view = nullptr;  // what the kernel reads: the scene's own array, or `prims`
+  const std::int32_t* view_ids = nullptr;
+  std::size_t view_count = 0;
 };
 
 template <class P>
 Prepared<P> prepare(const PrimitiveArray<P>& arr) {
   Prepared<P> p;
+  if constexpr (!std::is_same_v<P, Grid>) {
+    // The common case, nothing degenerate: the kernels read the scene's arrays in place.
+    bool clean = true;
+    for (const P& x : arr.items) clean = clean && !is_degenerate(x);
+    if (clean) {
+      p.view = arr.items.data();
+      p.view_ids = arr.ids.data();
+      p.view_count = arr.items.size();
+      return p;
+    }
+  }
   for (std::size_t i = 0; i < arr.size(); ++i) {
     if (is_degenerate(arr.items[i])) continue;  // missed by every ray
     p.prims.push_back(arr.items[i]);
@@ -178,6 +192,9 @@ Prepared<P> prepare(const PrimitiveArray<P>& arr) {
       p.bounds.push_back(gb);
     }
   }
+  p.view = p.prims.data();
+  p.view_ids = p.ids.data();
+  p.view_count = p.prims.size();
   return p;
 }
 
@@ -206,12 +223,12 @@ void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const 
                  const TraceRequest& req, TraceResult& out) {
   check_request(req);
   Prepared<P> prep = prepare(arr);
-  out.hits.reset(rays.padded_size(), req.fields, req.query);
+  out.hits.shape(rays.padded_size(), req.fields, req.query);  // the kernels write every entry
   out.all.clear();
   Job<P> job;
-  job.prims = prep.prims.data();
-  job.ids = prep.ids.data();
-  job.count = prep.prims.size();
+  job.prims = prep.view;
+  job.ids = prep.view_ids;
+  job.count = prep.view_count;
   job.bounds = prep.bounds.empty() ? nullptr : prep.bounds.data();
   job.rays = &rays;
   job.query = req.query;
@@ -253,14 +270,27 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
     case 2: run_variant(s.obbs, t.obb_fast, rays, req, out); break;
     case 3: run_variant(s.obbs, t.obb_robust, rays, req, out); break;
     case 4: {
+      // (u, v) of a cell is placed from the entry normal, t and the cell: compute those with it.
       TraceRequest r2 = req;
-      const bool add_normal = (req.fields & kFieldUV) && !(req.fields & kFieldNormal);
-      if (add_normal) r2.fields |= kFieldNormal;
+      if (req.fields & kFieldUV) r2.fields |= kFieldNormal | kFieldT | kFieldId;
       run_variant(s.grids, t.grid_dda, rays, r2, out);
-      if (add_normal) {
-        for (auto& n : out.hits.ng) n.clear();
-        out.hits.fields = req.fields;
-        for (HitRecord& r : out.all) r.ng = glm::vec3(0.0f);
+      if (r2.fields != req.fields) {
+        HitBuffer& h = out.hits;
+        if (!(req.fields & kFieldNormal)) {
+          for (auto& n : h.ng) n.clear();
+          for (HitRecord& r : out.all) r.ng = glm::vec3(0.0f);
+        }
+        if (!(req.fields & kFieldT)) {
+          h.t.clear();
+          h.t_exit.clear();
+          for (HitRecord& r : out.all) r.t = r.t_exit = 0.0f;
+        }
+        if (!(req.fields & kFieldId)) {
+          h.id.clear();
+          h.sub.clear();
+          for (HitRecord& r : out.all) r.id = r.sub = -1;
+        }
+        h.fields = req.fields;
       }
       break;
     }
@@ -348,11 +378,23 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
   // Merging closest hits of several types compares t, then id: compute both even when not asked for.
   int types = 0;
   for (const auto& [t, has] : present) types += has;
+  if (types == 1) {
+    // One type: its kernel writes every ray's status itself; nothing to merge.
+    for (const auto& [type, has] : present) {
+      if (!has) continue;
+      const Variant& v = pick(type);
+      const TraceFn fn = v.trace[static_cast<int>(isa)];
+      if (!fn) throw std::invalid_argument("kernel " + std::string(v.name) + " was not built for " + std::string(isa_name(isa)));
+      fn(scene, rays, req, out);
+    }
+    return;
+  }
   TraceRequest inner = req;
   if (req.query == Query::kClosest && types > 1) inner.fields |= kFieldT | kFieldId;
   out.hits.reset(rays.padded_size(), inner.fields, req.query);
   out.all.clear();
   HitBuffer& h = out.hits;
+
   for (std::size_t i = 0; i < rays.padded_size(); ++i)
     h.status[i] = i < rays.size() && is_valid(rays.get(i)) ? kMiss : kInvalid;
   TraceResult part;

@@ -6,6 +6,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -34,7 +35,8 @@ inline constexpr Fields kAllFields = kFieldT | kFieldId | kFieldNormal | kFieldU
 enum HitStatus : std::int32_t { kMiss = 0, kHit = 1, kInvalid = -1 };
 
 /// Per-ray results of a closest, any or count query, structure of arrays, padded like RayBatch.
-/// Arrays of fields not requested stay empty.
+/// Arrays of fields not requested stay empty. On a miss, fields hold t = 0, id = sub = −1, normal
+/// and (u, v) = 0.
 struct HitBuffer {
   Fields fields = 0;
   AlignedVector<std::int32_t> status;  ///< HitStatus
@@ -44,21 +46,33 @@ struct HitBuffer {
   AlignedVector<float> u, v;           ///< kFieldUV
   AlignedVector<std::int32_t> count;   ///< Query::kCount
 
+  /// Sizes the arrays for a query and fills them with the miss values. Field arrays exist for
+  /// closest queries only (all-hits records carry their own fields); the count array for count
+  /// queries.
   void reset(std::size_t padded, Fields f, Query q) {
+    shape(padded, f, q);
+    std::fill(status.begin(), status.end(), kMiss);
+    for (auto* a : {&t, &t_exit, &ng[0], &ng[1], &ng[2], &u, &v}) std::fill(a->begin(), a->end(), 0.0f);
+    for (auto* a : {&id, &sub}) std::fill(a->begin(), a->end(), -1);
+    std::fill(count.begin(), count.end(), 0);
+  }
+  /// Sizes the arrays like reset() without writing them: for writers that set every entry.
+  void shape(std::size_t padded, Fields f, Query q) {
     fields = f;
-    status.assign(padded, kMiss);
-    auto sized = [&](auto& a, bool want, auto fill) {
-      if (want) a.assign(padded, fill);
+    status.resize(padded);
+    const bool closest = q == Query::kClosest;
+    auto sized = [&](auto& a, bool want) {
+      if (want) a.resize(padded);
       else a.clear();
     };
-    sized(t, f & kFieldT, 0.0f);
-    sized(t_exit, f & kFieldT, 0.0f);
-    sized(id, f & kFieldId, -1);
-    sized(sub, f & kFieldId, -1);
-    for (auto& n : ng) sized(n, f & kFieldNormal, 0.0f);
-    sized(u, f & kFieldUV, 0.0f);
-    sized(v, f & kFieldUV, 0.0f);
-    sized(count, q == Query::kCount, 0);
+    sized(t, closest && (f & kFieldT));
+    sized(t_exit, closest && (f & kFieldT));
+    sized(id, closest && (f & kFieldId));
+    sized(sub, closest && (f & kFieldId));
+    for (auto& n : ng) sized(n, closest && (f & kFieldNormal));
+    sized(u, closest && (f & kFieldUV));
+    sized(v, closest && (f & kFieldUV));
+    sized(count, q == Query::kCount);
   }
 };
 

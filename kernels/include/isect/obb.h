@@ -10,7 +10,8 @@
 // obb.slab_robust: the float transform carries the error bounds (Higham, "Accuracy and Stability of
 // Numerical Algorithms", §3.1, dot products)
 //   |o'_c − o'| ≤ E_o = γ(6)·Σ_j |a_ij|·|o_j − c_j|,   |d'_c − d'| ≤ E_d = γ(5)·Σ_j |a_ij|·|d_j|
-// (one more γ step than the operations need, to cover rounding of the bounds themselves). Every t
+// (one more γ step than the operations need, to cover rounding of the bounds themselves), each plus
+// 2^-123 for products that underflow (with or without FTZ). Every t
 // that satisfies the exact slab satisfies |o'_c + t·d'_c| ≤ h + E_o + |t|·E_d; for D = |d'_c| > E_d
 // that set lies in [(−h' − o'_c)/(D ∓ E_d), (h' − o'_c)/(D ± E_d)] (sign-normalized, h' = h + E_o,
 // taking the wider end of each). For D ≤ E_d the slab is unbounded, except that a direction known
@@ -25,6 +26,9 @@
 #include "isect/box.h"
 
 namespace isect {
+
+/// Absolute part of the frame-transform error bounds (underflow, FTZ).
+inline constexpr float kTransformSlack = 0x1p-123f;
 
 /// An OBB in registers (broadcast).
 template <int K>
@@ -72,12 +76,16 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
     res.s_dir[i] = ds;
     const vbool<K> neg = copysign(vfloat<K>(1.0f), ds) < zero;
     if constexpr (Policy::kRobust) {
+      // Relative bounds plus an absolute 2^-123 for products and sums that underflow (each of the
+      // few operations loses at most 2^-126 even when FTZ flushes it).
       const vfloat<K> e_o =
           vfloat<K>(gamma_bound(6)) *
-          (abs(b.axis[i][0]) * abs(w[0]) + abs(b.axis[i][1]) * abs(w[1]) + abs(b.axis[i][2]) * abs(w[2]));
+              (abs(b.axis[i][0]) * abs(w[0]) + abs(b.axis[i][1]) * abs(w[1]) + abs(b.axis[i][2]) * abs(w[2])) +
+          vfloat<K>(kTransformSlack);
       const vfloat<K> e_d = vfloat<K>(gamma_bound(5)) * (abs(b.axis[i][0]) * abs(r.dir[0]) +
                                                          abs(b.axis[i][1]) * abs(r.dir[1]) +
-                                                         abs(b.axis[i][2]) * abs(r.dir[2]));
+                                                         abs(b.axis[i][2]) * abs(r.dir[2])) +
+                            vfloat<K>(kTransformSlack);
       // Sign-normalize so the direction is positive: s(t) = σ·os + t·D with D = |ds|.
       const vfloat<K> o_n = select(neg, -os, os);
       const vfloat<K> big_d = abs(ds);
@@ -95,7 +103,7 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       // Exactly zero means every product a_ij·d_j is zero as a real number (not merely underflowed).
       vbool<K> exact_zero = splat_mask<K>(true);
       for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (r.dir[j] == zero));
-      const vbool<K> open = !exact_zero | (abs(o_n) <= hp);
+      const vbool<K> open = (!exact_zero) | (abs(o_n) <= hp);
       tn[i] = select(bounded, lo, select(open, vfloat<K>(-kInf), vfloat<K>(kInf)));
       tf[i] = select(bounded, hi, select(open, vfloat<K>(kInf), vfloat<K>(-kInf)));
     } else {

@@ -64,8 +64,8 @@ struct CellResult {
   std::uint64_t embree_ref_sided_embree = 0;  ///< … of which it agrees with Embree
   std::uint64_t embree_unrepresentable = 0;   ///< rays whose primitive Embree cannot hold (not compared)
   std::vector<std::string> broken;   ///< contract clauses that failed (filled by check_contract)
-  /// Up to kMaxFailures failing cases (case index, description with hex floats), smallest index first,
-  /// ready to be frozen as regression tests.
+  /// Failing cases (case index, "kind: description" with hex floats): for each kind the
+  /// kMaxFailures smallest indices, ordered by index; ready to be frozen as regression tests.
   std::vector<std::pair<std::uint64_t, std::string>> first_failures;
   static constexpr std::size_t kMaxFailures = 5;
 
