@@ -69,30 +69,40 @@ struct SingleHit {
   float u = 0.0f, v = 0.0f;
 };
 
-/// K rays as registers, direction already canonical (subnormal components read as signed zero).
+/// K rays as registers, as given (directions not yet canonical: each kernel's precompute does
+/// that, or something stronger).
 template <int K>
 struct RayK {
   vfloat<K> org[3], dir[3], tnear, tfar;
   vbool<K> valid;
 };
 
+/// Subnormal components become a zero of the same sign (ray.h).
 template <int K>
 ISECT_INLINE vfloat<K> canonical_dir(vfloat<K> d) {
   return select(abs(d) < vfloat<K>(kMinNormal), copysign(vfloat<K>(0.0f), d), d);
 }
 
+/// acc + x·0: stays ±0 while every x is finite and becomes NaN at the first NaN or ±inf, so one
+/// comparison at the end classifies eight values (an exact test at every width).
+template <int K>
+ISECT_INLINE vfloat<K> accumulate_nonfinite(vfloat<K> acc, vfloat<K> x) {
+  if constexpr (K >= 8) return fmadd(x, vfloat<K>(0.0f), acc);
+  else return acc + x * vfloat<K>(0.0f);
+}
+
 template <int K>
 ISECT_INLINE RayK<K> make_ray(const vfloat<K> (&o)[3], const vfloat<K> (&d)[3], vfloat<K> tn, vfloat<K> tf) {
   RayK<K> r;
-  vbool<K> ok = tn <= tf;
+  vfloat<K> acc = accumulate_nonfinite<K>(tn * vfloat<K>(0.0f), tf);
   for (int a = 0; a < 3; ++a) {
     r.org[a] = o[a];
-    r.dir[a] = canonical_dir<K>(d[a]);
-    ok = ok & is_finite(o[a]) & is_finite(d[a]);
+    r.dir[a] = d[a];
+    acc = accumulate_nonfinite<K>(accumulate_nonfinite<K>(acc, o[a]), d[a]);
   }
   r.tnear = tn;
   r.tfar = tf;
-  r.valid = ok & is_finite(tn) & is_finite(tf);
+  r.valid = (tn <= tf) & (acc == vfloat<K>(0.0f));
   return r;
 }
 
@@ -121,9 +131,9 @@ ISECT_INLINE RayK<K> broadcast_ray(const Ray& ray) {
 /// Per-ray precomputation for the slab test.
 template <class Policy, int K>
 struct BoxRay {
-  vfloat<K> org[3], dir[3], rdir[3];
+  vfloat<K> org[3], dir[3], rdir[3];  ///< dir canonical (BoxRobust) or as given (BoxFast)
   vfloat<K> org_rdir[3];  ///< BoxFast only: org·rdir
-  vbool<K> neg[3];        ///< sign bit of dir: the near plane is hi
+  vbool<K> neg[3];        ///< sign of 1/dir: the near plane is hi
   vfloat<K> tnear, tfar;
   vbool<K> valid;
 };
@@ -131,19 +141,21 @@ struct BoxRay {
 template <class Policy, int K>
 ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
   BoxRay<Policy, K> p;
+  const vfloat<K> zero(0.0f);
   for (int a = 0; a < 3; ++a) {
     p.org[a] = r.org[a];
-    p.dir[a] = r.dir[a];
-    // The sign bit, not d < 0: −0 must pick hi as the near plane, matching 1/−0 = −inf.
-    p.neg[a] = copysign(vfloat<K>(1.0f), r.dir[a]) < vfloat<K>(0.0f);
     if constexpr (Policy::kRobust) {
-      p.rdir[a] = vfloat<K>(1.0f) / r.dir[a];
+      p.dir[a] = canonical_dir<K>(r.dir[a]);
+      p.rdir[a] = vfloat<K>(1.0f) / p.dir[a];
     } else {
+      // |d| < 2^-64 becomes ±2^-64 (this also covers the subnormals canonical_dir would zero).
       const vfloat<K> tiny(0x1p-64f);
-      const vfloat<K> d = select(abs(r.dir[a]) < tiny, copysign(tiny, r.dir[a]), r.dir[a]);
-      p.rdir[a] = vfloat<K>(1.0f) / d;
+      p.dir[a] = r.dir[a];
+      p.rdir[a] = vfloat<K>(1.0f) / copysign(max(abs(r.dir[a]), tiny), r.dir[a]);
       p.org_rdir[a] = r.org[a] * p.rdir[a];
     }
+    // The sign of 1/d, not d < 0: −0 gives −inf and must pick hi as the near plane.
+    p.neg[a] = p.rdir[a] < zero;
   }
   p.tnear = r.tnear;
   p.tfar = r.tfar;

@@ -64,11 +64,11 @@ ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundarie
     const I n(gb.n[a]);
     const I last = n - I(1);
     const F size = (F(g.hi[a]) - F(g.lo[a])) / F(static_cast<float>(gb.n[a]));
-    const F x = r.org[a] + clip.t * r.dir[a];
+    const F x = r.org[a] + clip.t * pre.dir[a];
     // Initial guess, clamped in float first so NaN and huge values cannot reach the conversion.
     const F q = min(max((x - F(g.lo[a])) / size, zero), to_float(last));
     I ci = select(active, floor_to_int(q), I(0));
-    const vbool<K> pos = r.dir[a] > zero, neg = r.dir[a] < zero;
+    const vbool<K> pos = pre.dir[a] > zero, neg = pre.dir[a] < zero;
     // One correction step each way against the float boundaries (the guess is off by at most one).
     const F b_lo = gather(gb.b[a], ci), b_hi = gather(gb.b[a], ci + I(1));
     const vbool<K> below = select(neg, x <= b_lo, x < b_lo) & (I(0) < ci);

@@ -65,13 +65,16 @@ struct ObbTestResult {
 template <class Policy, int K>
 ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
   ObbTestResult<K> res;
-  vfloat<K> w[3];
-  for (int j = 0; j < 3; ++j) w[j] = r.org[j] - b.c[j];
+  vfloat<K> w[3], dir[3];
+  for (int j = 0; j < 3; ++j) {
+    w[j] = r.org[j] - b.c[j];
+    dir[j] = canonical_dir<K>(r.dir[j]);
+  }
   vfloat<K> tn[3], tf[3];
   const vfloat<K> zero(0.0f);
   for (int i = 0; i < 3; ++i) {
     const vfloat<K> os = b.axis[i][0] * w[0] + b.axis[i][1] * w[1] + b.axis[i][2] * w[2];
-    const vfloat<K> ds = b.axis[i][0] * r.dir[0] + b.axis[i][1] * r.dir[1] + b.axis[i][2] * r.dir[2];
+    const vfloat<K> ds = b.axis[i][0] * dir[0] + b.axis[i][1] * dir[1] + b.axis[i][2] * dir[2];
     res.s_org[i] = os;
     res.s_dir[i] = ds;
     const vbool<K> neg = copysign(vfloat<K>(1.0f), ds) < zero;
@@ -82,9 +85,9 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
           vfloat<K>(gamma_bound(6)) *
               (abs(b.axis[i][0]) * abs(w[0]) + abs(b.axis[i][1]) * abs(w[1]) + abs(b.axis[i][2]) * abs(w[2])) +
           vfloat<K>(kTransformSlack);
-      const vfloat<K> e_d = vfloat<K>(gamma_bound(5)) * (abs(b.axis[i][0]) * abs(r.dir[0]) +
-                                                         abs(b.axis[i][1]) * abs(r.dir[1]) +
-                                                         abs(b.axis[i][2]) * abs(r.dir[2])) +
+      const vfloat<K> e_d = vfloat<K>(gamma_bound(5)) * (abs(b.axis[i][0]) * abs(dir[0]) +
+                                                         abs(b.axis[i][1]) * abs(dir[1]) +
+                                                         abs(b.axis[i][2]) * abs(dir[2])) +
                             vfloat<K>(kTransformSlack);
       // Sign-normalize so the direction is positive: s(t) = σ·os + t·D with D = |ds|.
       const vfloat<K> o_n = select(neg, -os, os);
@@ -102,7 +105,7 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       // is treated as unbounded (−inf … +inf, which the reductions ignore).
       // Exactly zero means every product a_ij·d_j is zero as a real number (not merely underflowed).
       vbool<K> exact_zero = splat_mask<K>(true);
-      for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (r.dir[j] == zero));
+      for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (dir[j] == zero));
       const vbool<K> open = (!exact_zero) | (abs(o_n) <= hp);
       tn[i] = select(bounded, lo, select(open, vfloat<K>(-kInf), vfloat<K>(kInf)));
       tf[i] = select(bounded, hi, select(open, vfloat<K>(kInf), vfloat<K>(-kInf)));
