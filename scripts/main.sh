@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release
+cmake --build --preset release --target isect
 mkdir -p out
 bin=build/release/cli/isect
 echo "== agreement campaign (isect fuzz --kernel box) =="

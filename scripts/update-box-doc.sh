@@ -7,7 +7,7 @@ rays=100000
 if [ "${1:-}" = "--rays" ]; then rays=$2; fi
 bash scripts/install-deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release
+cmake --build --preset release --target isect
 mkdir -p out
 bin=build/release/cli/isect
 "$bin" fuzz --kernel box --rays "$rays" --json out/fuzz-box.json >/dev/null || true
