@@ -190,6 +190,34 @@ struct BoxTestResult {
   vfloat<K> t_enter; ///< slab entry before clamping to tnear (for the entry face)
 };
 
+/// The robust decision of box.slab_robust and obb.slab_robust: the segment [lo, hi] (already
+/// clipped to [tnear, tfar], each end within γ(3) relative error) overlaps, with both ends widened
+/// by 2γ(3) of their magnitude and by kUnderflowSlack, and the widened ends still reach tnear/tfar.
+template <int K>
+ISECT_INLINE vbool<K> widened_overlap(vfloat<K> lo, vfloat<K> hi, vfloat<K> tnear, vfloat<K> tfar) {
+  const vfloat<K> g(2.0f * gamma_bound(3));
+  const vfloat<K> slack(kUnderflowSlack);
+  const vfloat<K> lo_dn = (lo - abs(lo) * g) - slack;
+  const vfloat<K> hi_up = (hi + abs(hi) * g) + slack;
+  return (lo_dn <= hi_up) & (lo_dn <= tfar) & (hi_up >= tnear);
+}
+
+/// (u, v) on the entry face: w holds the entry point's normalized coordinates per axis, ax[a] the
+/// entry axis mask; u is along (a+1)%3, v along (a+2)%3; 0 where the segment starts inside.
+template <int K>
+ISECT_INLINE void entry_face_uv(const vbool<K> (&ax)[3], const vfloat<K> (&w)[3], vfloat<K>& u, vfloat<K>& v) {
+  const vfloat<K> zero(0.0f);
+  u = select(ax[0], w[1], select(ax[1], w[2], select(ax[2], w[0], zero)));
+  v = select(ax[0], w[2], select(ax[1], w[0], select(ax[2], w[1], zero)));
+}
+
+/// q clamped to [0, 1], and 0 where the extent is not positive (the NaN of 0/0 included).
+template <int K>
+ISECT_INLINE vfloat<K> unit_coordinate(vfloat<K> q, vfloat<K> extent) {
+  const vfloat<K> zero(0.0f);
+  return select(extent > zero, min(max(q, zero), vfloat<K>(1.0f)), zero);
+}
+
 /// The slab test: masks and t, no division.
 template <class Policy, int K>
 ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>& b) {
@@ -209,15 +237,8 @@ ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>
   res.t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
   const vfloat<K> lo = max(res.t_enter, r.tnear);
   const vfloat<K> hi = min(tf[0], min(tf[1], min(tf[2], r.tfar)));
-  if constexpr (Policy::kRobust) {
-    const vfloat<K> g(2.0f * gamma_bound(3));
-    const vfloat<K> slack(kUnderflowSlack);
-    const vfloat<K> lo_dn = (lo - abs(lo) * g) - slack;
-    const vfloat<K> hi_up = (hi + abs(hi) * g) + slack;
-    res.hit = r.valid & (lo_dn <= hi_up) & (lo_dn <= r.tfar) & (hi_up >= r.tnear);
-  } else {
-    res.hit = r.valid & (lo <= hi);
-  }
+  if constexpr (Policy::kRobust) res.hit = r.valid & widened_overlap<K>(lo, hi, r.tnear, r.tfar);
+  else res.hit = r.valid & (lo <= hi);
   // Keep t and t_exit inside [tnear, tfar] even where the robust margin accepted a touching box.
   res.t = min(lo, r.tfar);
   res.t_exit = max(min(hi, r.tfar), res.t);
@@ -247,8 +268,8 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
   const vbool<K> ax0 = on_face & (tn[0] == h.t_enter);
   const vbool<K> ax1 = on_face & !ax0 & (tn[1] == h.t_enter);
   const vbool<K> ax2 = on_face & !ax0 & !ax1;
+  const vbool<K> ax[3] = {ax0, ax1, ax2};
   if (fields & kFieldNormal) {
-    const vbool<K> ax[3] = {ax0, ax1, ax2};
     for (int a = 0; a < 3; ++a)
       f.ng[a] = select(ax[a], select(r.neg[a], vfloat<K>(1.0f), vfloat<K>(-1.0f)), zero);
   }
@@ -257,12 +278,9 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
     for (int a = 0; a < 3; ++a) {
       const vfloat<K> p = r.org[a] + h.t * r.dir[a];
       const vfloat<K> ext = b.hi[a] - b.lo[a];
-      const vfloat<K> q = (p - b.lo[a]) / ext;
-      // Clamp to [0, 1]; an axis of zero extent gives 0 (the NaN from 0/0 falls to the second operand).
-      w[a] = select(ext > zero, min(max(q, zero), vfloat<K>(1.0f)), zero);
+      w[a] = unit_coordinate<K>((p - b.lo[a]) / ext, ext);
     }
-    f.u = select(ax0, w[1], select(ax1, w[2], select(ax2, w[0], zero)));
-    f.v = select(ax0, w[2], select(ax1, w[0], select(ax2, w[1], zero)));
+    entry_face_uv<K>(ax, w, f.u, f.v);
   }
   return f;
 }

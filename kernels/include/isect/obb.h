@@ -124,15 +124,8 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
   const vfloat<K> lo = max(res.t_enter, r.tnear);
   const vfloat<K> hi = min(tf[0], min(tf[1], min(tf[2], r.tfar)));
   const vbool<K> ok = r.valid & (b.h[0] >= zero) & (b.h[1] >= zero) & (b.h[2] >= zero);
-  if constexpr (Policy::kRobust) {
-    const vfloat<K> g(2.0f * gamma_bound(3));
-    const vfloat<K> slack(kUnderflowSlack);
-    const vfloat<K> lo_dn = (lo - abs(lo) * g) - slack;
-    const vfloat<K> hi_up = (hi + abs(hi) * g) + slack;
-    res.hit = ok & (lo_dn <= hi_up) & (lo_dn <= r.tfar) & (hi_up >= r.tnear);
-  } else {
-    res.hit = ok & (lo <= hi);
-  }
+  if constexpr (Policy::kRobust) res.hit = ok & widened_overlap<K>(lo, hi, r.tnear, r.tfar);
+  else res.hit = ok & (lo <= hi);
   res.t = min(lo, r.tfar);
   res.t_exit = max(min(hi, r.tfar), res.t);
   return res;
@@ -170,11 +163,9 @@ ISECT_INLINE BoxFinal<K> obb_finalize(const RayK<K>& r, const ObbK<K>& b, const 
     for (int i = 0; i < 3; ++i) {
       const vfloat<K> s = h.s_org[i] + h.t * h.s_dir[i];
       const vfloat<K> ext = b.h[i] + b.h[i];
-      const vfloat<K> q = (s + b.h[i]) / ext;
-      w[i] = select(ext > zero, min(max(q, zero), vfloat<K>(1.0f)), zero);
+      w[i] = unit_coordinate<K>((s + b.h[i]) / ext, ext);
     }
-    f.u = select(ax0, w[1], select(ax1, w[2], select(ax2, w[0], zero)));
-    f.v = select(ax0, w[2], select(ax1, w[0], select(ax2, w[1], zero)));
+    entry_face_uv<K>(ax, w, f.u, f.v);
   }
   return f;
 }
