@@ -164,10 +164,22 @@ void keep_failures(std::vector<std::pair<std::uint64_t, std::string>>& v) {
   std::size_t run = 0;
   for (std::size_t i = 0; i < v.size(); ++i) {
     run = (i > 0 && failure_kind(v[i].second) == failure_kind(v[i - 1].second)) ? run + 1 : 0;
-    if (run < CellResult::kMaxFailures) kept.push_back(std::move(v[i]));
+    if (run < CellResult::kMaxFailures) kept.push_back(v[i]);  // a copy: v[i] is compared next round
   }
   std::sort(kept.begin(), kept.end());
   v = std::move(kept);
+}
+
+// False unless a failure of this kind at this index could be among those keep_failures keeps.
+bool wants_failure(const CellResult& c, std::string_view kind, std::uint64_t index) {
+  std::size_t n = 0;
+  std::uint64_t largest = 0;
+  for (const auto& [i, what] : c.first_failures)
+    if (what.size() > kind.size() && what.compare(0, kind.size(), kind) == 0 && what[kind.size()] == ':') {
+      ++n;
+      largest = std::max(largest, i);
+    }
+  return n < CellResult::kMaxFailures || index < largest;
 }
 
 void note_failure(CellResult& c, std::uint64_t index, const std::string& what) {
@@ -182,6 +194,7 @@ bool bits_equal(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 constexpr float kUlpFloor = 0x1p-100f;
 // Embree's FLT_LARGE: larger ray components fail its validity check.
 constexpr float kEmbreeLarge = 1.844e18f;
+constexpr std::uint64_t kGridEmbreeEvery = 16;
 
 struct Plan {
   PrimitiveType type;
@@ -339,7 +352,10 @@ class Campaign {
     bool embree_ok = false;
     TraceResult em;
     std::vector<char> embree_ray_ok(n, 1);
-    if (device_) {
+    // A grid becomes one Embree primitive per cell (up to 16^3 per block), whose BVH build costs
+    // far more than the block's rays: grids are compared with Embree on one block in kGridEmbreeEvery.
+    const bool embree_block = device_ && (!kGrid || block % kGridEmbreeEvery == 0);
+    if (embree_block) {
       embree::EmbreeScene es(*device_, scene, embree::reference_callbacks());
       if (es.unrepresentable().empty()) {
         RayBatch er = rays;
@@ -374,7 +390,9 @@ class Campaign {
           const Ray ray = rays.get(i);
           const std::uint64_t index = first + i;
           auto fail = [&](const char* what) {
-            note_failure(c, index, std::string(what) + ": " + describe_ray(ray) + " vs " + describe(prim));
+            // Formatting a case costs more than testing it: only for cases that may be kept.
+            if (wants_failure(c, what, index))
+              note_failure(c, index, std::string(what) + ": " + describe_ray(ray) + " vs " + describe(prim));
           };
           ++c.rays;
           if (isas_[ii] != Isa::kScalar && !same_result(got, scalar, i, off, scalar_off)) {
@@ -417,7 +435,7 @@ class Campaign {
               if (kn != exact[i].ng) ++c.normal_mismatches;
             }
           }
-          if (device_) {
+          if (embree_block) {
             if (!embree_ok || !embree_ray_ok[i]) {
               ++c.embree_unrepresentable;
             } else {

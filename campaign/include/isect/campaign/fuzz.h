@@ -58,7 +58,7 @@ struct CellResult {
   UlpHistogram ulp;                  ///< |t − t_exact| in ulps where both hit and t_exact is 0 or ≥ 2^-100
   std::uint64_t isa_mismatches = 0;  ///< rays whose results differ in any bit from the scalar width
   bool isa_compared = false;         ///< false for the scalar width itself
-  std::uint64_t embree_compared = 0;        ///< rays compared with the Embree oracle
+  std::uint64_t embree_compared = 0;        ///< rays compared with the Embree oracle (grids: 1 block in 16)
   std::uint64_t embree_mismatches = 0;      ///< hit/miss (or cell list) differs between kernel and Embree
   std::uint64_t embree_ref_sided_kernel = 0;  ///< … of which the exact reference agrees with the kernel
   std::uint64_t embree_ref_sided_embree = 0;  ///< … of which it agrees with Embree
