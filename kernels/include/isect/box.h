@@ -285,6 +285,18 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
   return f;
 }
 
+/// A one-ray hit from its t, t_exit and finalized fields.
+inline SingleHit single_hit(float t, float t_exit, const BoxFinal<1>& f) {
+  SingleHit out;
+  out.hit = true;
+  out.t = t;
+  out.t_exit = t_exit;
+  out.ng = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
+  out.u = f.u;
+  out.v = f.v;
+  return out;
+}
+
 /// One ray against one box (K = 1): the scalar entry point.
 template <class Policy>
 inline SingleHit intersect_single(const Ray& ray, const Box& box) {
@@ -295,14 +307,7 @@ inline SingleHit intersect_single(const Ray& ray, const Box& box) {
   const BoxK<1> b = broadcast_box<1>(box);
   const BoxTestResult<1> h = box_test<Policy, 1>(p, b);
   if (!h.hit) return out;
-  const BoxFinal<1> f = box_finalize<Policy, 1>(p, b, h, kFieldNormal | kFieldUV);
-  out.hit = true;
-  out.t = h.t;
-  out.t_exit = h.t_exit;
-  out.ng = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
-  out.u = f.u;
-  out.v = f.v;
-  return out;
+  return single_hit(h.t, h.t_exit, box_finalize<Policy, 1>(p, b, h, kFieldNormal | kFieldUV));
 }
 
 }  // namespace isect

@@ -178,14 +178,7 @@ inline SingleHit intersect_single(const Ray& ray, const Obb& obb) {
   const ObbK<1> b = broadcast_obb<1>(obb);
   const ObbTestResult<1> h = obb_test<Policy, 1>(r, b);
   if (!h.hit) return out;
-  const BoxFinal<1> f = obb_finalize<Policy, 1>(r, b, h, kFieldNormal | kFieldUV);
-  out.hit = true;
-  out.t = h.t;
-  out.t_exit = h.t_exit;
-  out.ng = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
-  out.u = f.u;
-  out.v = f.v;
-  return out;
+  return single_hit(h.t, h.t_exit, obb_finalize<Policy, 1>(r, b, h, kFieldNormal | kFieldUV));
 }
 
 }  // namespace isect
