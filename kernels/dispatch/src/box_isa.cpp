@@ -1,5 +1,9 @@
 // The box family (box.slab, box.slab_robust, obb.slab, obb.slab_robust, grid.dda) at one ISA.
 // Compiled once per ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
+#include <cstring>
+#include <new>
+#include <type_traits>
+
 #include "jobs.h"
 #include "isect/box.h"
 #include "isect/box_block.h"
@@ -26,18 +30,20 @@ class RecordBuffer {
   explicit RecordBuffer(const HitSink& s) : sink_(s) {}
   ~RecordBuffer() { flush(); }
   void push(const HitRecord& r) {
-    buf_[n_++] = r;
-    if (n_ == kCap) flush();
+    std::memcpy(storage_ + n_ * sizeof(HitRecord), &r, sizeof(HitRecord));
+    if (++n_ == kCap) flush();
   }
   void flush() {
-    if (n_ != 0) sink_.emit(sink_.ctx, buf_, n_);
+    if (n_ != 0) sink_.emit(sink_.ctx, reinterpret_cast<const HitRecord*>(storage_), n_);
     n_ = 0;
   }
 
  private:
   static constexpr std::size_t kCap = 512;
+  static_assert(std::is_trivially_copyable_v<HitRecord>);
   HitSink sink_;
-  HitRecord buf_[kCap];
+  // Raw storage: constructing 512 records on every call would cost more than a small trace.
+  alignas(HitRecord) unsigned char storage_[kCap * sizeof(HitRecord)];
   std::size_t n_ = 0;
 };
 
@@ -76,86 +82,103 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
   if (p) store<kK>(p + i, v);
 }
 
-/// Many rays × M primitives of one type, in every query mode.
-template <class A>
-void trace_prims(const Job<typename A::Prim>& j) {
+/// Many rays × M primitives of one type for one query mode; the mode and whether normal/uv are
+/// wanted are template parameters so each combination compiles to its own lean loop.
+template <class A, Query Q, bool kWantFields>
+void trace_prims_mode(const Job<typename A::Prim>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
-  const bool want_fields = (f & (kFieldNormal | kFieldUV)) != 0;
-  RecordBuffer records(j.sink);
+  const detail::HitOut out = j.out;
+  const typename A::Prim* prims = j.prims;
+  const std::int32_t* ids = j.ids;
+  const std::size_t count_m = j.count;
   const F zero(0.0f);
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   for (std::size_t i = 0; i < n; i += kK) {
     const RayK<kK> r = load_rays<kK>(rays, i);
     const typename A::Pre p = A::pre(r);
     F best_t(kInf), best_exit(0.0f), ng[3] = {zero, zero, zero}, u = zero, v = zero;
     I best_id(-1), count(0);
     B hit = splat_mask<kK>(false);
-    for (std::size_t m = 0; m < j.count; ++m) {
-      const typename A::Shape s = A::shape(j.prims[m]);
+    for (std::size_t m = 0; m < count_m; ++m) {
+      const typename A::Shape s = A::shape(prims[m]);
       const typename A::Test h = A::test(p, r, s);
-      if (none(h.hit)) continue;
-      const I id(j.ids[m]);
-      switch (j.query) {
-        case Query::kClosest: {
-          const B upd = h.hit & (h.t < best_t);
-          if (none(upd)) break;
-          best_t = select(upd, h.t, best_t);
-          best_exit = select(upd, h.t_exit, best_exit);
-          best_id = select(upd, id, best_id);
-          if (want_fields) {
-            const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
-            if (f & kFieldNormal)
-              for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
-            if (f & kFieldUV) {
-              u = select(upd, fin.u, u);
-              v = select(upd, fin.v, v);
-            }
+      if constexpr (Q == Query::kClosest) {
+        const B upd = h.hit & (h.t < best_t);
+        if (none(upd)) continue;
+        best_t = select(upd, h.t, best_t);
+        best_exit = select(upd, h.t_exit, best_exit);
+        best_id = select(upd, I(ids[m]), best_id);
+        if constexpr (kWantFields) {
+          const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
+          if (f & kFieldNormal)
+            for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+          if (f & kFieldUV) {
+            u = select(upd, fin.u, u);
+            v = select(upd, fin.v, v);
           }
-          hit = hit | upd;
-          break;
         }
-        case Query::kAny: hit = hit | h.hit; break;
-        case Query::kCount:
-          hit = hit | h.hit;
-          count = select(h.hit, count + I(1), count);
-          break;
-        case Query::kAll: {
-          hit = hit | h.hit;
-          BoxFinal<kK> fin{};
-          if (want_fields) fin = A::finalize(p, r, s, h, f);
-          std::uint32_t bits = movemask(h.hit);
-          while (bits) {
-            const int lane = __builtin_ctz(bits);
-            bits &= bits - 1;
-            HitRecord rec;
-            rec.ray = static_cast<std::uint32_t>(i + lane);
-            rec.id = j.ids[m];
-            rec.t = extract(h.t, lane);
-            rec.t_exit = extract(h.t_exit, lane);
-            if (f & kFieldNormal) rec.ng = glm::vec3(extract(fin.ng[0], lane), extract(fin.ng[1], lane), extract(fin.ng[2], lane));
-            if (f & kFieldUV) {
-              rec.u = extract(fin.u, lane);
-              rec.v = extract(fin.v, lane);
-            }
-            records.push(rec);
+        hit = hit | upd;
+      } else if constexpr (Q == Query::kAny) {
+        hit = hit | h.hit;
+        if (all(hit | !r.valid)) break;
+      } else if constexpr (Q == Query::kCount) {
+        hit = hit | h.hit;
+        count = select(h.hit, count + I(1), count);
+      } else {
+        if (none(h.hit)) continue;
+        hit = hit | h.hit;
+        BoxFinal<kK> fin{};
+        if constexpr (kWantFields) fin = A::finalize(p, r, s, h, f);
+        std::uint32_t bits = movemask(h.hit);
+        while (bits) {
+          const int lane = __builtin_ctz(bits);
+          bits &= bits - 1;
+          HitRecord rec;
+          rec.ray = static_cast<std::uint32_t>(i + lane);
+          rec.id = ids[m];
+          rec.t = extract(h.t, lane);
+          rec.t_exit = extract(h.t_exit, lane);
+          if (f & kFieldNormal) rec.ng = glm::vec3(extract(fin.ng[0], lane), extract(fin.ng[1], lane), extract(fin.ng[2], lane));
+          if (f & kFieldUV) {
+            rec.u = extract(fin.u, lane);
+            rec.v = extract(fin.v, lane);
           }
-          break;
+          records->push(rec);
         }
       }
-      if (j.query == Query::kAny && all(hit | !r.valid)) break;
     }
-    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
-    if (j.query == Query::kClosest) {
-      store_f(j.out.t, i, select(hit, best_t, zero));
-      store_f(j.out.t_exit, i, select(hit, best_exit, zero));
-      store_i(j.out.id, i, best_id);
-      store_i(j.out.sub, i, I(-1));
-      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
-      store_f(j.out.u, i, u);
-      store_f(j.out.v, i, v);
+    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      store_f(out.t, i, select(hit, best_t, zero));
+      store_f(out.t_exit, i, select(hit, best_exit, zero));
+      store_i(out.id, i, best_id);
+      store_i(out.sub, i, I(-1));
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
+        store_f(out.u, i, u);
+        store_f(out.v, i, v);
+      }
     }
-    if (j.query == Query::kCount) store_i(j.out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+/// Many rays × M primitives of one type, in every query mode.
+template <class A>
+void trace_prims(const Job<typename A::Prim>& j) {
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
+    case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j);
+    case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j);
+    case Query::kAll:
+      return fields ? trace_prims_mode<A, Query::kAll, true>(j) : trace_prims_mode<A, Query::kAll, false>(j);
   }
 }
 
