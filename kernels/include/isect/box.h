@@ -187,7 +187,6 @@ struct BoxTestResult {
   vbool<K> hit;
   vfloat<K> t;       ///< first point of the segment in the box (valid where hit)
   vfloat<K> t_exit;  ///< last point
-  vfloat<K> t_enter; ///< slab entry before clamping to tnear (for the entry face)
 };
 
 /// The robust decision of box.slab_robust and obb.slab_robust: the segment [lo, hi] (already
@@ -234,14 +233,19 @@ ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>
     }
   }
   BoxTestResult<K> res;
-  res.t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
-  const vfloat<K> lo = max(res.t_enter, r.tnear);
+  const vfloat<K> lo = max(tn[0], max(tn[1], max(tn[2], r.tnear)));
   const vfloat<K> hi = min(tf[0], min(tf[1], min(tf[2], r.tfar)));
-  if constexpr (Policy::kRobust) res.hit = r.valid & widened_overlap<K>(lo, hi, r.tnear, r.tfar);
-  else res.hit = r.valid & (lo <= hi);
-  // Keep t and t_exit inside [tnear, tfar] even where the robust margin accepted a touching box.
-  res.t = min(lo, r.tfar);
-  res.t_exit = max(min(hi, r.tfar), res.t);
+  if constexpr (Policy::kRobust) {
+    res.hit = r.valid & widened_overlap<K>(lo, hi, r.tnear, r.tfar);
+    // Keep t and t_exit inside [tnear, tfar] where the margin accepted a touching box.
+    res.t = min(lo, r.tfar);
+    res.t_exit = max(min(hi, r.tfar), res.t);
+  } else {
+    // A hit has tnear ≤ lo ≤ hi ≤ tfar already.
+    res.hit = r.valid & (lo <= hi);
+    res.t = lo;
+    res.t_exit = hi;
+  }
   return res;
 }
 
@@ -257,16 +261,17 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
                                       Fields fields) {
   BoxFinal<K> f;
   const vfloat<K> zero(0.0f);
-  // Entry through a face when the slab entry is inside the segment; otherwise the segment starts inside.
-  const vbool<K> on_face = h.t_enter >= r.tnear;
   vfloat<K> tn[3];
   for (int a = 0; a < 3; ++a) {
     const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
     if constexpr (Policy::kRobust) tn[a] = (near_plane - r.org[a]) * r.rdir[a];
     else tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
   }
-  const vbool<K> ax0 = on_face & (tn[0] == h.t_enter);
-  const vbool<K> ax1 = on_face & !ax0 & (tn[1] == h.t_enter);
+  // Entry through a face when the slab entry is inside the segment; otherwise the segment starts inside.
+  const vfloat<K> t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
+  const vbool<K> on_face = t_enter >= r.tnear;
+  const vbool<K> ax0 = on_face & (tn[0] == t_enter);
+  const vbool<K> ax1 = on_face & !ax0 & (tn[1] == t_enter);
   const vbool<K> ax2 = on_face & !ax0 & !ax1;
   const vbool<K> ax[3] = {ax0, ax1, ax2};
   if (fields & kFieldNormal) {
