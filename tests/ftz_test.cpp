@@ -43,7 +43,9 @@ TEST(FtzDaz, NoSubnormalsNoDifference) {
         }
         SCOPED_TRACE(std::string(v.name) + " " + std::string(isa_name(isa)) + " seed " + std::to_string(kSeed));
         ASSERT_EQ(plain.hits.status, flushed.hits.status);
-        ASSERT_EQ(0, std::memcmp(plain.hits.t.data(), flushed.hits.t.data(), plain.hits.t.size() * 4));
+        ASSERT_EQ(plain.hits.t.size(), flushed.hits.t.size());
+        if (!plain.hits.t.empty())  // memcmp on null (no t array for all-hits) is undefined
+          ASSERT_EQ(0, std::memcmp(plain.hits.t.data(), flushed.hits.t.data(), plain.hits.t.size() * 4));
         ASSERT_EQ(plain.all.size(), flushed.all.size());
         for (std::size_t k = 0; k < plain.all.size(); ++k)
           ASSERT_EQ(0, std::memcmp(&plain.all[k], &flushed.all[k], sizeof(HitRecord)));

@@ -290,7 +290,7 @@ void intersect_packets(QueryContext& ctx, RTCScene scene, const std::vector<Embr
                        std::vector<JobOut>& out) {
   for (std::size_t base = 0; base < er.size(); base += K) {
     Packet pk{};
-    int valid[K];
+    alignas(4 * K) int valid[K];  // Embree reads the mask with aligned loads (rtcIntersect4/8/16)
     auto* rh = reinterpret_cast<RTCRayHitN*>(&pk);
     RTCRayN* ray = RTCRayHitN_RayN(rh, K);
     RTCHitN* hit = RTCRayHitN_HitN(rh, K);
@@ -312,7 +312,7 @@ void occluded_packets(QueryContext& ctx, RTCScene scene, const std::vector<Embre
                       std::vector<JobOut>& out) {
   for (std::size_t base = 0; base < er.size(); base += K) {
     Packet pk{};
-    int valid[K];
+    alignas(4 * K) int valid[K];  // Embree reads the mask with aligned loads (rtcIntersect4/8/16)
     RTCRayN* ray = reinterpret_cast<RTCRayN*>(&pk);
     for (unsigned i = 0; i < K; ++i) {
       const std::size_t j = base + i;
