@@ -20,8 +20,9 @@ foreach(src IN LISTS ISECT_TEST_SOURCES)
 endforeach()
 
 # find_package(isect) after cmake --install, from a separate consumer project.
+# The consumer is compiled with this build's flags (a sanitizer build's library needs its runtime).
 add_test(NAME InstallConsumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
-         ${CMAKE_CURRENT_SOURCE_DIR}/install)
+         ${CMAKE_CURRENT_SOURCE_DIR}/install "${CMAKE_CXX_FLAGS}")
 set_tests_properties(InstallConsumer PROPERTIES TIMEOUT 300)
 
 # The suite as a machine without AVX-512 (or without AVX2) runs it: the wider ISAs skip visibly.
