@@ -2,6 +2,8 @@
 // grid walk cross-checked against robust slab tests of its cells, and the SoA/1×M shapes.
 #include <gtest/gtest.h>
 
+#include "isect/io/describe.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -18,17 +20,10 @@
 namespace isect {
 namespace {
 
+using io::describe;
+
 constexpr std::uint64_t kSeed = 20261212;
 
-std::string hex(float x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%a", static_cast<double>(x));
-  return b;
-}
-std::string describe(const Ray& r) {
-  return "org=(" + hex(r.org.x) + "," + hex(r.org.y) + "," + hex(r.org.z) + ") dir=(" + hex(r.dir.x) + "," +
-         hex(r.dir.y) + "," + hex(r.dir.z) + ") t=[" + hex(r.tnear) + "," + hex(r.tfar) + "]";
-}
 
 // Rays with the values that break kernels: zero components of both signs, origins on planes,
 // subnormal directions, a few invalid ones.

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "isect/io/describe.h"
+
 #include <algorithm>
 #include <limits>
 #include <xmmintrin.h>
@@ -22,15 +24,11 @@
 namespace isect {
 namespace {
 
+using io::describe;
+
 using embree::EntryPoint;
 using embree::kAllEntryPoints;
 
-std::string describe(const Ray& r) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "org (%a, %a, %a) dir (%a, %a, %a) tnear %a tfar %a", r.org.x, r.org.y, r.org.z,
-                r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar);
-  return buf;
-}
 
 Ray make_ray(glm::vec3 o, glm::vec3 d, float tnear = 0.0f, float tfar = kMaxFloat) {
   Ray r;

@@ -2,6 +2,8 @@
 // usable numbers, and the bench JSON carries its documented keys. Nothing here asserts a speed.
 #include <gtest/gtest.h>
 
+#include "isect/io/describe.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,12 +45,6 @@ double inside_length(const Ray& r, const Box& b) {
 
 constexpr double kMargin = 1e-3;
 
-std::string ray_text(const Ray& r) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "org (%a, %a, %a) dir (%a, %a, %a) tnear %a tfar %a", r.org.x, r.org.y, r.org.z,
-                r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar);
-  return buf;
-}
 
 // Workload rays followed by general random rays (origins in [-2, 3]^3, random directions,
 // some starting inside, some with short segments), all away from the boundary.
@@ -78,8 +74,8 @@ TEST(PerfWorkload, AboutHalfTheRaysHitWithMargin) {
     const Ray r = perf::workload_ray(seed, i);
     const double len = inside_length(r, kUnitBox);
     const bool built_hit = perf::workload_ray_hits(seed, i);
-    ASSERT_GT(std::fabs(len), kMargin) << "seed " << seed << " ray " << i << ": " << ray_text(r);
-    ASSERT_EQ(len > 0.0, built_hit) << "seed " << seed << " ray " << i << ": " << ray_text(r);
+    ASSERT_GT(std::fabs(len), kMargin) << "seed " << seed << " ray " << i << ": " << io::describe(r);
+    ASSERT_EQ(len > 0.0, built_hit) << "seed " << seed << " ray " << i << ": " << io::describe(r);
     hits += built_hit ? 1 : 0;
   }
   const double f = static_cast<double>(hits) / n;
@@ -117,7 +113,7 @@ TEST(PerfBaseline, PlainSlabAgreesWithRegisteredRobustKernel) {
     for (std::size_t i = 0; i < rays.size(); ++i) {
       const bool kernel_hit = out.hits.status[i] == kHit;
       ASSERT_EQ(status[i] == 1, kernel_hit)
-          << "seed " << seed << " ray " << i << " isa " << isa_name(isa) << ": " << ray_text(rays.get(i));
+          << "seed " << seed << " ray " << i << " isa " << isa_name(isa) << ": " << io::describe(rays.get(i));
       if (kernel_hit) {  // both are the entry point; the margin keeps them far from any tie
         ASSERT_NEAR(t[i], out.hits.t[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
       }
@@ -139,7 +135,7 @@ TEST(PerfBaseline, PlainSlabMatchesExactClassification) {
       continue;
     }
     const Ray r = rays.get(i);
-    ASSERT_EQ(status[i] == 1, inside_length(r, kUnitBox) > 0.0) << "seed " << seed << " ray " << i << ": " << ray_text(r);
+    ASSERT_EQ(status[i] == 1, inside_length(r, kUnitBox) > 0.0) << "seed " << seed << " ray " << i << ": " << io::describe(r);
     ASSERT_EQ(status[i], status_only[i]) << "seed " << seed << " ray " << i;
     if (status[i] == 1) {
       const Ray q = r;
@@ -193,11 +189,11 @@ TEST(PerfBaseline, PlainBoxesFindsNearestHit) {
     ++checked;
     const perf::NearestBox got = perf::plain_slab_boxes(r, arr);
     if (entries.empty()) {
-      ASSERT_EQ(got.index, -1) << "seed " << seed << " trial " << trial << ": " << ray_text(r);
+      ASSERT_EQ(got.index, -1) << "seed " << seed << " trial " << trial << ": " << io::describe(r);
     } else {
       ++hits;
       ASSERT_EQ(got.index, static_cast<std::int32_t>(entries[0].second))
-          << "seed " << seed << " trial " << trial << ": " << ray_text(r);
+          << "seed " << seed << " trial " << trial << ": " << io::describe(r);
       ASSERT_NEAR(got.t, entries[0].first, 1e-4 * std::max(1.0, entries[0].first)) << "seed " << seed << " trial " << trial;
     }
   }
@@ -235,7 +231,7 @@ TEST(PerfBaseline, PlainBlockAgreesWithRegisteredBlockKernel) {
         if (std::fabs(inside_length(r, boxes[j])) <= kMargin) continue;
         const bool hp = (w_plain[j / 32] >> (j % 32)) & 1u, hk = (w[j / 32] >> (j % 32)) & 1u;
         ASSERT_EQ(hp, hk) << "seed " << seed << " trial " << trial << " box " << j << " isa " << isa_name(isa)
-                          << ": " << ray_text(r);
+                          << ": " << io::describe(r);
         if (hp) {
           ASSERT_NEAR(t_plain[j], t[j], 1e-4f * std::max(1.0f, t[j])) << "seed " << seed << " trial " << trial;
         }
@@ -408,7 +404,7 @@ TEST(PerfEmbree, AgreesWithPlainLoopAwayFromBoundary) {
   perf::plain_slab_rays(rays, kUnitBox, t.data(), s.data());
   e.trace(rays, te.data(), se.data());
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    ASSERT_EQ(s[i], se[i]) << "seed " << seed << " ray " << i << ": " << ray_text(rays.get(i));
+    ASSERT_EQ(s[i], se[i]) << "seed " << seed << " ray " << i << ": " << io::describe(rays.get(i));
     if (s[i] == 1) {
       ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
     }

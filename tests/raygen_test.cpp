@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "isect/io/describe.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,24 +18,14 @@
 namespace isect {
 namespace {
 
+using io::describe;
+
 using gen::Dist;
 using gen::kAllDists;
 using gen::kRaysPerPrimitive;
 
 constexpr std::uint64_t kSeed = 0x1234abcd;
 
-std::string describe(const Ray& r) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "org (%a, %a, %a) dir (%a, %a, %a) tnear %a tfar %a", r.org.x, r.org.y, r.org.z,
-                r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar);
-  return buf;
-}
-std::string describe(const Box& b) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "box lo (%a, %a, %a) hi (%a, %a, %a)", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y,
-                b.hi.z);
-  return buf;
-}
 std::string where(Dist d, std::uint64_t seed, std::uint64_t i) {
   return std::string(gen::dist_name(d)) + " seed " + std::to_string(seed) + " index " + std::to_string(i);
 }

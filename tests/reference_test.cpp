@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "isect/io/describe.h"
+
 #include <algorithm>
 #include <ctime>
 #include <cmath>
@@ -16,27 +18,11 @@
 namespace isect {
 namespace {
 
+using io::describe;
+
 using ref::ExactCell;
 using ref::ExactHit;
 
-std::string describe(const Ray& r) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "org (%a, %a, %a) dir (%a, %a, %a) tnear %a tfar %a", r.org.x, r.org.y, r.org.z,
-                r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar);
-  return buf;
-}
-std::string describe(const Box& b) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "box lo (%a, %a, %a) hi (%a, %a, %a)", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y,
-                b.hi.z);
-  return buf;
-}
-std::string describe(const Grid& g) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "grid lo (%a, %a, %a) hi (%a, %a, %a) cells %d %d %d", g.lo.x, g.lo.y, g.lo.z,
-                g.hi.x, g.hi.y, g.hi.z, g.cells.x, g.cells.y, g.cells.z);
-  return buf;
-}
 
 Ray make_ray(glm::vec3 o, glm::vec3 d, float tnear = 0.0f, float tfar = kMaxFloat) {
   Ray r;

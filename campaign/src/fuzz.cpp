@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "isect/embree/oracle.h"
+#include "isect/io/describe.h"
 #include "isect/reference.h"
 
 namespace isect::campaign {
@@ -122,32 +123,7 @@ void check_contract(const Variant& v, CellResult& c) {
 
 namespace {
 
-std::string hexf(float x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%a", static_cast<double>(x));
-  return b;
-}
-
-std::string describe_ray(const Ray& r) {
-  return "ray org=(" + hexf(r.org.x) + "," + hexf(r.org.y) + "," + hexf(r.org.z) + ") dir=(" + hexf(r.dir.x) + "," +
-         hexf(r.dir.y) + "," + hexf(r.dir.z) + ") tnear=" + hexf(r.tnear) + " tfar=" + hexf(r.tfar);
-}
-std::string describe(const Box& b) {
-  return "box lo=(" + hexf(b.lo.x) + "," + hexf(b.lo.y) + "," + hexf(b.lo.z) + ") hi=(" + hexf(b.hi.x) + "," +
-         hexf(b.hi.y) + "," + hexf(b.hi.z) + ")";
-}
-std::string describe(const Obb& b) {
-  std::string s = "obb center=(" + hexf(b.center.x) + "," + hexf(b.center.y) + "," + hexf(b.center.z) + ") half=(" +
-                  hexf(b.half.x) + "," + hexf(b.half.y) + "," + hexf(b.half.z) + ") axes=(";
-  for (int i = 0; i < 3; ++i)
-    s += "(" + hexf(b.axes[i].x) + "," + hexf(b.axes[i].y) + "," + hexf(b.axes[i].z) + ")";
-  return s + ")";
-}
-std::string describe(const Grid& g) {
-  return "grid lo=(" + hexf(g.lo.x) + "," + hexf(g.lo.y) + "," + hexf(g.lo.z) + ") hi=(" + hexf(g.hi.x) + "," +
-         hexf(g.hi.y) + "," + hexf(g.hi.z) + ") cells=(" + std::to_string(g.cells.x) + "," + std::to_string(g.cells.y) +
-         "," + std::to_string(g.cells.z) + ")";
-}
+using io::describe;
 
 // What kind of failure a note describes: its text up to the first ':'.
 std::string failure_kind(const std::string& what) { return what.substr(0, what.find(':')); }
@@ -392,7 +368,7 @@ class Campaign {
           auto fail = [&](const char* what) {
             // Formatting a case costs more than testing it: only for cases that may be kept.
             if (wants_failure(c, what, index))
-              note_failure(c, index, std::string(what) + ": " + describe_ray(ray) + " vs " + describe(prim));
+              note_failure(c, index, std::string(what) + ": " + describe(ray) + " vs " + describe(prim));
           };
           ++c.rays;
           if (isas_[ii] != Isa::kScalar && !same_result(got, scalar, i, off, scalar_off)) {

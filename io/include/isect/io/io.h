@@ -1,6 +1,7 @@
 // isect/io/io.h — everything isect::io offers: float text, rays CSV, scene JSON, trace output.
 #pragma once
 
+#include "isect/io/describe.h"
 #include "isect/io/error.h"
 #include "isect/io/float_text.h"
 #include "isect/io/rays_csv.h"

@@ -1,0 +1,21 @@
+// isect/io/describe.h — one-line descriptions of rays and primitives with every float in C99 hex,
+// so a failing case printed by a test or a campaign can be pasted back as hex-float literals.
+#pragma once
+
+#include <string>
+
+#include "isect/primitives.h"
+#include "isect/ray.h"
+
+namespace isect::io {
+
+/// "ray org=(…) dir=(…) tnear=… tfar=…"
+std::string describe(const Ray& r);
+/// "box lo=(…) hi=(…)"
+std::string describe(const Box& b);
+/// "obb center=(…) half=(…) axes=((…)(…)(…))"
+std::string describe(const Obb& b);
+/// "grid lo=(…) hi=(…) cells=(nx,ny,nz)"
+std::string describe(const Grid& g);
+
+}  // namespace isect::io

@@ -1,0 +1,29 @@
+#include "isect/io/describe.h"
+
+#include <cstdio>
+
+namespace isect::io {
+
+namespace {
+std::string hex(float x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%a", static_cast<double>(x));
+  return b;
+}
+std::string vec(const glm::vec3& v) { return "(" + hex(v.x) + "," + hex(v.y) + "," + hex(v.z) + ")"; }
+}  // namespace
+
+std::string describe(const Ray& r) {
+  return "ray org=" + vec(r.org) + " dir=" + vec(r.dir) + " tnear=" + hex(r.tnear) + " tfar=" + hex(r.tfar);
+}
+std::string describe(const Box& b) { return "box lo=" + vec(b.lo) + " hi=" + vec(b.hi); }
+std::string describe(const Obb& b) {
+  return "obb center=" + vec(b.center) + " half=" + vec(b.half) + " axes=(" + vec(b.axes[0]) + vec(b.axes[1]) +
+         vec(b.axes[2]) + ")";
+}
+std::string describe(const Grid& g) {
+  return "grid lo=" + vec(g.lo) + " hi=" + vec(g.hi) + " cells=(" + std::to_string(g.cells.x) + "," +
+         std::to_string(g.cells.y) + "," + std::to_string(g.cells.z) + ")";
+}
+
+}  // namespace isect::io
