@@ -6,7 +6,10 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace isect {
 
@@ -38,6 +41,38 @@ struct Grid {
   glm::ivec3 cells{1};
 };
 
+/// Triangle v0, v1, v2: a two-sided surface with zero thickness. Winding and normal follow the
+/// right-hand rule: ng = (v1 − v0) × (v2 − v0); barycentrics (u, v) weight v1 and v2, so the hit
+/// point is (1 − u − v)·v0 + u·v1 + v·v2 (Embree's convention: its e1 = v0 − v1, e2 = v2 − v0 and
+/// Ng = e2 × e1 are the same vector). Its boundary (edges and vertices) belongs to it. A ray
+/// parallel to its plane, including one inside the plane, misses it. Degenerate (missed by every
+/// ray) when a coordinate is non-finite or the vertices are collinear (see is_degenerate).
+struct Triangle {
+  glm::vec3 v0{0.0f}, v1{0.0f}, v2{0.0f};
+};
+
+/// Quad v0, v1, v2, v3 (in order around its boundary), split like Embree's quad geometry into the
+/// triangles (v0, v1, v3) and (v2, v3, v1), sharing the diagonal v1–v3. One primitive id; (u, v)
+/// over the quad: v0 ↦ (0, 0), v1 ↦ (1, 0), v2 ↦ (1, 1), v3 ↦ (0, 1); the second triangle's
+/// barycentrics (u', v') map to (1 − u', 1 − v'). ng is the normal of the half that was hit.
+/// Degenerate when a coordinate is non-finite; a half that is collinear is missed on its own.
+struct Quad {
+  glm::vec3 v0{0.0f}, v1{0.0f}, v2{0.0f}, v3{0.0f};
+};
+
+/// Indexed triangle mesh with shared vertices: the neighbours of an edge read the same floats, which
+/// is what watertight kernels need. In a scene it becomes one Triangle per face, all with the mesh's
+/// id and the face index as sub-index.
+struct Mesh {
+  std::vector<glm::vec3> vertices;
+  std::vector<std::array<std::int32_t, 3>> faces;
+};
+
+/// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
+inline Triangle quad_half(const Quad& q, int half) {
+  return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
+}
+
 inline bool all_finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 inline bool is_degenerate(const Box& b) {
@@ -68,6 +103,23 @@ inline float grid_boundary(const Grid& g, int a, int i) {
   const float size = (g.hi[a] - g.lo[a]) / static_cast<float>(g.cells[a]);
   const float offset = static_cast<float>(i) * size;
   return g.lo[a] + offset;
+}
+
+/// True when the cross product (v1 − v0) × (v2 − v0), evaluated in double, is exactly zero on all
+/// three components: the vertices are collinear (or coincide) as far as double arithmetic sees.
+/// This predicate *defines* a collinear triangle for every kernel and for the exact reference, so
+/// that all of them agree on which triangles are skipped.
+inline bool is_collinear(const Triangle& t) {
+  const double ax = double(t.v1.x) - t.v0.x, ay = double(t.v1.y) - t.v0.y, az = double(t.v1.z) - t.v0.z;
+  const double bx = double(t.v2.x) - t.v0.x, by = double(t.v2.y) - t.v0.y, bz = double(t.v2.z) - t.v0.z;
+  return ay * bz - az * by == 0.0 && az * bx - ax * bz == 0.0 && ax * by - ay * bx == 0.0;
+}
+inline bool is_degenerate(const Triangle& t) {
+  return !all_finite(t.v0) || !all_finite(t.v1) || !all_finite(t.v2) || is_collinear(t);
+}
+inline bool is_degenerate(const Quad& q) {
+  return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||
+         (is_collinear(quad_half(q, 0)) && is_collinear(quad_half(q, 1)));
 }
 
 }  // namespace isect
