@@ -55,7 +55,12 @@ struct BoxAdapter {
   using Test = BoxTestResult<kK>;
   static Pre pre(const RayK<kK>& r) { return precompute_box<Policy, kK>(r); }
   static Shape shape(const Box& b) { return broadcast_box<kK>(b); }
-  static Test test(const Pre& p, const RayK<kK>&, const Shape& s) { return box_test<Policy, kK>(p, s); }
+  static Test test(const Pre& p, const RayK<kK>&, const Shape& s) {
+    // Jobs hold non-degenerate boxes only (dispatch.cpp prepare()), so the fast test may use the
+    // cheaper finite-box form.
+    if constexpr (std::is_same_v<Policy, BoxFast>) return box_test_finite<kK>(p, s);
+    else return box_test<Policy, kK>(p, s);
+  }
   static BoxFinal<kK> finalize(const Pre& p, const RayK<kK>&, const Shape& s, const Test& h, Fields f) {
     return box_finalize<Policy, kK>(p, s, h, f);
   }
@@ -84,7 +89,7 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
 
 /// Many rays × M primitives of one type for one query mode; the mode and whether normal/uv are
 /// wanted are template parameters so each combination compiles to its own lean loop.
-template <class A, Query Q, bool kWantFields>
+template <class A, Query Q, bool kWantFields, bool kSingle = false>
 void trace_prims_mode(const Job<typename A::Prim>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -106,7 +111,23 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
     for (std::size_t m = 0; m < count_m; ++m) {
       const typename A::Shape s = A::shape(prims[m]);
       const typename A::Test h = A::test(p, r, s);
-      if constexpr (Q == Query::kClosest) {
+      if constexpr (kSingle) {
+        // One primitive, closest: its hit is the answer; no merge.
+        static_assert(Q == Query::kClosest);
+        best_t = h.t;
+        best_exit = h.t_exit;
+        best_id = select(h.hit, I(ids[m]), best_id);
+        if constexpr (kWantFields) {
+          const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
+          if (f & kFieldNormal)
+            for (int a = 0; a < 3; ++a) ng[a] = select(h.hit, fin.ng[a], zero);
+          if (f & kFieldUV) {
+            u = select(h.hit, fin.u, zero);
+            v = select(h.hit, fin.v, zero);
+          }
+        }
+        hit = h.hit;
+      } else if constexpr (Q == Query::kClosest) {
         const B upd = h.hit & (h.t < best_t);
         if (none(upd)) continue;
         best_t = select(upd, h.t, best_t);
@@ -174,6 +195,9 @@ void trace_prims(const Job<typename A::Prim>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
   switch (j.query) {
     case Query::kClosest:
+      if (j.count == 1)
+        return fields ? trace_prims_mode<A, Query::kClosest, true, true>(j)
+                      : trace_prims_mode<A, Query::kClosest, false, true>(j);
       return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
     case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j);
     case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j);

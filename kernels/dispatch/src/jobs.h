@@ -36,7 +36,7 @@ struct HitSink {
 
 template <class P>
 struct Job {
-  const P* prims = nullptr;  ///< degenerate primitives already replaced by empty ones
+  const P* prims = nullptr;  ///< no degenerate primitives (prepare() leaves them out)
   const std::int32_t* ids = nullptr;
   std::size_t count = 0;
   const GridBoundaries* bounds = nullptr;  ///< grids only, one per primitive

@@ -94,15 +94,19 @@ ISECT_INLINE vfloat<K> accumulate_nonfinite(vfloat<K> acc, vfloat<K> x) {
 template <int K>
 ISECT_INLINE RayK<K> make_ray(const vfloat<K> (&o)[3], const vfloat<K> (&d)[3], vfloat<K> tn, vfloat<K> tf) {
   RayK<K> r;
-  vfloat<K> acc = accumulate_nonfinite<K>(tn * vfloat<K>(0.0f), tf);
   for (int a = 0; a < 3; ++a) {
     r.org[a] = o[a];
     r.dir[a] = d[a];
-    acc = accumulate_nonfinite<K>(accumulate_nonfinite<K>(acc, o[a]), d[a]);
   }
   r.tnear = tn;
   r.tfar = tf;
-  r.valid = (tn <= tf) & (acc == vfloat<K>(0.0f));
+  // Four independent x·0 + y·0 pairs summed as a tree: the same exact classification as one
+  // accumulator, with a dependency chain of 3 operations instead of 8 (this check is a quarter of
+  // the cost of a one-box trace).
+  const vfloat<K> z(0.0f);
+  const vfloat<K> a0 = accumulate_nonfinite<K>(o[0] * z, o[1]), a1 = accumulate_nonfinite<K>(o[2] * z, d[0]);
+  const vfloat<K> a2 = accumulate_nonfinite<K>(d[1] * z, d[2]), a3 = accumulate_nonfinite<K>(tn * z, tf);
+  r.valid = (tn <= tf) & (((a0 + a1) + (a2 + a3)) == z);
   return r;
 }
 
@@ -148,10 +152,11 @@ ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
       p.dir[a] = canonical_dir<K>(r.dir[a]);
       p.rdir[a] = vfloat<K>(1.0f) / p.dir[a];
     } else {
-      // |d| < 2^-64 becomes ±2^-64 (this also covers the subnormals canonical_dir would zero).
-      const vfloat<K> tiny(0x1p-64f);
+      // |d| < 2^-64 acts as ±2^-64 (this also covers the subnormals canonical_dir would zero):
+      // 1/d clamped to ±2^64 is exactly 1/(±2^-64) there, ±0 included (1/±0 = ±inf).
+      const vfloat<K> big(0x1p64f);
       p.dir[a] = r.dir[a];
-      p.rdir[a] = vfloat<K>(1.0f) / copysign(max(abs(r.dir[a]), tiny), r.dir[a]);
+      p.rdir[a] = min(max(vfloat<K>(1.0f) / r.dir[a], -big), big);
       p.org_rdir[a] = r.org[a] * p.rdir[a];
     }
     // The sign of 1/d, not d < 0: −0 gives −inf and must pick hi as the near plane.
@@ -246,6 +251,26 @@ ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>
     res.t = lo;
     res.t_exit = hi;
   }
+  return res;
+}
+
+/// box_test for BoxFast on a box with finite corners and lo ≤ hi (any non-degenerate Box; not the
+/// empty padding boxes of a BoxBlock): identical results with fewer operations. With finite 1/d and
+/// org·(1/d) the two plane values of an axis are never NaN, and a single rounding is monotone, so
+/// min/max of them is exactly the near/far choice box_test makes from the sign of 1/d.
+template <int K>
+ISECT_INLINE BoxTestResult<K> box_test_finite(const BoxRay<BoxFast, K>& r, const BoxK<K>& b) {
+  vfloat<K> tn[3], tf[3];
+  for (int a = 0; a < 3; ++a) {
+    const vfloat<K> t_lo = fmsub(b.lo[a], r.rdir[a], r.org_rdir[a]);
+    const vfloat<K> t_hi = fmsub(b.hi[a], r.rdir[a], r.org_rdir[a]);
+    tn[a] = min(t_lo, t_hi);
+    tf[a] = max(t_lo, t_hi);
+  }
+  BoxTestResult<K> res;
+  res.t = max(tn[0], max(tn[1], max(tn[2], r.tnear)));
+  res.t_exit = min(tf[0], min(tf[1], min(tf[2], r.tfar)));
+  res.hit = r.valid & (res.t <= res.t_exit);
   return res;
 }
 
