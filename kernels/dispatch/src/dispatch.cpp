@@ -94,6 +94,8 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kBox: return "box";
     case PrimitiveType::kObb: return "obb";
     case PrimitiveType::kGrid: return "grid";
+    case PrimitiveType::kTriangle: return "triangle";
+    case PrimitiveType::kQuad: return "quad";
   }
   return "?";
 }
