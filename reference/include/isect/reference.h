@@ -1,4 +1,5 @@
-// isect/reference.h — exact ground truth for the box family (Box, Obb, Grid), from float inputs.
+// isect/reference.h — exact ground truth for the box family (Box, Obb, Grid) and for triangles and
+// quads, from float inputs.
 //
 // Every input float is taken as the exact rational it denotes; decisions (hit or miss, which slab
 // is entered, which grid cell comes next) are made on exact rationals (GMP) and only the reported
@@ -48,6 +49,19 @@ struct ExactCell {
   bool zero_length = false; ///< the piece is a single point (exact start == exact end)
 };
 
+/// The exact answer for one ray against one triangle or quad (conventions of primitives.h).
+/// On kMiss and kInvalid every other field keeps the default below (zeros, false, half −1).
+struct ExactTriHit {
+  HitStatus status = kMiss;
+  float t = 0.0f;          ///< RN of the exact ((v0 − org)·ng) / (dir·ng), in [tnear, tfar]
+  float u = 0.0f;          ///< RN of the exact barycentric of v1 (quads: the quad's u, see quad())
+  float v = 0.0f;          ///< RN of the exact barycentric of v2 (quads: the quad's v)
+  glm::vec3 ng{0.0f};      ///< RN of each component of the exact (v1 − v0) × (v2 − v0) of the triangle (half) hit; ±inf on overflow
+  bool on_edge = false;    ///< the hit point is exactly on an edge of the triangle (half): u, v or 1 − u − v is exactly 0
+  bool on_vertex = false;  ///< … exactly at a vertex: two of them are exactly 0
+  int half = -1;           ///< quads: the half hit, 0 = (v0, v1, v3), 1 = (v2, v3, v1); triangles: −1
+};
+
 /// Exact hit of the closed ray segment with the closed axis-aligned box.
 ExactHit box(const Ray& ray, const Box& b);
 
@@ -61,6 +75,23 @@ ExactHit obb(const Ray& ray, const Obb& b);
 /// rays, degenerate grids and misses. Throws std::invalid_argument if grid_boundary is not
 /// increasing along the walk (possible only with about 2^22 or more cells on an axis).
 std::vector<ExactCell> grid_cells(const Ray& ray, const Grid& g);
+
+/// Exact hit of the closed segment with the closed two-sided triangle: det = dir·ng exactly 0
+/// (parallel or in-plane ray, zero direction) misses; otherwise the hit point at the exact t must
+/// have exact barycentrics u, v, 1 − u − v ≥ 0 (edges and vertices hit) and t ∈ [tnear, tfar].
+/// is_degenerate(tri) (non-finite or is_collinear) misses.
+ExactTriHit triangle(const Ray& ray, const Triangle& tri);
+
+/// Exact hit with the quad's two halves quad_half(q, 0), quad_half(q, 1): the smaller exact t
+/// wins, an exact tie goes to half 0; a half that is_collinear is skipped, is_degenerate(q) misses.
+/// (u, v) over the quad: half 0 reports its (u, v), half 1 reports (1 − u', 1 − v') of its own
+/// barycentrics, computed exactly and rounded once.
+ExactTriHit quad(const Ray& ray, const Quad& q);
+
+/// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
+/// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.
+/// Throws std::invalid_argument for a non-finite coordinate.
+int orient3d(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);
 
 /// The exact rational value of a finite float (NaN and infinities are not rationals: undefined).
 mpq_class exact(float f);
