@@ -20,12 +20,29 @@ ISECT_INLINE std::int32_t min(std::int32_t a, std::int32_t b) { return a < b ? a
 ISECT_INLINE std::int32_t max(std::int32_t a, std::int32_t b) { return a > b ? a : b; }
 ISECT_INLINE float abs(float a) { return std::fabs(a); }
 ISECT_INLINE float sqrt(float a) { return std::sqrt(a); }
-/// a * b + c with one rounding (std::fma is correctly rounded everywhere).
-ISECT_INLINE float fmadd(float a, float b, float c) { return std::fma(a, b, c); }
+/// a * b + c with one rounding. With an FMA unit that is one instruction. Without one (the scalar
+/// x86-64 build) std::fma is a slow library routine, so the double-precision argument of sse4.h's
+/// fmadd is used: the product is exact in double, RN64(a*b + c) is one rounding and RN32 of it is
+/// correct except when it is a float rounding midpoint or in the float subnormal range; only
+/// those rare cases call std::fma.
+ISECT_INLINE float fmadd(float a, float b, float c) {
+#if defined(__FMA__)
+  return std::fma(a, b, c);
+#else
+  const double r = static_cast<double>(a) * static_cast<double>(b) + static_cast<double>(c);
+  std::uint64_t bits;
+  std::memcpy(&bits, &r, sizeof bits);
+  const bool midpoint = (bits & 0x1fffffffu) == 0x10000000u;
+  const bool tiny = std::fabs(r) < 0x1p-126 && r != 0.0;
+  if (midpoint || tiny) [[unlikely]]
+    return std::fma(a, b, c);
+  return static_cast<float>(r);
+#endif
+}
 /// a * b - c with one rounding.
-ISECT_INLINE float fmsub(float a, float b, float c) { return std::fma(a, b, -c); }
+ISECT_INLINE float fmsub(float a, float b, float c) { return fmadd(a, b, -c); }
 /// -(a * b) + c with one rounding.
-ISECT_INLINE float fnmadd(float a, float b, float c) { return std::fma(-a, b, c); }
+ISECT_INLINE float fnmadd(float a, float b, float c) { return fmadd(-a, b, c); }
 ISECT_INLINE float select(bool m, float a, float b) { return m ? a : b; }
 ISECT_INLINE std::int32_t select(bool m, std::int32_t a, std::int32_t b) { return m ? a : b; }
 ISECT_INLINE bool select(bool m, bool a, bool b) { return m ? a : b; }
