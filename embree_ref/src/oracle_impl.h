@@ -3,23 +3,38 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "isect/embree/oracle.h"
 
 namespace isect::embree {
 
+/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad).
+inline constexpr int kTypeCount = 5;
+static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4,
+              "the per-type arrays of the oracle are indexed by PrimitiveType");
+
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
   PrimitiveType type = PrimitiveType::kBox;
+  /// The native triangle geometry of quad halves (quads with one collinear half): primID indexes
+  /// Impl::quad_halves.
+  bool quad_halves = false;
 };
 
 /// What a callback needs about one Embree primitive.
 struct PrimitiveRef {
-  const void* ptr = nullptr;  ///< Box or Obb; for a cell, &cell
+  const void* ptr = nullptr;  ///< Box, Obb, Triangle or Quad; for a cell, &cell
   Box cell;
   std::int32_t id = -1, sub = -1;
   bool skip = false;
+};
+
+/// A quad traced as one of its halves (the other one is collinear).
+struct QuadHalf {
+  std::uint32_t quad = 0;
+  int half = 0;  ///< quad_half(q, half) is the triangle Embree holds
 };
 
 /// The closed box of a grid cell, cell = x + nx·(y + ny·z).
@@ -35,8 +50,17 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kBox: return callbacks.box;
       case PrimitiveType::kObb: return callbacks.obb;
       case PrimitiveType::kGrid: return callbacks.cell;
+      case PrimitiveType::kTriangle: return callbacks.triangle;
+      case PrimitiveType::kQuad: return callbacks.quad;
     }
     return nullptr;
+  }
+  /// Builds, commits and attaches one native geometry of `count` primitives with `corners` vertices
+  /// each, with the native filters; fill(i, vertices) writes the 3·corners floats of primitive i.
+  unsigned add_native(const Device& device, RTCGeometryType type, std::size_t count, unsigned corners,
+                      GeomData* data, const std::function<void(std::size_t, float*)>& fill);
+  bool native(PrimitiveType type) const {
+    return (type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad) && fn(type) == nullptr;
   }
 
   isect::Scene scene;
@@ -44,16 +68,24 @@ struct EmbreeScene::Impl {
   BuildOptions options;
   Scene rtc;
   std::vector<Geometry> geometries;
-  std::array<unsigned, 3> geom_ids{};
-  std::array<GeomData, 3> geom_data{};
+  std::array<unsigned, kTypeCount> geom_ids{};
+  std::array<GeomData, kTypeCount> geom_data{};
+  unsigned quad_half_geom = RTC_INVALID_GEOMETRY_ID;
+  GeomData quad_half_data;
   std::vector<Unrepresentable> unrepresentable;
-  std::vector<std::uint8_t> skip[3];     ///< per type and index: left out of the Embree scene
-  std::vector<RTCBounds> obb_bounds;     ///< exact bounds rounded outward
-  std::vector<std::int64_t> cell_offset; ///< grids: first primID of each grid, then the total
+  std::vector<std::uint8_t> skip[kTypeCount];  ///< per type and index: left out of the Embree scene
+  std::vector<RTCBounds> obb_bounds;           ///< exact bounds rounded outward
+  std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
+  std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };
 
 void intersect_fn(const RTCIntersectFunctionNArguments* args);
 void occluded_fn(const RTCOccludedFunctionNArguments* args);
 void record_filter_fn(const RTCFilterFunctionNArguments* args);
+/// Intersection filter of the native triangle and quad geometries: applies the closed segment of
+/// the original ray and the (t, id, sub) order, records all hits (rejecting them), keeps closest.
+void native_filter_fn(const RTCFilterFunctionNArguments* args);
+/// Occlusion filter of the native geometries: accepts only hits inside the original segment.
+void native_occluded_filter_fn(const RTCFilterFunctionNArguments* args);
 
 }  // namespace isect::embree

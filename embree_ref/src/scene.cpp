@@ -1,8 +1,15 @@
-// EmbreeScene: the isect::Scene as Embree user geometry (one geometry per primitive type), the
-// bounds Embree builds its BVH from, and the check for primitives Embree would drop at commit.
+// EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
+// for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
+// and quad geometry otherwise), the bounds Embree builds its BVH from, and the check for primitives
+// Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <glm/common.hpp>
 
 #include "isect/reference.h"
 #include "oracle_impl.h"
@@ -42,6 +49,17 @@ bool representable(const RTCBounds& r) {
   return representable(glm::vec3(r.lower_x, r.lower_y, r.lower_z)) &&
          representable(glm::vec3(r.upper_x, r.upper_y, r.upper_z));
 }
+
+RTCBounds vertex_bounds(std::initializer_list<glm::vec3> vs) {
+  glm::vec3 lo = *vs.begin(), hi = *vs.begin();
+  for (const glm::vec3& v : vs) {
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
+  }
+  return padded(lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+}
+RTCBounds triangle_bounds(const Triangle& t) { return vertex_bounds({t.v0, t.v1, t.v2}); }
+RTCBounds quad_bounds(const Quad& q) { return vertex_bounds({q.v0, q.v1, q.v2, q.v3}); }
 
 // The axis-aligned bounds of { p : |a_i·(p − c)| ≤ h_i } exactly: with A the matrix of rows a_i,
 // p = c + A⁻¹q for |q_i| ≤ h_i, so the half-extent on axis r is Σ_c |A⁻¹[r][c]|·h_c.
@@ -87,7 +105,26 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
       *args->bounds_o = box_bounds(p.cell);
       return;
     }
+    case PrimitiveType::kTriangle:
+      *args->bounds_o = im.skip[3][prim] ? kEmptyBounds : triangle_bounds(im.scene.triangles.items[prim]);
+      return;
+    case PrimitiveType::kQuad:
+      *args->bounds_o = im.skip[4][prim] ? kEmptyBounds : quad_bounds(im.scene.quads.items[prim]);
+      return;
   }
+}
+
+// Native geometry reads vertices from buffers; a primitive left out gets NaN vertices, which Embree
+// drops at commit (rtcCommitScene(3)), so primID stays the index in the scene's array.
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+void put_vertex(float* vb, std::size_t k, const glm::vec3& v) {
+  vb[3 * k + 0] = v.x;
+  vb[3 * k + 1] = v.y;
+  vb[3 * k + 2] = v.z;
+}
+
+std::int32_t sub_of(const std::vector<std::int32_t>& subs, std::size_t i) {
+  return i < subs.size() ? subs[i] : -1;
 }
 
 int type_index(PrimitiveType t) { return static_cast<int>(t); }
@@ -130,12 +167,24 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.skip = false;
       break;
     }
+    case PrimitiveType::kTriangle:
+      p.ptr = &scene.triangles.items[prim];
+      p.id = scene.triangles.ids[prim];
+      p.sub = sub_of(scene.triangles.subs, prim);
+      p.skip = skip[3][prim] != 0;
+      break;
+    case PrimitiveType::kQuad:
+      p.ptr = &scene.quads.items[prim];
+      p.id = scene.quads.ids[prim];
+      p.sub = sub_of(scene.quads.subs, prim);
+      p.skip = skip[4][prim] != 0;
+      break;
   }
   return p;
 }
 
 bool EmbreeScene::Impl::type_of(unsigned geom, PrimitiveType& type) const {
-  for (int t = 0; t < 3; ++t)
+  for (int t = 0; t < kTypeCount; ++t)
     if (geom_ids[t] == geom && geom != RTC_INVALID_GEOMETRY_ID) {
       type = static_cast<PrimitiveType>(t);
       return true;
@@ -197,14 +246,71 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
     }
     cell_offset.push_back(cell_offset.back() + (skip[2][i] ? 0 : cells));
   }
+  // Native geometry: Embree checks each vertex coordinate against its range; user geometry: the
+  // padded bounds, like the boxes.
+  const bool native_triangles = native(PrimitiveType::kTriangle), native_quads = native(PrimitiveType::kQuad);
+  const char* const kVertexRange = "a vertex coordinate exceeds Embree's 1.844e18 range";
+  const char* const kBoundsRange = "bounds exceed Embree's 1.844e18 range";
+  skip[3].assign(scene.triangles.size(), 0);
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles.items[i];
+    if (is_degenerate(t)) {
+      skip[3][i] = 1;
+    } else if (native_triangles ? !(representable(t.v0) && representable(t.v1) && representable(t.v2))
+                                : !representable(triangle_bounds(t))) {
+      skip[3][i] = 1;
+      leave_out(PrimitiveType::kTriangle, i, scene.triangles.ids[i], native_triangles ? kVertexRange : kBoundsRange);
+    }
+  }
+  // A quad with one collinear half is traced as its other half alone (a triangle of its own
+  // geometry): Embree's quad test would decide the collinear half with its own float arithmetic,
+  // while the library misses it by definition (primitives.h).
+  skip[4].assign(scene.quads.size(), 0);
+  std::vector<std::uint8_t> as_half(scene.quads.size(), 0);
+  for (std::size_t i = 0; i < scene.quads.size(); ++i) {
+    const Quad& q = scene.quads.items[i];
+    if (is_degenerate(q)) {
+      skip[4][i] = 1;
+    } else if (native_quads ? !(representable(q.v0) && representable(q.v1) && representable(q.v2) && representable(q.v3))
+                            : !representable(quad_bounds(q))) {
+      skip[4][i] = 1;
+      leave_out(PrimitiveType::kQuad, i, scene.quads.ids[i], native_quads ? kVertexRange : kBoundsRange);
+    } else if (native_quads && (is_collinear(quad_half(q, 0)) || is_collinear(quad_half(q, 1)))) {
+      as_half[i] = 1;
+      quad_halves.push_back(QuadHalf{static_cast<std::uint32_t>(i), is_collinear(quad_half(q, 0)) ? 1 : 0});
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
-  const std::size_t counts[3] = {scene.boxes.size(), scene.obbs.size(),
-                                 static_cast<std::size_t>(cell_offset.back())};
-  for (int t = 0; t < 3; ++t) {
-    geom_data[t] = GeomData{this, static_cast<PrimitiveType>(t)};
+  const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
+                                         static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
+                                         scene.quads.size()};
+  for (int t = 0; t < kTypeCount; ++t) {
+    const auto type = static_cast<PrimitiveType>(t);
+    geom_data[t] = GeomData{this, type};
     if (counts[t] == 0) continue;
+    if (native(type)) {
+      const bool quads = type == PrimitiveType::kQuad;
+      geom_ids[t] = add_native(device, quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE, counts[t],
+                               quads ? 4 : 3, &geom_data[t], [&](std::size_t i, float* vb) {
+                                 if (quads) {
+                                   const Quad& q = scene.quads.items[i];
+                                   const bool out = skip[4][i] || as_half[i];
+                                   put_vertex(vb, 0, out ? glm::vec3(kNaN) : q.v0);
+                                   put_vertex(vb, 1, out ? glm::vec3(kNaN) : q.v1);
+                                   put_vertex(vb, 2, out ? glm::vec3(kNaN) : q.v2);
+                                   put_vertex(vb, 3, out ? glm::vec3(kNaN) : q.v3);
+                                 } else {
+                                   const Triangle& tr = scene.triangles.items[i];
+                                   const bool out = skip[3][i];
+                                   put_vertex(vb, 0, out ? glm::vec3(kNaN) : tr.v0);
+                                   put_vertex(vb, 1, out ? glm::vec3(kNaN) : tr.v1);
+                                   put_vertex(vb, 2, out ? glm::vec3(kNaN) : tr.v2);
+                                 }
+                               });
+      continue;
+    }
     Geometry geom(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(geom.get(), static_cast<unsigned>(counts[t]));
     rtcSetGeometryUserData(geom.get(), &geom_data[t]);
@@ -217,7 +323,43 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
     geom_ids[t] = geom.attach(rtc);
     geometries.push_back(std::move(geom));
   }
+  quad_half_data = GeomData{this, PrimitiveType::kQuad, true};
+  if (!quad_halves.empty())
+    quad_half_geom = add_native(device, RTC_GEOMETRY_TYPE_TRIANGLE, quad_halves.size(), 3, &quad_half_data,
+                                [&](std::size_t i, float* vb) {
+                                  const Triangle h = quad_half(scene.quads.items[quad_halves[i].quad], quad_halves[i].half);
+                                  put_vertex(vb, 0, h.v0);
+                                  put_vertex(vb, 1, h.v1);
+                                  put_vertex(vb, 2, h.v2);
+                                });
   rtc.commit();
+}
+
+unsigned EmbreeScene::Impl::add_native(const Device& device, RTCGeometryType type, std::size_t count, unsigned corners,
+                                       GeomData* data, const std::function<void(std::size_t, float*)>& fill) {
+  if (count * corners > std::numeric_limits<unsigned>::max())
+    throw std::length_error("embree oracle: " + std::to_string(count) + " primitives exceed Embree's 32-bit indices");
+  Geometry geom(device, type);
+  // One vertex per corner of each primitive (no sharing): primitive i reads vertices corners·i + k.
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), count * corners));
+  geom.check("rtcSetNewGeometryBuffer(vertex)");
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_INDEX, 0,
+                                                            corners == 4 ? RTC_FORMAT_UINT4 : RTC_FORMAT_UINT3,
+                                                            corners * sizeof(unsigned), count));
+  geom.check("rtcSetNewGeometryBuffer(index)");
+  for (std::size_t i = 0; i < count; ++i) {
+    fill(i, vb + 3 * corners * i);
+    for (unsigned k = 0; k < corners; ++k) ib[corners * i + k] = static_cast<unsigned>(corners * i + k);
+  }
+  rtcSetGeometryUserData(geom.get(), data);
+  rtcSetGeometryIntersectFilterFunction(geom.get(), native_filter_fn);
+  rtcSetGeometryOccludedFilterFunction(geom.get(), native_occluded_filter_fn);
+  geom.check("rtcSetGeometry*");
+  geom.commit();
+  const unsigned id = geom.attach(rtc);
+  geometries.push_back(std::move(geom));
+  return id;
 }
 
 EmbreeScene::EmbreeScene(const Device& device, const isect::Scene& scene, const CallbackTable& callbacks,
@@ -229,6 +371,8 @@ EmbreeScene& EmbreeScene::operator=(EmbreeScene&&) noexcept = default;
 
 const std::vector<Unrepresentable>& EmbreeScene::unrepresentable() const { return impl_->unrepresentable; }
 unsigned EmbreeScene::geom_id(PrimitiveType type) const { return impl_->geom_ids[type_index(type)]; }
+unsigned EmbreeScene::quad_half_geom_id() const { return impl_->quad_half_geom; }
+bool EmbreeScene::is_native(PrimitiveType type) const { return impl_->native(type); }
 const isect::Scene& EmbreeScene::scene() const { return impl_->scene; }
 const CallbackTable& EmbreeScene::callbacks() const { return impl_->callbacks; }
 const BuildOptions& EmbreeScene::options() const { return impl_->options; }

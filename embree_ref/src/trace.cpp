@@ -1,5 +1,6 @@
 // Tracing through Embree: the user-geometry callbacks (packets of any N, valid mask honoured), the
-// all-hits intersection filter, and the five entry points (rtcIntersect1/4/8/16/1M, rtcOccluded…).
+// all-hits intersection filter, the filters of the native triangle and quad geometry, and the five
+// entry points (rtcIntersect1/4/8/16/1M, rtcOccluded…).
 //
 // A ray of the batch becomes one or two Embree rays ("jobs"): Embree segments start at 0, so a ray
 // with tnear < 0 is split at t = 0 into its forward part and its reversed part (direction negated,
@@ -231,6 +232,103 @@ void record_filter_fn(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+namespace {
+
+// A native triangle or quad hit in the library's terms: t in the original ray's parameter, Embree's
+// Ng, u, v (quad halves mapped to quad (u, v)) and the primitive's id and sub.
+struct NativeHit {
+  UserHit h;
+  std::int32_t id = -1, sub = -1;
+};
+
+NativeHit native_hit(const GeomData& gd, const RTCFilterFunctionNArguments* args, unsigned i, float t) {
+  const EmbreeScene::Impl& im = *gd.impl;
+  const unsigned n = args->N;
+  NativeHit c;
+  c.h.t = c.h.t_exit = t;
+  c.h.ng = glm::vec3(RTCHitN_Ng_x(args->hit, n, i), RTCHitN_Ng_y(args->hit, n, i), RTCHitN_Ng_z(args->hit, n, i));
+  c.h.u = RTCHitN_u(args->hit, n, i);
+  c.h.v = RTCHitN_v(args->hit, n, i);
+  unsigned prim = RTCHitN_primID(args->hit, n, i);
+  if (gd.quad_halves) {
+    // The triangle quad_half(q, 1) = (v2, v3, v1) has barycentrics (u', v') of v3 and v1; the quad's
+    // (u, v) is (1 − u', 1 − v') there, as Embree's quad geometry computes it.
+    const QuadHalf& qh = im.quad_halves[prim];
+    prim = qh.quad;
+    if (qh.half == 1) {
+      c.h.u = 1.0f - c.h.u;
+      c.h.v = 1.0f - c.h.v;
+    }
+  }
+  const PrimitiveRef p = im.primitive(gd.type, prim);
+  c.id = p.id;
+  c.sub = p.sub;
+  return c;
+}
+
+}  // namespace
+
+// Embree calls this with every hit its own triangle or quad test found, the hit distance in the
+// ray's tfar (rtcSetGeometryIntersectFilterFunction(3)). The Embree segment is widened and its
+// parameter is reversed for the backward part, so the closed segment of the original ray is applied
+// here. An accepted hit keeps the tfar written here (Embree restores tfar only for rejected ones).
+void native_filter_fn(const RTCFilterFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+  const unsigned n = args->N;
+  try {
+    const auto* gd = static_cast<const GeomData*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < n; ++i) {
+      if (args->valid[i] != -1) continue;
+      ++ctx->stats->native_candidates;
+      const Job& job = (*ctx->jobs)[RTCRayN_id(args->ray, n, i)];
+      const Ray& r = (*ctx->rays)[job.ray];
+      const float s = RTCRayN_tfar(args->ray, n, i);
+      const float t = job.backward ? 0.0f - s : s;  // s = +0 gives t = +0
+      if (!(t >= r.tnear && t <= r.tfar)) {
+        args->valid[i] = 0;
+        continue;
+      }
+      const NativeHit c = native_hit(*gd, args, i, t);
+      if (ctx->mode == Mode::kAll) {
+        ctx->records->push_back(HitRecord{job.ray, c.id, c.sub, t, t, c.h.ng, c.h.u, c.h.v});
+        args->valid[i] = 0;
+        continue;
+      }
+      Best& b = (*ctx->best)[job.ray];
+      if (!before(c.h, c.id, c.sub, b)) {
+        args->valid[i] = 0;
+        continue;
+      }
+      b.hit = true;
+      b.h = c.h;
+      b.id = c.id;
+      b.sub = c.sub;
+      b.geom = RTCHitN_geomID(args->hit, n, i);
+      b.prim = RTCHitN_primID(args->hit, n, i);
+      // The reversed part looks for the largest s, which Embree cannot cull: it keeps its segment.
+      if (job.backward) args->valid[i] = 0;
+      else RTCRayN_tfar(args->ray, n, i) = widen_up(t > 0.0f ? t : 0.0f);
+    }
+  } catch (const std::exception& e) {
+    for (unsigned i = 0; i < n; ++i) args->valid[i] = 0;
+    fail(ctx, std::string("native intersection filter: ") + e.what());
+  }
+}
+
+void native_occluded_filter_fn(const RTCFilterFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<QueryContext*>(args->context);
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    ++ctx->stats->native_candidates;
+    const Job& job = (*ctx->jobs)[RTCRayN_id(args->ray, n, i)];
+    const Ray& r = (*ctx->rays)[job.ray];
+    const float s = RTCRayN_tfar(args->ray, n, i);
+    const float t = job.backward ? 0.0f - s : s;
+    if (t >= r.tnear && t <= r.tfar) (*ctx->occluded)[job.ray] = 1;  // accepted: Embree marks tfar = −inf
+    else args->valid[i] = 0;
+  }
+}
 
 namespace {
 

@@ -1,20 +1,29 @@
-// isect/embree/oracle.h — the Embree oracle: an isect::Scene as an Embree 3 scene of user
-// geometry, traced through Embree's own entry points and reported as an isect::TraceResult.
+// isect/embree/oracle.h — the Embree oracle: an isect::Scene as an Embree 3 scene, traced through
+// Embree's own entry points and reported as an isect::TraceResult.
 //
-// Embree decides which primitives a ray reaches (its BVH); what a ray–primitive test computes is a
-// pluggable CallbackTable: reference_callbacks() (the exact reference, isect/reference.h) or
-// kernel_callbacks() (the scalar kernels, isect/box.h). Conventions (docs/embree.md):
+// Embree decides which primitives a ray reaches (its BVH). Boxes, OBBs and grid cells are user
+// geometry whose ray–primitive test is a pluggable CallbackTable: reference_callbacks() (the exact
+// reference, isect/reference.h) or kernel_callbacks() (the scalar kernels, isect/box.h). Triangles
+// and quads are Embree's own RTC_GEOMETRY_TYPE_TRIANGLE / RTC_GEOMETRY_TYPE_QUAD, so Embree computes
+// t, u, v and Ng itself, unless the table names a triangle / quad test (then they are user geometry
+// like the boxes). Conventions (docs/embree.md):
 //   * one geometry per primitive type; primID = index in that type's array (grids: one primitive
 //     per cell, primID = cells of the earlier grids + x + nx·(y + ny·z)); ids map back to the
-//     isect::Scene global id, the cell to HitRecord::sub;
+//     isect::Scene global id, the cell or mesh face to HitRecord::sub;
 //   * the callbacks always see the original isect::Ray (found through the Embree ray id) and accept
 //     t in the closed interval [tnear, current tfar]; equal t is broken by (id, sub) like the library;
+//     native triangle and quad hits pass through filter functions that apply the same rules;
 //   * Embree's segments start at 0: a ray with tnear < 0 is traced as two exact Embree rays, the
 //     forward part [max(tnear, 0), tfar] and the reversed part (−dir) [max(−tfar, 0), −tnear];
 //   * bounds given to Embree are padded outward (kBoundsPadding), so Embree's culling never decides
 //     a boundary case: the callbacks decide on the exact primitive;
-//   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds, unbounded OBBs,
-//     grids with too many cells) are left out and listed in EmbreeScene::unrepresentable();
+//   * native hits are Embree's t, u, v, Ng (the library's conventions, other rounding: compare
+//     normals with a tolerance); with the default flags Embree's Möller test excludes t = tnear,
+//     which the widened segment repairs except at t = 0 (an origin on the surface is not a hit);
+//   * a quad with one collinear half is traced as its other half (a native triangle);
+//   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds or vertices,
+//     unbounded OBBs, grids with too many cells) are left out and listed in
+//     EmbreeScene::unrepresentable(); degenerate ones (is_degenerate) are left out silently;
 //   * RTC_SCENE_FLAG_ROBUST by default (BuildOptions::robust);
 //   * MXCSR is left as the caller set it (ScopedFtzDaz in isect/embree/ftz.h).
 //
@@ -44,7 +53,9 @@
 namespace isect::embree {
 
 /// What a ray–primitive callback reports: t and t_exit in the ray's own parameter, the outward
-/// normal of the entered face and the (u, v) of the entry point (the family's conventions).
+/// normal of the entered face and the (u, v) of the entry point (the family's conventions). For
+/// triangles and quads t_exit = t, ng = (v1 − v0) × (v2 − v0) of the (half) triangle hit and (u, v)
+/// as primitives.h defines them.
 struct UserHit {
   float t = 0.0f, t_exit = 0.0f;
   glm::vec3 ng{0.0f};
@@ -52,7 +63,7 @@ struct UserHit {
 };
 
 /// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
-/// an isect::Box (boxes and grid cells) or an isect::Obb.
+/// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle or an isect::Quad.
 using PrimitiveFn = bool (*)(const Ray& ray, const void* primitive, UserHit& hit);
 
 /// The per-primitive-type tests the Embree callbacks run.
@@ -61,17 +72,27 @@ struct CallbackTable {
   PrimitiveFn box = nullptr;
   PrimitiveFn obb = nullptr;
   PrimitiveFn cell = nullptr;  ///< a grid cell, passed as the closed isect::Box of grid_boundary planes
+  /// Triangles (and mesh faces): nullptr traces them as Embree's native triangle geometry, so Embree
+  /// computes the hit; a function makes them user geometry whose hits it computes ("our kernel inside
+  /// Embree's BVH").
+  PrimitiveFn triangle = nullptr;
+  /// Quads: nullptr for Embree's native quad geometry, else user geometry like `triangle`.
+  PrimitiveFn quad = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb (exact; cells through ref::box on the cell box).
+/// isect::ref::box / isect::ref::obb (exact; cells through ref::box on the cell box); native
+/// triangles and quads.
 const CallbackTable& reference_callbacks();
-/// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`).
+/// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`);
+/// native triangles and quads.
 const CallbackTable& kernel_callbacks();
-/// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`).
+/// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`); native
+/// triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 
 /// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than
-/// 1.844E18f" are dropped). Bounds reaching it are reported unrepresentable.
+/// 1.844E18f" are dropped). Bounds (user geometry) or vertices (native triangles and quads) reaching
+/// it are reported unrepresentable.
 inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
 /// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
 /// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
@@ -81,8 +102,9 @@ inline constexpr float kBoundsPaddingAbs = 0x1p-40f;
 inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 
 struct BuildOptions {
-  /// RTC_SCENE_FLAG_ROBUST (conservative BVH node tests; the oracle's default) or
-  /// RTC_SCENE_FLAG_NONE (Embree's fast traversal, which may skip user primitives the ray grazes).
+  /// RTC_SCENE_FLAG_ROBUST (conservative BVH node tests and, for native triangles and quads,
+  /// Embree's robust Plücker test; the oracle's default) or RTC_SCENE_FLAG_NONE (Embree's fast
+  /// traversal and Möller–Trumbore test, which may skip primitives the ray grazes).
   bool robust = true;
   RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
 };
@@ -114,6 +136,7 @@ struct TraceStats {
   std::uint64_t active_lanes = 0;                  ///< valid lanes over all invocations
   std::uint64_t filter_calls = 0;                  ///< rtcFilterIntersection calls (all, count)
   std::uint64_t embree_rays = 0;                   ///< Embree rays traced (rays with tnear < 0 ≤ tfar count twice)
+  std::uint64_t native_candidates = 0;             ///< hits of native triangles / quads shown to the filters
 };
 
 /// An isect::Scene built as an Embree scene. Keeps a copy of the primitives (the callbacks read it).
@@ -129,7 +152,14 @@ class EmbreeScene {
   /// Primitives left out of the Embree scene, in order of global id.
   const std::vector<Unrepresentable>& unrepresentable() const;
   /// Embree geometry id of a primitive type; RTC_INVALID_GEOMETRY_ID when the scene has none.
+  /// Quads with one collinear half live in a second geometry (quad_half_geom_id()).
   unsigned geom_id(PrimitiveType type) const;
+  /// The native triangle geometry holding the valid half of each quad whose other half is collinear
+  /// (docs/embree.md); RTC_INVALID_GEOMETRY_ID when there is none or quads are user geometry.
+  unsigned quad_half_geom_id() const;
+  /// True when the primitive type is Embree's native geometry (triangles and quads without a
+  /// callback), false for user geometry.
+  bool is_native(PrimitiveType type) const;
   const isect::Scene& scene() const;
   const CallbackTable& callbacks() const;
   const BuildOptions& options() const;
