@@ -11,12 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <vector>
 
+#include "isect/io/mesh_io.h"
 #include "isect/io/rays_csv.h"
 
 namespace isect::io {
@@ -122,7 +126,8 @@ class DomBuilder {
 // Reads typed values out of the document; every failure names file and field path.
 class Reader {
  public:
-  Reader(std::string_view file, std::string path) : file_(file), path_(std::move(path)) {}
+  Reader(std::string_view file, std::string path, const std::filesystem::path* mesh_dir = nullptr)
+      : file_(file), path_(std::move(path)), mesh_dir_(mesh_dir) {}
 
   [[noreturn]] void fail(std::string_view field, const std::string& message) const {
     throw InputError::at_field(file_, field.empty() ? path_ : path_ + "." + std::string(field), message);
@@ -131,7 +136,9 @@ class Reader {
     throw InputError::at_field(file_, full_path, message);
   }
   std::string field_path(std::string_view field) const { return path_ + "." + std::string(field); }
-  Reader sub(std::string_view field) const { return Reader(file_, field_path(field)); }
+  Reader sub(std::string_view field) const { return Reader(file_, field_path(field), mesh_dir_); }
+  /// Where a relative mesh path starts (empty: the current directory).
+  std::filesystem::path mesh_dir() const { return mesh_dir_ == nullptr ? std::filesystem::path() : *mesh_dir_; }
 
   static std::string kind(const Json& j) {
     if (j.is_string()) {
@@ -184,10 +191,21 @@ class Reader {
   glm::vec3 vec3(const Json& obj, std::string_view field) const {
     return vec3_at(member(obj, field), field_path(field));
   }
+  /// A JSON integer in [lo, hi] (a JSON number with a fraction or exponent is not an integer).
+  std::int64_t integer_at(const Json& j, const std::string& where, std::int64_t lo, std::int64_t hi,
+                          std::string_view what) const {
+    if (!j.is_number_integer()) fail_at(where, "expected an integer " + std::string(what) + ", got " + kind(j));
+    const bool in_range = j.is_number_unsigned() ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi)
+                                                 : j.get<std::int64_t>() >= lo && j.get<std::int64_t>() <= hi;
+    if (!in_range)
+      fail_at(where, std::string(what) + " " + j.dump() + " outside " + std::to_string(lo) + " ... " + std::to_string(hi));
+    return j.get<std::int64_t>();
+  }
 
  private:
   std::string_view file_;
   std::string path_;
+  const std::filesystem::path* mesh_dir_;
 };
 
 void parse_box(const Json& obj, const Reader& r, Scene& scene) {
@@ -242,6 +260,137 @@ void parse_grid(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(g);
 }
 
+// Vertex arrays "v" of a triangle or quad: exactly n points.
+template <std::size_t N>
+std::array<glm::vec3, N> points(const Json& obj, const Reader& r) {
+  const Json& v = r.array_of(r.member(obj, "v"), N, r.field_path("v"));
+  std::array<glm::vec3, N> p;
+  for (std::size_t i = 0; i < N; ++i) p[i] = r.vec3_at(v[i], r.field_path("v") + "[" + std::to_string(i) + "]");
+  return p;
+}
+
+void parse_triangle(const Json& obj, const Reader& r, Scene& scene) {
+  const auto p = points<3>(obj, r);
+  scene.add(Triangle{p[0], p[1], p[2]});
+}
+
+void parse_quad(const Json& obj, const Reader& r, Scene& scene) {
+  const auto p = points<4>(obj, r);
+  scene.add(Quad{p[0], p[1], p[2], p[3]});
+}
+
+// An affine map p ↦ A·p + t with A and t as read (floats), applied in double.
+struct Affine {
+  double a[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double t[3] = {0, 0, 0};
+};
+
+Affine parse_transform(const Json& j, const Reader& r) {
+  const std::string where = r.field_path("transform");
+  Affine m;
+  if (j.is_array()) {
+    r.array_of(j, 4, where);
+    double rows[4][4];
+    for (int i = 0; i < 4; ++i) {
+      const std::string row = where + "[" + std::to_string(i) + "]";
+      r.array_of(j[i], 4, row);
+      for (int c = 0; c < 4; ++c) rows[i][c] = r.to_float(j[i][c], row + "[" + std::to_string(c) + "]");
+    }
+    if (rows[3][0] != 0.0 || rows[3][1] != 0.0 || rows[3][2] != 0.0 || rows[3][3] != 1.0)
+      r.fail_at(where + "[3]", "the last row of a transform must be [0, 0, 0, 1] (affine maps only)");
+    for (int i = 0; i < 3; ++i) {
+      for (int c = 0; c < 3; ++c) m.a[i][c] = rows[i][c];
+      m.t[i] = rows[i][3];
+    }
+    return m;
+  }
+  if (!j.is_object())
+    r.fail_at(where, "expected a 4x4 matrix or {\"scale\": ..., \"translate\": [...]}, got " + Reader::kind(j));
+  for (const auto& [key, value] : j.items())
+    if (key != "scale" && key != "translate")
+      r.fail_at(where + "." + printable(key), "unknown key for transform (allowed: scale, translate)");
+  if (const auto s = j.find("scale"); s != j.end()) {
+    const std::string sw = where + ".scale";
+    if (s->is_array()) {
+      const glm::vec3 v = r.vec3_at(*s, sw);
+      for (int i = 0; i < 3; ++i) m.a[i][i] = v[i];
+    } else {
+      const double k = r.to_float(*s, sw);
+      for (int i = 0; i < 3; ++i) m.a[i][i] = k;
+    }
+  }
+  if (const auto t = j.find("translate"); t != j.end()) {
+    const glm::vec3 v = r.vec3_at(*t, where + ".translate");
+    for (int i = 0; i < 3; ++i) m.t[i] = v[i];
+  }
+  return m;
+}
+
+void parse_mesh(const Json& obj, const Reader& r, Scene& scene) {
+  const bool has_file = obj.contains("file");
+  const bool has_inline = obj.contains("vertices") || obj.contains("faces");
+  if (has_file && has_inline) r.fail("", "a mesh has either file, or vertices and faces, not both");
+  // The transform is checked before a possibly large file is read.
+  std::optional<Affine> transform;
+  if (const auto t = obj.find("transform"); t != obj.end()) transform = parse_transform(*t, r);
+  Mesh mesh;
+  if (has_file) {
+    const Json& f = obj.at("file");
+    if (!f.is_string() || Reader::kind(f) != "a string") r.fail("file", "expected a path string, got " + Reader::kind(f));
+    const std::string& name = f.get_ref<const std::string&>();
+    if (name.empty()) r.fail("file", "empty path");
+    std::filesystem::path path(name);
+    if (path.is_relative()) path = r.mesh_dir() / path;
+    try {
+      mesh = load_mesh(path);
+    } catch (const InputError& e) {
+      r.fail("file", e.what());
+    }
+  } else if (has_inline) {
+    const Json& v = r.member(obj, "vertices");
+    const Json& faces = r.member(obj, "faces");
+    const std::string vw = r.field_path("vertices"), fw = r.field_path("faces");
+    if (!v.is_array()) r.fail("vertices", "expected an array of points, got " + Reader::kind(v));
+    if (!faces.is_array()) r.fail("faces", "expected an array of faces, got " + Reader::kind(faces));
+    if (v.size() > static_cast<std::size_t>(INT32_MAX)) r.fail("vertices", "more than 2^31-1 vertices");
+    mesh.vertices.reserve(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) mesh.vertices.push_back(r.vec3_at(v[i], vw + "[" + std::to_string(i) + "]"));
+    const std::int64_t last = static_cast<std::int64_t>(v.size()) - 1;
+    std::vector<std::int32_t> poly;
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      const std::string w = fw + "[" + std::to_string(i) + "]";
+      const Json& face = faces[i];
+      if (!face.is_array()) r.fail_at(w, "expected an array of vertex indices, got " + Reader::kind(face));
+      if (face.size() < 3)
+        r.fail_at(w, std::to_string(face.size()) + " vertices (a face needs at least 3)");
+      if (last < 0) r.fail_at(w, "face in a mesh without vertices");
+      poly.clear();
+      for (std::size_t k = 0; k < face.size(); ++k)
+        poly.push_back(static_cast<std::int32_t>(
+            r.integer_at(face[k], w + "[" + std::to_string(k) + "]", 0, last, "vertex index")));
+      // Fan triangulation, as the file loaders do (mesh_io.h).
+      if (mesh.faces.size() + poly.size() - 2 > static_cast<std::size_t>(INT32_MAX))
+        r.fail_at(w, "more than 2^31-1 triangles");
+      for (std::size_t k = 1; k + 1 < poly.size(); ++k) mesh.faces.push_back({poly[0], poly[k], poly[k + 1]});
+    }
+  } else {
+    r.fail("file", "missing field (a mesh needs file, or vertices and faces)");
+  }
+  if (transform) {
+    const Affine& m = *transform;
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      glm::vec3& p = mesh.vertices[i];
+      const double x = p.x, y = p.y, z = p.z;
+      glm::vec3 q;
+      for (int k = 0; k < 3; ++k) q[k] = static_cast<float>(m.a[k][0] * x + m.a[k][1] * y + m.a[k][2] * z + m.t[k]);
+      if (!all_finite(q))
+        r.fail("transform", "takes vertex " + std::to_string(i) + " out of the float range");
+      p = q;
+    }
+  }
+  scene.add(mesh);
+}
+
 struct PrimitiveType {
   std::string_view name;
   std::vector<std::string_view> keys;  ///< every allowed key besides "type"
@@ -253,6 +402,9 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"box", {"lo", "hi"}, parse_box},
       {"obb", {"center", "half", "axes"}, parse_obb},
       {"grid", {"lo", "hi", "cells"}, parse_grid},
+      {"triangle", {"v"}, parse_triangle},
+      {"quad", {"v"}, parse_quad},
+      {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
 }
@@ -278,7 +430,10 @@ std::pair<std::size_t, std::size_t> line_column(std::string_view text, std::size
 
 }  // namespace
 
-Scene parse_scene_json(std::string_view text, std::string_view file) {
+Scene parse_scene_json(std::string_view text, std::string_view file,
+                       const std::optional<std::filesystem::path>& mesh_dir) {
+  const std::filesystem::path base =
+      mesh_dir ? *mesh_dir : file == "<stdin>" ? std::filesystem::path() : std::filesystem::path(file).parent_path();
   DomBuilder dom(file);
   if (!Json::sax_parse(text.begin(), text.end(), &dom)) {
     if (dom.error()) throw *dom.error();
@@ -301,7 +456,7 @@ Scene parse_scene_json(std::string_view text, std::string_view file) {
   Scene scene;
   for (std::size_t i = 0; i < it->size(); ++i) {
     const Json& obj = (*it)[i];
-    const Reader r(file, "primitives[" + std::to_string(i) + "]");
+    const Reader r(file, "primitives[" + std::to_string(i) + "]", &base);
     if (!obj.is_object()) r.fail("", "expected an object, got " + Reader::kind(obj));
     const Json& type = r.member(obj, "type");
     if (!type.is_string() || Reader::kind(type) != "a string")
@@ -385,6 +540,65 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     s += ", \"cells\": [" + std::to_string(g.cells.x) + ", " + std::to_string(g.cells.y) + ", " +
          std::to_string(g.cells.z) + "]}";
   }
+  for (std::size_t i = 0; i < scene.quads.size(); ++i) {
+    std::string& s = slot(scene.quads.ids[i]);
+    const Quad& q = scene.quads.items[i];
+    s = "{\"type\": \"quad\", \"v\": [";
+    for (const glm::vec3* p : {&q.v0, &q.v1, &q.v2, &q.v3}) {
+      if (p != &q.v0) s += ", ";
+      append_vec3(s, *p, format);
+    }
+    s += "]}";
+  }
+  // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
+  std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
+    const std::int32_t id = scene.triangles.ids[i];
+    if (scene.triangles.subs[i] >= 0) {
+      meshes[id].push_back({scene.triangles.subs[i], i});
+      continue;
+    }
+    std::string& s = slot(id);
+    const Triangle& t = scene.triangles.items[i];
+    s = "{\"type\": \"triangle\", \"v\": [";
+    append_vec3(s, t.v0, format);
+    s += ", ";
+    append_vec3(s, t.v1, format);
+    s += ", ";
+    append_vec3(s, t.v2, format);
+    s += "]}";
+  }
+  for (auto& [id, faces] : meshes) {
+    std::sort(faces.begin(), faces.end());
+    // Vertices shared again by their bits, so that edges stay shared (and -0 stays apart from +0).
+    std::map<std::array<std::uint32_t, 3>, std::int32_t> seen;
+    std::vector<glm::vec3> vertices;
+    std::string face_text;
+    for (const auto& [sub, index] : faces) {
+      const Triangle& t = scene.triangles.items[index];
+      face_text += face_text.empty() ? "[" : ", [";
+      int corner = 0;
+      for (const glm::vec3* p : {&t.v0, &t.v1, &t.v2}) {
+        const std::array<std::uint32_t, 3> key = {std::bit_cast<std::uint32_t>(p->x), std::bit_cast<std::uint32_t>(p->y),
+                                                  std::bit_cast<std::uint32_t>(p->z)};
+        const auto [it, added] = seen.try_emplace(key, static_cast<std::int32_t>(vertices.size()));
+        if (added) vertices.push_back(*p);
+        if (corner++) face_text += ", ";
+        face_text += std::to_string(it->second);
+      }
+      face_text += "]";
+    }
+    std::string& s = slot(id);
+    s = "{\"type\": \"mesh\", \"vertices\": [";
+    for (std::size_t v = 0; v < vertices.size(); ++v) {
+      if (v) s += ", ";
+      append_vec3(s, vertices[v], format);
+    }
+    s += "], \"faces\": [" + face_text + "]}";
+  }
+  // Only a mesh without faces leaves its id without an item.
+  for (std::string& s : lines)
+    if (s.empty()) s = "{\"type\": \"mesh\", \"vertices\": [], \"faces\": []}";
   std::string out = "{\"primitives\": [";
   for (std::size_t i = 0; i < lines.size(); ++i) {
     out += i ? ",\n  " : "\n  ";
