@@ -15,7 +15,7 @@ set(ISECT_ISA_FLAGS_1 -march=x86-64-v2)
 set(ISECT_ISA_FLAGS_2 -march=x86-64-v3)
 # GCC 12 reports its own AVX-512 intrinsics (_mm512_undefined_*, the __Y = __Y idiom) as (maybe-)uninitialized.
 set(ISECT_ISA_FLAGS_3 -march=x86-64-v4 -mprefer-vector-width=512 -Wno-maybe-uninitialized -Wno-uninitialized)
-set(ISECT_FAMILIES box)
+set(ISECT_FAMILIES box triangle)
 set(isa_objects)
 foreach(isa RANGE 0 3)
   foreach(family IN LISTS ISECT_FAMILIES)

@@ -71,6 +71,7 @@ TEST(BoxKernels, IdenticalAcrossIsasInEveryQueryMode) {
   const Scene scene = mixed_scene();
   const RayBatch rays = hostile_rays(kSeed, 3000, {-1.0f, 1.0f, 0.5f, 0.0f, -2.0f, 2.0f});
   for (const Variant& v : variants()) {
+    if (v.family != "box") continue;  // the scene holds box-family primitives only
     for (Query q : {Query::kClosest, Query::kAny, Query::kAll, Query::kCount}) {
       TraceRequest req{q, q == Query::kAny || q == Query::kCount ? Fields{0} : kAllFields};
       const Variant* chosen[] = {&v};
@@ -111,6 +112,7 @@ TEST(BoxKernels, HitsStayInsideTheIntervalAndAreNeverNaN) {
   const Scene scene = mixed_scene();
   const RayBatch rays = hostile_rays(kSeed + 1, 4000, {-1.0f, 1.0f, 0.5f});
   for (const Variant& v : variants()) {
+    if (v.family != "box") continue;  // the scene holds box-family primitives only
     const Variant* chosen[] = {&v};
     TraceResult r;
     trace_scene(scene, rays, TraceRequest{Query::kAll, kAllFields}, best_isa(), chosen, r);

@@ -29,6 +29,7 @@ TEST(FtzDaz, NoSubnormalsNoDifference) {
   for (std::size_t i = 0; i < rays.size(); ++i)
     rays.set(i, Ray{{u(rng) * 2, u(rng) * 2, u(rng) * 2}, {u(rng), u(rng), u(rng)}, 0, kMaxFloat});
   for (const Variant& v : variants()) {
+    if (v.family != "box") continue;  // the scene holds box-family primitives only
     const Variant* chosen[] = {&v};
     for (Isa isa : kAllIsas) {
       if (!isa_supported(isa)) continue;

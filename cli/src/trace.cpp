@@ -70,11 +70,14 @@ bool scene_has(const Scene& scene, PrimitiveType t) {
     case PrimitiveType::kBox: return !scene.boxes.empty();
     case PrimitiveType::kObb: return !scene.obbs.empty();
     case PrimitiveType::kGrid: return !scene.grids.empty();
+    case PrimitiveType::kTriangle: return !scene.triangles.empty();
+    case PrimitiveType::kQuad: return !scene.quads.empty();
   }
   return false;
 }
 
-constexpr PrimitiveType kPrimitiveTypes[] = {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid};
+constexpr PrimitiveType kPrimitiveTypes[] = {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid,
+                                             PrimitiveType::kTriangle, PrimitiveType::kQuad};
 
 // Looked up by scanning rather than default_variant(), which has no way to say "none".
 const Variant* registered_default(PrimitiveType t) {

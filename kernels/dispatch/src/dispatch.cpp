@@ -114,6 +114,15 @@ const KernelTable& table(int isa) {
   }
 }
 
+const detail::TriangleKernelTable& triangle_table(int isa) {
+  switch (isa) {
+    case 0: return detail::triangle_kernel_table<0>();
+    case 1: return detail::triangle_kernel_table<1>();
+    case 2: return detail::triangle_kernel_table<2>();
+    default: return detail::triangle_kernel_table<3>();
+  }
+}
+
 void emit_records(void* ctx, const HitRecord* r, std::size_t n) {
   auto* v = static_cast<std::vector<HitRecord>*>(ctx);
   v->insert(v->end(), r, r + n);
@@ -156,6 +165,10 @@ struct Prepared {
   const P* view = nullptr;  // what the kernel reads: the scene's own array, or `prims`
   const std::int32_t* view_ids = nullptr;
   std::size_t view_count = 0;
+  std::vector<std::int32_t> subs;             // triangles, quads: sub-indices beside `prims`
+  const std::int32_t* view_subs = nullptr;    // null: every sub-index is −1
+  std::vector<BaldwinWeberCompact> bw;        // *.baldwin_weber: per triangle, two per quad
+  std::vector<std::uint8_t> halves;           // quads: quad_halves() of each
 };
 
 template <class P>
@@ -169,6 +182,7 @@ Prepared<P> prepare(const PrimitiveArray<P>& arr) {
       p.view = arr.items.data();
       p.view_ids = arr.ids.data();
       p.view_count = arr.items.size();
+      if (arr.subs.size() == arr.items.size()) p.view_subs = arr.subs.data();
       return p;
     }
   }
@@ -176,6 +190,7 @@ Prepared<P> prepare(const PrimitiveArray<P>& arr) {
     if (is_degenerate(arr.items[i])) continue;  // missed by every ray
     p.prims.push_back(arr.items[i]);
     p.ids.push_back(arr.ids[i]);
+    p.subs.push_back(i < arr.subs.size() ? arr.subs[i] : -1);
   }
   if constexpr (std::is_same_v<P, Grid>) {
     for (const Grid& g : p.prims) {
@@ -197,7 +212,24 @@ Prepared<P> prepare(const PrimitiveArray<P>& arr) {
   p.view = p.prims.data();
   p.view_ids = p.ids.data();
   p.view_count = p.prims.size();
+  p.view_subs = p.subs.data();
   return p;
+}
+
+// What the triangle and quad kernels read beside the primitives, computed once per trace in scalar
+// code: which halves of each quad can be hit, and the Baldwin–Weber transforms when that kernel runs.
+template <class P>
+void prepare_surfaces(Prepared<P>& p, bool baldwin_weber) {
+  if constexpr (std::is_same_v<P, Quad>) {
+    p.halves.resize(p.view_count);
+    for (std::size_t i = 0; i < p.view_count; ++i) p.halves[i] = quad_halves(p.view[i]);
+    if (baldwin_weber)
+      for (std::size_t i = 0; i < p.view_count; ++i)
+        for (int h = 0; h < 2; ++h) p.bw.push_back(compact(baldwin_weber_precompute(quad_half(p.view[i], h))));
+  } else if constexpr (std::is_same_v<P, Triangle>) {
+    if (baldwin_weber)
+      for (std::size_t i = 0; i < p.view_count; ++i) p.bw.push_back(compact(baldwin_weber_precompute(p.view[i])));
+  }
 }
 
 // (u, v) of a grid cell hit: the entry point within the entered face of the cell, computed here in
@@ -222,9 +254,10 @@ void grid_uv(const Grid& g, const Ray& ray, std::int32_t cell, float t, const fl
 
 template <class P>
 void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const RayBatch& rays,
-                 const TraceRequest& req, TraceResult& out) {
+                 const TraceRequest& req, TraceResult& out, bool baldwin_weber = false) {
   check_request(req);
   Prepared<P> prep = prepare(arr);
+  prepare_surfaces(prep, baldwin_weber);
   out.hits.shape(rays.padded_size(), req.fields, req.query);  // the kernels write every entry
   out.all.clear();
   Job<P> job;
@@ -237,6 +270,9 @@ void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const 
   job.fields = req.fields;
   job.out = hit_out(out.hits);
   job.sink = detail::HitSink{emit_records, &out.all};
+  job.subs = prep.view_subs;
+  job.bw = prep.bw.empty() ? nullptr : prep.bw.data();
+  job.halves = prep.halves.empty() ? nullptr : prep.halves.data();
   fn(job);
   if (req.query == Query::kAll) std::sort(out.all.begin(), out.all.end(), record_less);
   if constexpr (std::is_same_v<P, Grid>) {
@@ -296,6 +332,16 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       }
       break;
     }
+    case 5: case 6: case 7: case 8: case 9: {
+      constexpr int k = Which >= 5 && Which <= 9 ? Which - 5 : 0;  // detail::TriangleVariant
+      run_variant(s.triangles, triangle_table(IsaIdx).triangle[k], rays, req, out, k == detail::kTriBaldwinWeber);
+      break;
+    }
+    case 10: case 11: case 12: case 13: case 14: {
+      constexpr int k = Which >= 10 && Which <= 14 ? Which - 10 : 0;
+      run_variant(s.quads, triangle_table(IsaIdx).quad[k], rays, req, out, k == detail::kTriBaldwinWeber);
+      break;
+    }
   }
 }
 
@@ -325,6 +371,48 @@ const std::vector<Variant>& registry() {
        Contract{false, false, -1.0, true,
                 "Amanatides-Woo walk, half-open cells in the travel direction, ties step together"},
        entries<4>()},
+      // Triangles and quads (triangle.h, quad.h); entries 5 + detail::TriangleVariant, 10 + … for quads.
+      {"triangle.moller", "triangle", PrimitiveType::kTriangle, false,
+       Contract{false, false, -1.0, true,
+                "Moller-Trumbore 1997 in float, division-free sign tests; no boundary, leak or ulp promise"},
+       entries<5>()},
+      {"triangle.pluecker", "triangle", PrimitiveType::kTriangle, false,
+       Contract{false, false, -1.0, true,
+                "Pluecker edge functions relative to the origin (Embree robust mode); neighbours see exactly "
+                "opposite values on a shared edge; can leak at shared vertices; no ulp promise"},
+       entries<6>()},
+      {"triangle.watertight", "triangle", PrimitiveType::kTriangle, true,
+       Contract{false, false, -1.0, true,
+                "Woop-Benthin-Wald 2013 with the double fallback; no leaks between triangles of a closed mesh "
+                "with shared vertices (no overflow); no ulp promise"},
+       entries<7>()},
+      {"triangle.baldwin_weber", "triangle", PrimitiveType::kTriangle, false,
+       Contract{false, false, -1.0, true,
+                "Baldwin-Weber 2016 precomputed float transform per triangle; no boundary, leak or ulp promise"},
+       entries<8>()},
+      {"triangle.moller_double", "triangle", PrimitiveType::kTriangle, false,
+       Contract{false, false, -1.0, true,
+                "Moller-Trumbore in double on float inputs, t rounded once; within 1 ulp on well-conditioned "
+                "hits (tests), no general bound"},
+       entries<9>()},
+      {"quad.moller", "triangle", PrimitiveType::kQuad, false,
+       Contract{false, false, -1.0, true, "triangle.moller on both halves (v0,v1,v3), (v2,v3,v1); closer half, ties to half 0"},
+       entries<10>()},
+      {"quad.pluecker", "triangle", PrimitiveType::kQuad, false,
+       Contract{false, false, -1.0, true,
+                "triangle.pluecker on both halves; exactly opposite edge values on the diagonal; no ulp promise"},
+       entries<11>()},
+      {"quad.watertight", "triangle", PrimitiveType::kQuad, true,
+       Contract{false, false, -1.0, true,
+                "triangle.watertight on both halves; no leaks across the diagonal or between quads sharing "
+                "vertices (no overflow); no ulp promise"},
+       entries<12>()},
+      {"quad.baldwin_weber", "triangle", PrimitiveType::kQuad, false,
+       Contract{false, false, -1.0, true, "triangle.baldwin_weber on both halves (two transforms per quad)"},
+       entries<13>()},
+      {"quad.moller_double", "triangle", PrimitiveType::kQuad, false,
+       Contract{false, false, -1.0, true, "triangle.moller_double on both halves; t rounded once"},
+       entries<14>()},
   };
   return v;
 }
@@ -351,6 +439,18 @@ BlockFn box_block_function(bool robust, Isa isa) {
   return robust ? t.block_robust : t.block_fast;
 }
 
+TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa) {
+  // In detail::TriangleVariant order.
+  constexpr std::string_view kNames[detail::kTriVariantCount] = {
+      "triangle.moller", "triangle.pluecker", "triangle.watertight", "triangle.baldwin_weber", "triangle.moller_double"};
+  int k = -1;
+  for (int i = 0; i < detail::kTriVariantCount; ++i)
+    if (kNames[i] == variant) k = i;
+  if (k < 0) throw std::invalid_argument("'" + std::string(variant) + "' is not a triangle kernel (see 'isect list')");
+  if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
+  return triangle_table(static_cast<int>(isa)).block[k];
+}
+
 void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,
                  std::span<const Variant* const> chosen, TraceResult& out) {
   check_request(req);
@@ -369,7 +469,9 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
 
   const std::pair<PrimitiveType, bool> present[] = {{PrimitiveType::kBox, !scene.boxes.empty()},
                                                     {PrimitiveType::kObb, !scene.obbs.empty()},
-                                                    {PrimitiveType::kGrid, !scene.grids.empty()}};
+                                                    {PrimitiveType::kGrid, !scene.grids.empty()},
+                                                    {PrimitiveType::kTriangle, !scene.triangles.empty()},
+                                                    {PrimitiveType::kQuad, !scene.quads.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

@@ -12,7 +12,9 @@
 #include "isect/grid.h"
 #include "isect/hit.h"
 #include "isect/primitives.h"
+#include "isect/quad.h"
 #include "isect/ray.h"
+#include "isect/triangle_block.h"
 
 namespace isect::detail {
 
@@ -45,6 +47,9 @@ struct Job {
   Fields fields = 0;
   HitOut out;
   HitSink sink;
+  const std::int32_t* subs = nullptr;       ///< triangles, quads: sub-index per primitive (mesh face, else −1)
+  const BaldwinWeberCompact* bw = nullptr;  ///< *.baldwin_weber: one transform per triangle, two per quad
+  const std::uint8_t* halves = nullptr;     ///< quads: bit h set when half h can be hit (quad_halves)
 };
 
 struct KernelTable {
@@ -68,5 +73,26 @@ template <>
 const KernelTable& kernel_table<2>();
 template <>
 const KernelTable& kernel_table<3>();
+
+/// The triangle-family policies, in the order of TriangleKernelTable's arrays.
+enum TriangleVariant : int { kTriMoller, kTriPluecker, kTriWatertight, kTriBaldwinWeber, kTriMollerDouble, kTriVariantCount };
+
+/// triangle.* and quad.* variants and their one-ray × M-triangle blocks, one table per ISA index
+/// (defined in triangle_isa.cpp).
+struct TriangleKernelTable {
+  void (*triangle[kTriVariantCount])(const Job<Triangle>&);
+  void (*quad[kTriVariantCount])(const Job<Quad>&);
+  void (*block[kTriVariantCount])(const Ray&, const TriangleBlockView&, float*, std::uint32_t*);
+};
+template <int IsaIndex>
+const TriangleKernelTable& triangle_kernel_table();
+template <>
+const TriangleKernelTable& triangle_kernel_table<0>();
+template <>
+const TriangleKernelTable& triangle_kernel_table<1>();
+template <>
+const TriangleKernelTable& triangle_kernel_table<2>();
+template <>
+const TriangleKernelTable& triangle_kernel_table<3>();
 
 }  // namespace isect::detail

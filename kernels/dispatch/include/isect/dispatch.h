@@ -16,6 +16,7 @@
 #include "isect/hit.h"
 #include "isect/ray.h"
 #include "isect/scene.h"
+#include "isect/triangle_block.h"
 
 namespace isect {
 
@@ -86,5 +87,12 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
 /// hit bits (bit m of words[m / 32]). `robust` picks box.slab_robust, else box.slab.
 using BlockFn = void (*)(const Ray&, const BoxBlockView&, float* t, std::uint32_t* hit_words);
 BlockFn box_block_function(bool robust, Isa isa);
+
+/// One ray × M triangles (a TriangleBlock), SIMD across triangles at the given ISA, with the kernel
+/// of a triangle variant ("triangle.watertight", …): t per padded slot (0 where missed) and hit bits
+/// (bit m of words[m / 32]), bit-identical to that variant's intersect_triangle(). Throws
+/// std::invalid_argument for a name that is not a triangle variant or an unsupported ISA.
+using TriangleBlockFn = void (*)(const Ray&, const TriangleBlockView&, float* t, std::uint32_t* hit_words);
+TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa);
 
 }  // namespace isect

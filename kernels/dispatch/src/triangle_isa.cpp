@@ -1,0 +1,225 @@
+// The triangle family (triangle.moller, .pluecker, .watertight, .baldwin_weber, .moller_double and
+// the quad.* variants built on them) at one ISA. Compiled once per ISA with ISECT_TARGET_ISA = 0…3
+// and that ISA's flags (kernels/CMakeLists.txt).
+#include <cstring>
+#include <new>
+#include <type_traits>
+
+#include "jobs.h"
+#include "isect/quad.h"
+#include "isect/triangle.h"
+#include "isect/triangle_block.h"
+
+#ifndef ISECT_TARGET_ISA
+#error "ISECT_TARGET_ISA must be defined by the build"
+#endif
+
+namespace isect::detail {
+namespace {
+
+constexpr int kK = ISECT_TARGET_ISA == 0 ? 1 : ISECT_TARGET_ISA == 1 ? 4 : ISECT_TARGET_ISA == 2 ? 8 : 16;
+static_assert(kWidthAvailable<kK>, "this unit is not compiled with the flags its ISA needs");
+
+using F = vfloat<kK>;
+using I = vint<kK>;
+using B = vbool<kK>;
+
+/// Buffers all-hits records and hands them to the sink in blocks.
+class RecordBuffer {
+ public:
+  explicit RecordBuffer(const HitSink& s) : sink_(s) {}
+  ~RecordBuffer() { flush(); }
+  void push(const HitRecord& r) {
+    std::memcpy(storage_ + n_ * sizeof(HitRecord), &r, sizeof(HitRecord));
+    if (++n_ == kCap) flush();
+  }
+  void flush() {
+    if (n_ != 0) sink_.emit(sink_.ctx, reinterpret_cast<const HitRecord*>(storage_), n_);
+    n_ = 0;
+  }
+
+ private:
+  static constexpr std::size_t kCap = 512;
+  static_assert(std::is_trivially_copyable_v<HitRecord>);
+  HitSink sink_;
+  alignas(HitRecord) unsigned char storage_[kCap * sizeof(HitRecord)];
+  std::size_t n_ = 0;
+};
+
+template <class Policy>
+struct TriangleAdapter {
+  using Prim = Triangle;
+  using Kernel = typename Policy::template Kernel<kK>;
+  using Pre = typename Kernel::Ray;
+  using Shape = typename Kernel::Shape;
+  using Test = TriangleTestResult<Policy, kK>;
+  static ISECT_INLINE Pre pre(const RayK<kK>& r) { return Kernel::precompute(r); }
+  static ISECT_INLINE Shape shape(const Job<Triangle>& j, std::size_t m) {
+    if constexpr (Policy::kPrecomputed) return broadcast_baldwin_weber<kK>(j.bw[m]);
+    else return broadcast_triangle<kK>(j.prims[m]);
+  }
+  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return triangle_test<Policy, kK>(p, s); }
+  static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
+    return triangle_finalize<Policy, kK>(p, s, h, f);
+  }
+};
+
+template <class Policy>
+struct QuadAdapter {
+  using Prim = Quad;
+  using Kernel = typename Policy::template Kernel<kK>;
+  using Pre = typename Kernel::Ray;
+  using Shape = QuadShape<Policy, kK>;
+  using Test = QuadTestResult<Policy, kK>;
+  static ISECT_INLINE Pre pre(const RayK<kK>& r) { return Kernel::precompute(r); }
+  static ISECT_INLINE Shape shape(const Job<Quad>& j, std::size_t m) {
+    if constexpr (Policy::kPrecomputed) return quad_shape_baldwin_weber<kK>(j.bw[2 * m], j.bw[2 * m + 1]);
+    else return quad_shape<Policy, kK>(j.prims[m], j.halves[m]);
+  }
+  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return quad_test<Policy, kK>(p, s); }
+  static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
+    return quad_finalize<Policy, kK>(p, s, h, f);
+  }
+};
+
+ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
+  if (p) store<kK>(p + i, v);
+}
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
+  if (p) store<kK>(p + i, v);
+}
+
+/// Many rays × M triangles or quads for one query mode; the mode and whether normal/uv are wanted
+/// are template parameters so each combination compiles to its own loop. The primitives are in
+/// (id, sub) order, so keeping the first of equal t gives the tie rule of closest hits.
+template <class A, Query Q, bool kWantFields>
+void trace_prims_mode(const Job<typename A::Prim>& j) {
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const std::int32_t* ids = j.ids;
+  const std::int32_t* subs = j.subs;
+  const std::size_t count_m = j.count;
+  const F zero(0.0f);
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> r = load_rays<kK>(rays, i);
+    const typename A::Pre p = A::pre(r);
+    F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
+    I best_id(-1), best_sub(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < count_m; ++m) {
+      const typename A::Shape s = A::shape(j, m);
+      const typename A::Test h = A::test(p, s);
+      if constexpr (Q == Query::kClosest) {
+        const B upd = h.hit & (h.t < best_t);
+        if (none(upd)) continue;
+        best_t = select(upd, h.t, best_t);
+        best_id = select(upd, I(ids[m]), best_id);
+        best_sub = select(upd, I(subs ? subs[m] : -1), best_sub);
+        if constexpr (kWantFields) {
+          const TriangleFinal<kK> fin = A::finalize(p, s, h, f);
+          if (f & kFieldNormal)
+            for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+          if (f & kFieldUV) {
+            u = select(upd, fin.u, u);
+            v = select(upd, fin.v, v);
+          }
+        }
+        hit = hit | upd;
+      } else if constexpr (Q == Query::kAny) {
+        hit = hit | h.hit;
+        if (all(hit | !r.valid)) break;
+      } else if constexpr (Q == Query::kCount) {
+        hit = hit | h.hit;
+        count = select(h.hit, count + I(1), count);
+      } else {
+        if (none(h.hit)) continue;
+        hit = hit | h.hit;
+        TriangleFinal<kK> fin{};
+        if constexpr (kWantFields) fin = A::finalize(p, s, h, f);
+        std::uint32_t bits = movemask(h.hit);
+        while (bits) {
+          const int lane = __builtin_ctz(bits);
+          bits &= bits - 1;
+          HitRecord rec;
+          rec.ray = static_cast<std::uint32_t>(i + lane);
+          rec.id = ids[m];
+          rec.sub = subs ? subs[m] : -1;
+          rec.t = extract(h.t, lane);
+          rec.t_exit = rec.t;
+          if (f & kFieldNormal) rec.ng = glm::vec3(extract(fin.ng[0], lane), extract(fin.ng[1], lane), extract(fin.ng[2], lane));
+          if (f & kFieldUV) {
+            rec.u = extract(fin.u, lane);
+            rec.v = extract(fin.v, lane);
+          }
+          records->push(rec);
+        }
+      }
+    }
+    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(hit, best_t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, best_id);
+      store_i(out.sub, i, best_sub);
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
+        store_f(out.u, i, u);
+        store_f(out.v, i, v);
+      }
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+/// Many rays × M primitives of one type, in every query mode.
+template <class A>
+void trace_prims(const Job<typename A::Prim>& j) {
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
+    case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j);
+    case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j);
+    case Query::kAll:
+      return fields ? trace_prims_mode<A, Query::kAll, true>(j) : trace_prims_mode<A, Query::kAll, false>(j);
+  }
+}
+
+template <class Policy>
+void trace_triangles(const Job<Triangle>& j) {
+  trace_prims<TriangleAdapter<Policy>>(j);
+}
+template <class Policy>
+void trace_quads(const Job<Quad>& j) {
+  trace_prims<QuadAdapter<Policy>>(j);
+}
+template <class Policy>
+void block(const Ray& r, const TriangleBlockView& b, float* t, std::uint32_t* w) {
+  intersect_triangle_block<Policy, kK>(r, b, t, w);
+}
+
+// In TriangleVariant order (jobs.h).
+constexpr TriangleKernelTable kTable{
+    {trace_triangles<TriangleMoller>, trace_triangles<TrianglePluecker>, trace_triangles<TriangleWatertight>,
+     trace_triangles<TriangleBaldwinWeber>, trace_triangles<TriangleMollerDouble>},
+    {trace_quads<TriangleMoller>, trace_quads<TrianglePluecker>, trace_quads<TriangleWatertight>,
+     trace_quads<TriangleBaldwinWeber>, trace_quads<TriangleMollerDouble>},
+    {block<TriangleMoller>, block<TrianglePluecker>, block<TriangleWatertight>, block<TriangleBaldwinWeber>,
+     block<TriangleMollerDouble>},
+};
+
+}  // namespace
+
+template <>
+const TriangleKernelTable& triangle_kernel_table<ISECT_TARGET_ISA>() {
+  return kTable;
+}
+
+}  // namespace isect::detail
