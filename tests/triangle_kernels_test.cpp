@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "isect/dispatch.h"
+#include "isect/embree/ftz.h"
 #include "isect/io/describe.h"
 #include "isect/quad.h"
 #include "isect/triangle.h"
@@ -293,6 +294,46 @@ TEST(TriangleKernels, HitsStayInsideTheIntervalAndAreNeverNaN) {
     }
     EXPECT_GT(hits, rays.size() / 4) << policy;  // the rays aim at the primitives
   }
+}
+
+// The kernels never touch MXCSR; with FTZ/DAZ on (as Embree recommends) nothing changes where no
+// input or intermediate is subnormal (docs/semantics.md).
+TEST(TriangleKernels, SameBitsUnderFtzDazWithoutSubnormals) {
+  std::mt19937_64 rng(kSeed + 7);
+  std::uniform_real_distribution<float> u(-4.0f, 4.0f);
+  Scene s;
+  for (int k = 0; k < 12; ++k) s.add(Triangle{{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}});
+  for (int k = 0; k < 6; ++k)
+    s.add(Quad{{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}});
+  s.add(octahedron(3, wobbly(0.5f, {0.25f, 0.5f, -0.125f}, 0.2f)));
+  RayBatch rays(2000);
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    rays.set(i, Ray{{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, 0, kMaxFloat});
+  for (const char* policy : kPolicies)
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      for (Query q : {Query::kClosest, Query::kAll}) {
+        const TraceRequest req{q, kAllFields};
+        const TraceResult plain = trace(s, rays, req, isa, policy);
+        TraceResult flushed;
+        {
+          embree::ScopedFtzDaz ftz;
+          ASSERT_TRUE(embree::ftz_daz_enabled());
+          flushed = trace(s, rays, req, isa, policy);
+        }
+        SCOPED_TRACE(std::string(policy) + " " + std::string(isa_name(isa)) + " seed " + std::to_string(kSeed + 7));
+        ASSERT_EQ(plain.hits.status, flushed.hits.status);
+        ASSERT_EQ(plain.hits.t.size(), flushed.hits.t.size());
+        for (std::size_t i = 0; i < plain.hits.t.size(); ++i) {
+          ASSERT_TRUE(same_float(plain.hits.t[i], flushed.hits.t[i])) << i;
+          ASSERT_TRUE(same_float(plain.hits.u[i], flushed.hits.u[i])) << i;
+          ASSERT_TRUE(same_float(plain.hits.v[i], flushed.hits.v[i])) << i;
+        }
+        ASSERT_EQ(plain.all.size(), flushed.all.size());
+        for (std::size_t k = 0; k < plain.all.size(); ++k)
+          ASSERT_TRUE(same_bits(&plain.all[k], &flushed.all[k], sizeof(HitRecord))) << k;
+      }
+    }
 }
 
 // --- Known answers ---------------------------------------------------------------------------------
