@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Renders isect fuzz / bench JSON as Markdown tables into a doc, between generated markers.
 
-usage: render_tables.py --fuzz FUZZ.json --bench BENCH.json --doc docs/box.md --command "…"
+usage: render_tables.py --fuzz FUZZ.json [--bench BENCH.json] [--leaks LEAKS.json] --doc docs/box.md --command "…"
 The doc must contain the lines '<!-- BEGIN GENERATED -->' and '<!-- END GENERATED -->'.
 """
 import argparse
@@ -86,16 +86,41 @@ def bench_tables(bn):
     return out
 
 
+def leak_tables(lk):
+    by = {}
+    for c in lk["cells"]:
+        by.setdefault((c["kernel"], c["mesh"]), []).append(c)
+    out = ["### Leaks on closed meshes", "",
+           f"Seed {lk['seed']}, {lk['rays_per_mesh']} rays per mesh from an inside point, aimed in turn at "
+           "interior points of faces, at points on shared edges and exactly at vertices (`isect leaks`). "
+           "A leak is a ray that hits nothing. Counts are the largest over the ISAs run.", "",
+           "| variant | mesh | rays | leaks | per million | face | edge | vertex | ISAs |",
+           "|---|---|---:|---:|---:|---:|---:|---:|---|"]
+    for (k, m), cs in sorted(by.items()):
+        worst = max(cs, key=lambda x: x["leaks"])
+        n = max(worst["rays"], 1)
+        t = worst["by_target"]
+        isas = ",".join(sorted(x["isa"] for x in cs))
+        same = len({x["leaks"] for x in cs}) == 1
+        out.append(f"| `{k}` | {m} | {worst['rays']} | {worst['leaks']} | {worst['leaks'] * 1e6 / n:.0f} | "
+                   f"{t['face']['leaks']} | {t['edge']['leaks']} | {t['vertex']['leaks']} | "
+                   f"{isas}{'' if same else ' (differ)'} |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fuzz", required=True)
     ap.add_argument("--bench")
+    ap.add_argument("--leaks")
     ap.add_argument("--doc", required=True)
     ap.add_argument("--command", required=True)
     a = ap.parse_args()
     lines = [f"Generated {datetime.date.today().isoformat()} on `{platform.node() or 'this machine'}` "
              f"({platform.processor() or platform.machine()}) by `{a.command}`. Do not edit by hand.", ""]
     lines += fuzz_tables(load(a.fuzz))
+    if a.leaks:
+        lines += [""] + leak_tables(load(a.leaks))
     if a.bench:
         lines += [""] + bench_tables(load(a.bench))
     try:

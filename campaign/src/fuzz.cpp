@@ -17,6 +17,7 @@
 
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
+#include "isect/raygen_triangle.h"
 #include "isect/reference.h"
 
 namespace isect::campaign {
@@ -100,6 +101,7 @@ void CellResult::merge(const CellResult& o) {
   embree_ref_sided_kernel += o.embree_ref_sided_kernel;
   embree_ref_sided_embree += o.embree_ref_sided_embree;
   embree_unrepresentable += o.embree_unrepresentable;
+  uv_ulp.merge(o.uv_ulp);
   first_failures.insert(first_failures.end(), o.first_failures.begin(), o.first_failures.end());
   keep_failures(first_failures);
 }
@@ -181,13 +183,39 @@ template <class P>
 P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   if constexpr (std::is_same_v<P, Box>) return gen::box_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Obb>) return gen::obb_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Quad>) return gen::quad_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
 Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   if constexpr (std::is_same_v<P, Box>) return gen::box_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Obb>) return gen::obb_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Quad>) return gen::quad_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
+}
+
+/// The exact answer for one ray and one solid or surface, in the fields the campaign compares.
+struct Exact {
+  HitStatus status = kMiss;
+  float t = 0.0f;
+  glm::vec3 ng{0.0f};
+  float u = 0.0f, v = 0.0f;
+};
+template <class P>
+Exact exact_hit(const Ray& r, const P& p) {
+  if constexpr (std::is_same_v<P, Triangle> || std::is_same_v<P, Quad>) {
+    ref::ExactTriHit h;
+    if constexpr (std::is_same_v<P, Triangle>) h = ref::triangle(r, p);
+    else h = ref::quad(r, p);
+    return Exact{h.status, h.t, h.ng, h.u, h.v};
+  } else {
+    ref::ExactHit h;
+    if constexpr (std::is_same_v<P, Box>) h = ref::box(r, p);
+    else h = ref::obb(r, p);
+    return Exact{h.status, h.t, h.ng, h.u, h.v};
+  }
 }
 
 bool same_result(const TraceResult& a, const TraceResult& b, std::size_t i, const std::vector<std::size_t>& ra,
@@ -231,7 +259,8 @@ class Campaign {
         if (isa_supported(i)) isas_.push_back(i);
     for (Isa i : isas_)
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
-    for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid}) {
+    for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
+                            PrimitiveType::kQuad}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -264,6 +293,8 @@ class Campaign {
               case PrimitiveType::kBox: run_block<Box>(plan, d, b, cells); break;
               case PrimitiveType::kObb: run_block<Obb>(plan, d, b, cells); break;
               case PrimitiveType::kGrid: run_block<Grid>(plan, d, b, cells); break;
+              case PrimitiveType::kTriangle: run_block<Triangle>(plan, d, b, cells); break;
+              case PrimitiveType::kQuad: run_block<Quad>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -309,17 +340,15 @@ class Campaign {
     constexpr bool kGrid = std::is_same_v<P, Grid>;
 
     // The exact reference, once per case.
-    std::vector<ref::ExactHit> exact(n);
+    std::vector<Exact> exact(n);
     std::vector<std::vector<ref::ExactCell>> exact_cells(kGrid ? n : 0);
     for (std::size_t i = 0; i < n; ++i) {
       if constexpr (kGrid) {
         exact_cells[i] = ref::grid_cells(rays.get(i), prim);
         const Ray r = rays.get(i);
         exact[i].status = !is_valid(r) ? kInvalid : exact_cells[i].empty() ? kMiss : kHit;
-      } else if constexpr (std::is_same_v<P, Box>) {
-        exact[i] = ref::box(rays.get(i), prim);
       } else {
-        exact[i] = ref::obb(rays.get(i), prim);
+        exact[i] = exact_hit<P>(rays.get(i), prim);
       }
     }
 
@@ -409,6 +438,8 @@ class Campaign {
               if (rt == 0.0f || std::fabs(rt) >= kUlpFloor) c.ulp.add(ref::ulp_diff(got.hits.t[i], rt));
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
+              c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
+                                    std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }
           }
           if (embree_block) {
@@ -505,6 +536,10 @@ nlohmann::json to_json(const FuzzReport& r) {
         {"ulp_max", c.ulp.max()},
         {"ulp_samples", c.ulp.count()},
         {"ulp_histogram", c.ulp.to_json()},
+        {"uv_ulp_p50", c.uv_ulp.quantile(0.5)},
+        {"uv_ulp_p99", c.uv_ulp.quantile(0.99)},
+        {"uv_ulp_max", c.uv_ulp.max()},
+        {"uv_ulp_histogram", c.uv_ulp.to_json()},
         {"isa_identical", c.isa_mismatches == 0},
         {"isa_mismatches", c.isa_mismatches},
         {"isa_compared", c.isa_compared},
@@ -549,6 +584,7 @@ FuzzReport report_from_json(const nlohmann::json& j) {
       x.nan_results = field(c, "bad_t").get<std::uint64_t>();
       x.normal_mismatches = field(c, "normal_mismatches").get<std::uint64_t>();
       x.ulp = UlpHistogram::from_json(field(c, "ulp_histogram"));
+      x.uv_ulp = UlpHistogram::from_json(field(c, "uv_ulp_histogram"));
       x.isa_mismatches = field(c, "isa_mismatches").get<std::uint64_t>();
       x.isa_compared = field(c, "isa_compared").get<bool>();
       x.embree_compared = field(c, "embree_compared").get<std::uint64_t>();

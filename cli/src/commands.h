@@ -25,6 +25,7 @@ struct Command {
 extern const Command kListCommand;
 extern const Command kTraceCommand;
 extern const Command kFuzzCommand;
+extern const Command kLeaksCommand;
 extern const Command kMergeCommand;
 extern const Command kBenchCommand;
 

@@ -41,27 +41,6 @@ std::string dist_names() {
   return s + "all";
 }
 
-// Variants in registry order without repeats, whatever order and overlap the list has.
-std::vector<const Variant*> select_kernels(std::string_view text) {
-  std::vector<bool> want(variants().size(), false);
-  for (std::string_view item : split_list("--kernel", text)) {
-    bool matched = false;
-    for (std::size_t i = 0; i < variants().size(); ++i) {
-      const Variant& v = variants()[i];
-      if (item == "all" || v.name == item || v.family == item) {
-        want[i] = true;
-        matched = true;
-      }
-    }
-    if (!matched)
-      throw UsageError("--kernel: unknown kernel or family '" + std::string(item) + "' (see 'isect list')");
-  }
-  std::vector<const Variant*> out;
-  for (std::size_t i = 0; i < variants().size(); ++i)
-    if (want[i]) out.push_back(&variants()[i]);
-  return out;
-}
-
 std::vector<gen::Dist> select_dists(std::string_view text) {
   std::vector<bool> want(gen::kAllDists.size(), false);
   for (std::string_view item : split_list("--dist", text)) {

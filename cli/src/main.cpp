@@ -17,6 +17,7 @@ const Command* const kCommands[] = {
     &kListCommand,
     &kTraceCommand,
     &kFuzzCommand,
+    &kLeaksCommand,
     &kMergeCommand,
     &kBenchCommand,
 };

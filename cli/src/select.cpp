@@ -21,6 +21,27 @@ std::string all_isa_names() {
   return s + "auto or all";
 }
 
+// Variants in registry order without repeats, whatever order and overlap the list has.
+std::vector<const Variant*> select_kernels(std::string_view text) {
+  std::vector<bool> want(variants().size(), false);
+  for (std::string_view item : split_list("--kernel", text)) {
+    bool matched = false;
+    for (std::size_t i = 0; i < variants().size(); ++i) {
+      const Variant& v = variants()[i];
+      if (item == "all" || v.name == item || v.family == item) {
+        want[i] = true;
+        matched = true;
+      }
+    }
+    if (!matched)
+      throw UsageError("--kernel: unknown kernel or family '" + std::string(item) + "' (see 'isect list')");
+  }
+  std::vector<const Variant*> out;
+  for (std::size_t i = 0; i < variants().size(); ++i)
+    if (want[i]) out.push_back(&variants()[i]);
+  return out;
+}
+
 IsaSelection select_isas(std::string_view option, std::string_view text) {
   bool want[kIsaCount] = {};
   bool all = false;

@@ -1,4 +1,4 @@
-// cli/src/select.h — the `--isa` lists shared by `fuzz` and `bench`: one ISA, `auto`, `all`, or a
+// cli/src/select.h — the `--kernel` and `--isa` lists shared by the subcommands: one ISA, `auto`, `all`, or a
 // comma list of them.
 #pragma once
 
@@ -19,6 +19,10 @@ struct IsaSelection {
 /// go to `skipped`), a name is that ISA. A named ISA this CPU cannot run is a UsageError, since
 /// asking for it by name and getting nothing would hide the gap.
 IsaSelection select_isas(std::string_view option, std::string_view text);
+
+/// `--kernel` lists: variant names, family names or `all`; registry order without repeats.
+/// Throws UsageError naming an unknown item.
+std::vector<const Variant*> select_kernels(std::string_view text);
 
 /// "scalar, sse4, avx2": the supported ISAs, for messages.
 std::string supported_isa_list();

@@ -26,4 +26,11 @@ std::string describe(const Grid& g) {
          std::to_string(g.cells.y) + "," + std::to_string(g.cells.z) + ")";
 }
 
+std::string describe(const Triangle& t) {
+  return "triangle v0=" + vec(t.v0) + " v1=" + vec(t.v1) + " v2=" + vec(t.v2);
+}
+std::string describe(const Quad& q) {
+  return "quad v0=" + vec(q.v0) + " v1=" + vec(q.v1) + " v2=" + vec(q.v2) + " v3=" + vec(q.v3);
+}
+
 }  // namespace isect::io

@@ -56,6 +56,7 @@ struct CellResult {
   std::uint64_t nan_results = 0;     ///< a hit with a NaN t or t outside [tnear, tfar]
   std::uint64_t normal_mismatches = 0;
   UlpHistogram ulp;                  ///< |t − t_exact| in ulps where both hit and t_exact is 0 or ≥ 2^-100
+  UlpHistogram uv_ulp;               ///< max(|u − u_exact|, |v − v_exact|) in ulps where both hit (not grids)
   std::uint64_t isa_mismatches = 0;  ///< rays whose results differ in any bit from the scalar width
   bool isa_compared = false;         ///< false for the scalar width itself
   std::uint64_t embree_compared = 0;        ///< rays compared with the Embree oracle (grids: 1 block in 16)

@@ -17,5 +17,9 @@ std::string describe(const Box& b);
 std::string describe(const Obb& b);
 /// "grid lo=(…) hi=(…) cells=(nx,ny,nz)"
 std::string describe(const Grid& g);
+/// "triangle v0=(…) v1=(…) v2=(…)"
+std::string describe(const Triangle& t);
+/// "quad v0=(…) v1=(…) v2=(…) v3=(…)"
+std::string describe(const Quad& q);
 
 }  // namespace isect::io
