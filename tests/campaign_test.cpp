@@ -57,6 +57,28 @@ TEST(Contracts, RobustBoxNeverMissesAndStaysWithinItsUlpBound) {
   print_failures(r);
 }
 
+// Triangles and quads are Embree's native geometry: compare with its default scene flags too (the
+// campaign above uses RTC_SCENE_FLAG_ROBUST), every distribution, every ISA.
+TEST(Contracts, TrianglesAgainstEmbreeDefaultSceneFlags) {
+  FuzzOptions o;
+  o.rays = 20000;
+  o.seed = kSeed + 2;
+  o.embree_robust = false;
+  for (const Variant& v : variants())
+    if (v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad) o.kernels.push_back(&v);
+  ASSERT_FALSE(o.kernels.empty());
+  const FuzzReport r = run_fuzz(o);
+  print_failures(r);
+  EXPECT_TRUE(r.all_held()) << "seed " << o.seed;
+  EXPECT_FALSE(r.embree_robust);
+  for (const CellResult& c : r.cells) {
+    if (c.dist != "invalid") EXPECT_GT(c.embree_compared, 0u) << c.kernel << " " << c.dist;
+    EXPECT_EQ(c.embree_mismatches, c.embree_ref_sided_kernel + c.embree_ref_sided_embree) << c.kernel << " " << c.dist;
+  }
+  EXPECT_EQ(to_json(r)["embree_scene"], "default");
+  EXPECT_EQ(to_json(report_from_json(to_json(r))).dump(), to_json(r).dump());
+}
+
 FuzzOptions small(int threads, int shard = 0, int shards = 1) {
   FuzzOptions o;
   o.rays = 3000;
@@ -90,6 +112,9 @@ TEST(Campaign, MergeRejectsMissingDuplicateAndForeignShards) {
   FuzzOptions other = small(2, 1, 2);
   other.seed = 100;
   EXPECT_THROW(merge({parts[0], run_fuzz(other)}), std::invalid_argument);
+  FuzzOptions flags = small(2, 1, 2);
+  flags.embree_robust = false;
+  EXPECT_THROW(merge({parts[0], run_fuzz(flags)}), std::invalid_argument);
   EXPECT_NO_THROW(merge({parts[1], parts[0]}));
 }
 

@@ -272,6 +272,7 @@ class Campaign {
   FuzzReport run() {
     FuzzReport rep;
     rep.seed = o_.seed;
+    rep.embree_robust = o_.embree_robust;
     rep.rays = o_.rays;
     rep.shard = o_.shard;
     rep.shards = o_.shards;
@@ -361,7 +362,9 @@ class Campaign {
     // far more than the block's rays: grids are compared with Embree on one block in kGridEmbreeEvery.
     const bool embree_block = device_ && (!kGrid || block % kGridEmbreeEvery == 0);
     if (embree_block) {
-      embree::EmbreeScene es(*device_, scene, embree::reference_callbacks());
+      embree::BuildOptions bo;
+      bo.robust = o_.embree_robust;
+      embree::EmbreeScene es(*device_, scene, embree::reference_callbacks(), bo);
       if (es.unrepresentable().empty()) {
         RayBatch er = rays;
         for (std::size_t i = 0; i < n; ++i) {
@@ -553,6 +556,7 @@ nlohmann::json to_json(const FuzzReport& r) {
     });
   }
   return {{"format", "isect-fuzz-1"}, {"seed", r.seed}, {"rays", r.rays}, {"shard", r.shard},
+          {"embree_scene", r.embree_robust ? "robust" : "default"},
           {"shards", r.shards}, {"all_held", r.all_held()}, {"cells", cells}};
 }
 
@@ -564,6 +568,11 @@ FuzzReport report_from_json(const nlohmann::json& j) {
   if (field(j, "format") != "isect-fuzz-1") throw std::runtime_error("format: not an isect fuzz report");
   FuzzReport r;
   r.seed = field(j, "seed").get<std::uint64_t>();
+  if (j.contains("embree_scene")) {
+    const std::string es = j["embree_scene"].get<std::string>();
+    if (es != "robust" && es != "default") throw std::runtime_error("embree_scene: expected \"robust\" or \"default\"");
+    r.embree_robust = es == "robust";
+  }
   r.rays = field(j, "rays").get<std::uint64_t>();
   r.shard = field(j, "shard").get<int>();
   r.shards = field(j, "shards").get<int>();
@@ -611,8 +620,9 @@ FuzzReport merge(const std::vector<FuzzReport>& parts) {
   const FuzzReport& p0 = parts[0];
   std::vector<int> seen(static_cast<std::size_t>(std::max(p0.shards, 1)), 0);
   for (const FuzzReport& p : parts) {
-    if (p.seed != p0.seed || p.rays != p0.rays || p.shards != p0.shards)
-      throw std::invalid_argument("reports come from different campaigns (seed, rays or shard count differ)");
+    if (p.seed != p0.seed || p.rays != p0.rays || p.shards != p0.shards || p.embree_robust != p0.embree_robust)
+      throw std::invalid_argument(
+          "reports come from different campaigns (seed, rays, shard count or Embree scene flags differ)");
     if (p.shard < 0 || p.shard >= p.shards) throw std::invalid_argument("bad shard index in a report");
     if (seen[static_cast<std::size_t>(p.shard)]++)
       throw std::invalid_argument("shard " + std::to_string(p.shard) + "/" + std::to_string(p.shards) + " given twice");
@@ -622,6 +632,7 @@ FuzzReport merge(const std::vector<FuzzReport>& parts) {
   FuzzReport out;
   out.seed = p0.seed;
   out.rays = p0.rays;
+  out.embree_robust = p0.embree_robust;
   out.shard = 0;
   out.shards = 1;
   std::map<std::tuple<std::string, std::string, std::string>, CellResult> cells;

@@ -32,6 +32,7 @@ constexpr OptionSpec kFuzzOptions[] = {
     {"--threads", "T", "worker threads, 0 = all cores (default: 0)"},
     {"--shard", "i/n", "run only shard i of n, 0 <= i < n (default: 0/1); see 'isect merge'"},
     {"--no-embree", "", "do not compare with the Embree oracle"},
+    {"--embree-scene", "robust|default", "Embree scene flags: RTC_SCENE_FLAG_ROBUST or Embree's default (default: robust)"},
     {"--json", "FILE", "write the JSON report here (replaced only on success)"},
 };
 
@@ -136,6 +137,12 @@ int run_fuzz_command(const Args& args) {
   opt.threads = static_cast<int>(parse_integer("--threads", args.value_or("--threads", "0"), 0, 4096));
   parse_shard(args.value_or("--shard", "0/1"), opt.shard, opt.shards);
   opt.embree = !args.has("--no-embree");
+  {
+    const std::string_view es = args.value_or("--embree-scene", "robust");
+    if (es != "robust" && es != "default")
+      throw UsageError("--embree-scene: expected robust or default, not '" + std::string(es) + "'");
+    opt.embree_robust = es == "robust";
+  }
   const auto json_path = output_file_option(args, "--json");
   for (const Variant* v : opt.kernels)
     for (Isa isa : opt.isas)
@@ -165,7 +172,8 @@ const Command kFuzzCommand = {
     "fuzz",
     "agreement campaign: kernels vs the exact reference vs Embree, contracts checked",
     "isect fuzz [--kernel K[,K...]] [--dist D[,D...]] [--rays N] [--seed S] [--isa ISA]\n"
-    "                  [--threads T] [--shard i/n] [--no-embree] [--json FILE]",
+    "                  [--threads T] [--shard i/n] [--no-embree] [--embree-scene robust|default]\n"
+    "                  [--json FILE]",
     "Runs the same reproducible cases through every chosen kernel at every chosen ISA, the exact\n"
     "reference and the Embree oracle, and checks each kernel's contract per (kernel, ISA,\n"
     "distribution) cell. Prints the summary table and, for a broken contract, its first failing\n"

@@ -83,6 +83,9 @@ struct FuzzOptions {
   int threads = 0;                      ///< 0: all cores
   int shard = 0, shards = 1;            ///< this job runs shard `shard` of `shards`
   bool embree = true;                   ///< compare with the Embree oracle
+  /// Embree scene flags: RTC_SCENE_FLAG_ROBUST (true) or Embree's default traversal (false). Triangles
+  /// and quads are Embree's native geometry, so this also picks its triangle test (docs/embree.md).
+  bool embree_robust = true;
   /// Called now and then with (cases done, cases total); may be empty.
   std::function<void(std::uint64_t, std::uint64_t)> progress;
 };
@@ -90,6 +93,7 @@ struct FuzzOptions {
 struct FuzzReport {
   std::uint64_t seed = 0;
   std::uint64_t rays = 0;
+  bool embree_robust = true;      ///< the Embree scene flags the campaign compared with
   int shard = 0, shards = 1;
   std::vector<CellResult> cells;  ///< ordered by kernel, isa, dist
   bool all_held() const;
