@@ -92,7 +92,11 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
 /// Many rays × M triangles or quads for one query mode; the mode and whether normal/uv are wanted
 /// are template parameters so each combination compiles to its own loop. The primitives are in
 /// (id, sub) order, so keeping the first of equal t gives the tie rule of closest hits.
-template <class A, Query Q, bool kWantFields>
+/// kSingle (exactly one primitive): its shape is read once, before the ray loop, so that it stays
+/// in registers and the kernel's per-primitive arithmetic (edges, …) is hoisted out of the loop;
+/// read inside it, every output store may alias the primitive and forces a reload. The results are
+/// the same bits: the closest merge of one candidate keeps exactly its hits.
+template <class A, Query Q, bool kWantFields, bool kSingle = false>
 void trace_prims_mode(const Job<typename A::Prim>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -100,7 +104,9 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
   const HitOut out = j.out;
   const std::int32_t* ids = j.ids;
   const std::int32_t* subs = j.subs;
-  const std::size_t count_m = j.count;
+  const std::size_t count_m = kSingle ? 1 : j.count;
+  [[maybe_unused]] typename A::Shape single{};
+  if constexpr (kSingle) single = A::shape(j, 0);
   const F zero(0.0f);
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
@@ -112,9 +118,26 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < count_m; ++m) {
-      const typename A::Shape s = A::shape(j, m);
+      const typename A::Shape s = kSingle ? single : A::shape(j, m);
       const typename A::Test h = A::test(p, s);
-      if constexpr (Q == Query::kClosest) {
+      if constexpr (Q == Query::kClosest && kSingle) {
+        // One candidate: its hits are the answer (h.t < +inf holds for every hit); no merge.
+        best_t = h.t;
+        best_id = select(h.hit, I(ids[0]), best_id);
+        best_sub = select(h.hit, I(subs ? subs[0] : -1), best_sub);
+        if constexpr (kWantFields) {
+          if (any(h.hit)) {
+            const TriangleFinal<kK> fin = A::finalize(p, s, h, f);
+            if (f & kFieldNormal)
+              for (int a = 0; a < 3; ++a) ng[a] = select(h.hit, fin.ng[a], zero);
+            if (f & kFieldUV) {
+              u = select(h.hit, fin.u, zero);
+              v = select(h.hit, fin.v, zero);
+            }
+          }
+        }
+        hit = h.hit;
+      } else if constexpr (Q == Query::kClosest) {
         const B upd = h.hit & (h.t < best_t);
         if (none(upd)) continue;
         best_t = select(upd, h.t, best_t);
@@ -182,11 +205,17 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
 template <class A>
 void trace_prims(const Job<typename A::Prim>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  const bool single = j.count == 1;
   switch (j.query) {
     case Query::kClosest:
+      if (single)
+        return fields ? trace_prims_mode<A, Query::kClosest, true, true>(j)
+                      : trace_prims_mode<A, Query::kClosest, false, true>(j);
       return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
-    case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j);
-    case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j);
+    case Query::kAny:
+      return single ? trace_prims_mode<A, Query::kAny, false, true>(j) : trace_prims_mode<A, Query::kAny, false>(j);
+    case Query::kCount:
+      return single ? trace_prims_mode<A, Query::kCount, false, true>(j) : trace_prims_mode<A, Query::kCount, false>(j);
     case Query::kAll:
       return fields ? trace_prims_mode<A, Query::kAll, true>(j) : trace_prims_mode<A, Query::kAll, false>(j);
   }
