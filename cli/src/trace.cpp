@@ -2,7 +2,12 @@
 //
 // Every check that needs no file runs before any file is read, and every check runs before any
 // output is produced; output is then written all at once (output.h).
+//
+// `--query inside` is a question the command answers on top of the library's count query: is each
+// ray's origin inside the closed surfaces of the scene, by the parity of the crossings along the
+// ray (docs/cli.md says when that parity can be wrong).
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -20,18 +25,69 @@ constexpr OptionSpec kTraceOptions[] = {
     {"--scene", "FILE", "scene JSON (\"-\" reads stdin)", true},
     {"--rays", "FILE", "rays CSV: ox,oy,oz,dx,dy,dz[,tnear,tfar] (\"-\" reads stdin)", true},
     {"--kernel", "NAME[,NAME...]", "variants to use, at most one per primitive type (default: each type's default)"},
-    {"--query", "Q", "closest | any | all | count (default: closest)"},
-    {"--fields", "F[,F...]", "t,id,normal,uv for closest and all (default: t,id); not allowed with any or count"},
+    {"--query", "Q", "closest | any | all | count | inside (default: closest)"},
+    {"--fields", "F[,F...]", "t,id,normal,uv for closest and all (default: t,id); not with any, count, inside"},
     {"--isa", "ISA", "scalar | sse4 | avx2 | avx512 | auto (default: auto, the widest this CPU runs)"},
     {"--out", "FILE", "write here (replaced only on success) instead of stdout (\"-\")"},
     {"--format", "FMT", "csv | json (default: csv)"},
     {"--hex", "", "print floats as C99 hex floats instead of shortest round-trip decimals"},
 };
 
+// "inside" is not a library query: it is traced as count and answered from the parity.
+constexpr std::string_view kInsideQuery = "inside";
+
 Query parse_query(std::string_view s) {
   for (Query q : {Query::kClosest, Query::kAny, Query::kAll, Query::kCount})
     if (query_name(q) == s) return q;
-  throw UsageError("--query: unknown query '" + std::string(s) + "' (expected closest, any, all or count)");
+  if (s == kInsideQuery) return Query::kCount;
+  throw UsageError("--query: unknown query '" + std::string(s) + "' (expected closest, any, all, count or inside)");
+}
+
+// Per ray: status as for count, the number of crossings, and whether it is odd.
+std::string format_inside_csv(const RayBatch& rays, const TraceResult& result) {
+  std::string out = "ray,status,count,inside\n";
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    out += std::to_string(i);
+    if (result.hits.status[i] == kInvalid) {
+      out += ",invalid,,\n";
+      continue;
+    }
+    const std::int32_t n = result.hits.count[i];
+    out += n > 0 ? ",hit," : ",miss,";
+    out += std::to_string(n);
+    out += n % 2 == 1 ? ",true\n" : ",false\n";
+  }
+  return out;
+}
+
+std::string json_text(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string format_inside_json(const RayBatch& rays, const TraceResult& result, const io::OutputOptions& o) {
+  std::string out = "{\"query\": \"inside\", \"isa\": " + json_text(o.isa) + ", \"kernels\": [";
+  for (std::size_t k = 0; k < o.kernels.size(); ++k) out += (k ? ", " : "") + json_text(o.kernels[k]);
+  out += "], \"fields\": [], \"float_format\": ";
+  out += o.format == io::FloatFormat::kHex ? "\"hex\"" : "\"shortest\"";
+  out += ", \"rays\": " + std::to_string(rays.size()) + ", \"results\": [";
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    out += i ? ",\n  " : "\n  ";
+    out += "{\"ray\": " + std::to_string(i);
+    if (result.hits.status[i] == kInvalid) {
+      out += ", \"status\": \"invalid\"}";
+      continue;
+    }
+    const std::int32_t n = result.hits.count[i];
+    out += n > 0 ? ", \"status\": \"hit\"" : ", \"status\": \"miss\"";
+    out += ", \"count\": " + std::to_string(n) + ", \"inside\": " + (n % 2 == 1 ? "true" : "false") + "}";
+  }
+  out += rays.size() ? "\n]}\n" : "]}\n";
+  return out;
 }
 
 Fields parse_fields(std::string_view s) {
@@ -88,12 +144,15 @@ const Variant* registered_default(PrimitiveType t) {
 
 int run_trace(const Args& args) {
   Progress progress;
-  const Query query = parse_query(args.value_or("--query", "closest"));
+  const std::string_view query_text = args.value_or("--query", "closest");
+  const Query query = parse_query(query_text);
+  const bool inside = query_text == kInsideQuery;
   Fields fields = kFieldT | kFieldId;
   if (const auto f = args.value("--fields")) {
     if (query == Query::kAny || query == Query::kCount)
-      throw UsageError("--fields: the " + std::string(query_name(query)) + " query reports " +
-                       (query == Query::kAny ? "a hit flag only" : "a hit count only") + "; drop --fields");
+      throw UsageError("--fields: the " + std::string(query_text) + " query reports " +
+                       (query == Query::kAny ? "a hit flag only" : inside ? "a count and a parity only" : "a hit count only") +
+                       "; drop --fields");
     fields = parse_fields(*f);
   } else if (query == Query::kAny || query == Query::kCount) {
     fields = 0;
@@ -124,6 +183,12 @@ int run_trace(const Args& args) {
   progress.step("reading rays");
   const RayBatch rays = io::read_rays_csv(std::string(rays_path));
 
+  // Parity counts surfaces crossed; a box, OBB or grid cell is a solid counted once per ray.
+  if (inside)
+    for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid})
+      if (scene_has(scene, t))
+        throw UsageError("--query inside: " + std::string(scene_path) + " has " + std::string(primitive_name(t)) +
+                         " primitives; the parity test needs surfaces only (triangles, quads, meshes)");
   for (const Variant* v : chosen)
     if (!scene_has(scene, v->primitive))
       throw UsageError("--kernel: " + std::string(v->name) + " intersects " +
@@ -164,8 +229,9 @@ int run_trace(const Args& args) {
   out.isa = std::string(isa_name(isa));
   for (const Variant* v : used) out.kernels.emplace_back(v->name);
   progress.step("writing results");
-  const std::string text =
-      format == "json" ? io::format_trace_json(rays, result, out) : io::format_trace_csv(rays, result, out);
+  std::string text;
+  if (inside) text = format == "json" ? format_inside_json(rays, result, out) : format_inside_csv(rays, result);
+  else text = format == "json" ? io::format_trace_json(rays, result, out) : io::format_trace_csv(rays, result, out);
   progress.clear();
   // "-" is stdout, as for the inputs.
   const auto out_path = args.value("--out");
@@ -183,7 +249,14 @@ const Command kTraceCommand = {
     "Traces every ray against every primitive of the scene and writes one result per ray (one per\n"
     "hit for --query all). Kernels not named with --kernel are the defaults of their primitive type\n"
     "(see 'isect list'). Rays with a non-finite value or tnear > tfar are reported as invalid.\n"
-    "Formats are described in docs/cli.md.",
+    "\n"
+    "--query count gives the number of surfaces each segment [tnear, tfar] crosses (a mesh counts\n"
+    "each of its triangles, a quad once). --query inside is a point-in-mesh test by parity: each\n"
+    "ray's origin is the query point and its direction the parity direction (tnear 0 and tfar the\n"
+    "largest float unless the rays file gives them); the output has the count, and inside = true\n"
+    "when it is odd. It needs closed surfaces and a direction that crosses no edge or vertex\n"
+    "exactly (such a crossing is counted once per triangle hit); scenes with boxes, OBBs or grids\n"
+    "are refused. Formats are described in docs/cli.md.",
     kTraceOptions,
     run_trace,
     {},

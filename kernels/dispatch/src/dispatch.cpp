@@ -374,26 +374,30 @@ const std::vector<Variant>& registry() {
       // Triangles and quads (triangle.h, quad.h); entries 5 + detail::TriangleVariant, 10 + … for quads.
       {"triangle.moller", "triangle", PrimitiveType::kTriangle, false,
        Contract{false, false, -1.0, true,
-                "Moller-Trumbore 1997 in float, division-free sign tests; no boundary, leak or ulp promise"},
+                "Moller-Trumbore 1997 in float, division-free sign tests; no boundary, leak or ulp promise; "
+                "no self-hits from offset_origin() at sizes 2^-30..2^30 (triangle/offset.h)"},
        entries<5>()},
       {"triangle.pluecker", "triangle", PrimitiveType::kTriangle, false,
        Contract{false, false, -1.0, true,
                 "Pluecker edge functions relative to the origin (Embree robust mode); neighbours see exactly "
-                "opposite values on a shared edge; can leak at shared vertices; no ulp promise"},
+                "opposite values on a shared edge; can leak at shared vertices; no ulp promise; no self-hits from "
+                "offset_origin() at sizes 2^-30..2^30"},
        entries<6>()},
       {"triangle.watertight", "triangle", PrimitiveType::kTriangle, true,
        Contract{false, false, -1.0, true,
                 "Woop-Benthin-Wald 2013 with the double fallback; no leaks between triangles of a closed mesh "
-                "with shared vertices (no overflow); no ulp promise"},
+                "with shared vertices (no overflow); no ulp promise; no self-hits from offset_origin() at sizes "
+                "2^-30..2^30"},
        entries<7>()},
       {"triangle.baldwin_weber", "triangle", PrimitiveType::kTriangle, false,
        Contract{false, false, -1.0, true,
-                "Baldwin-Weber 2016 precomputed float transform per triangle; no boundary, leak or ulp promise"},
+                "Baldwin-Weber 2016 precomputed float transform per triangle; no boundary, leak or ulp promise; "
+                "no self-hits from offset_origin() at sizes 2^-30..2^30"},
        entries<8>()},
       {"triangle.moller_double", "triangle", PrimitiveType::kTriangle, false,
        Contract{false, false, -1.0, true,
                 "Moller-Trumbore in double on float inputs, t rounded once; within 1 ulp on well-conditioned "
-                "hits (tests), no general bound"},
+                "hits (tests), no general bound; no self-hits from offset_origin()"},
        entries<9>()},
       {"quad.moller", "triangle", PrimitiveType::kQuad, false,
        Contract{false, false, -1.0, true, "triangle.moller on both halves (v0,v1,v3), (v2,v3,v1); closer half, ties to half 0"},

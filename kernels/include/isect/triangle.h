@@ -18,12 +18,15 @@
 //   TriangleMollerDouble   triangle/moller_double.h    double evaluation, t rounded once
 // All: two-sided, closed interval and closed triangle, det exactly 0 misses, invalid rays miss,
 // reported t ∈ [tnear, tfar] and never NaN, identical bits at every width. docs/triangle.md.
+// Secondary rays from a hit: offset_origin<Policy>() (triangle/offset.h) gives the origin from which
+// that policy does not find the triangle again.
 #pragma once
 
 #include "isect/triangle/baldwin_weber.h"
 #include "isect/triangle/common.h"
 #include "isect/triangle/moller.h"
 #include "isect/triangle/moller_double.h"
+#include "isect/triangle/offset.h"
 #include "isect/triangle/pluecker.h"
 #include "isect/triangle/watertight.h"
 

@@ -25,6 +25,10 @@
 // Error bound checked by the tests: t, u, v within a few ulps of a double Möller formula on
 // well-conditioned random cases (the transform's rounding dominates); no bound in general.
 // Identical bits at every width.
+// Reintersection: start secondary rays at offset_origin<TriangleBaldwinWeber>()
+// (triangle/offset.h), δ = 2^-24·(64·L³/A + 64·M): the transform is rounded at the scale of the
+// coordinates; with tnear = 0 they do not hit the triangle they leave, for triangles of
+// size 2^-30 … 2^30 (tests/triangle_reintersect_test.cpp, docs/triangle.md).
 #pragma once
 
 #include <cmath>

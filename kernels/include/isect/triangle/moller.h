@@ -17,6 +17,9 @@
 // Error bound checked by the tests: t, u, v within a few ulps of a double-precision Möller formula
 // on well-conditioned random cases (tests/triangle_kernels_test.cpp); no bound in general (t's
 // numerator cancels for origins far from the triangle). Identical bits at every width.
+// Reintersection: start secondary rays at offset_origin<TriangleMoller>() (triangle/offset.h), δ =
+// 2^-24·(64·L³/A + 2^-20·M); with tnear = 0 they do not hit the triangle they leave, for triangles
+// of size 2^-30 … 2^30 (tests/triangle_reintersect_test.cpp, docs/triangle.md).
 #pragma once
 
 #include "isect/triangle/common.h"

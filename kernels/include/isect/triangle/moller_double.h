@@ -15,6 +15,10 @@
 // Error bound checked by the tests: t within 1 ulp of the correctly rounded t (measured against a
 // long-double formula) for well-conditioned hits; no bound for grazing or far-origin cases, where
 // the double numerators cancel too. Identical bits at every width.
+// Reintersection: start secondary rays at offset_origin<TriangleMollerDouble>()
+// (triangle/offset.h), δ = 2^-24·(2^-16·L³/A + 2^-20·M), little more than rounding the origin
+// outward; with tnear = 0 they do not hit the triangle they leave, at every size from 2^-60 to 2^60
+// (tests/triangle_reintersect_test.cpp, docs/triangle.md).
 #pragma once
 
 #include "isect/simd/vdouble.h"

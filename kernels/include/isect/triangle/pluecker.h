@@ -26,6 +26,9 @@
 // misses; t, u, v are clamped (common.h), so no NaN is reported.
 // Error bound checked by the tests: t, u, v within a few ulps of a double Möller formula on
 // well-conditioned random cases; no bound in general. Identical bits at every width.
+// Reintersection: start secondary rays at offset_origin<TrianglePluecker>() (triangle/offset.h), δ
+// = 2^-24·(64·L³/A + 2^-20·M); with tnear = 0 they do not hit the triangle they leave, for
+// triangles of size 2^-30 … 2^30 (tests/triangle_reintersect_test.cpp, docs/triangle.md).
 #pragma once
 
 #include "isect/triangle/common.h"
