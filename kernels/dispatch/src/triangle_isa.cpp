@@ -106,7 +106,12 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
   const std::int32_t* subs = j.subs;
   const std::size_t count_m = kSingle ? 1 : j.count;
   [[maybe_unused]] typename A::Shape single{};
-  if constexpr (kSingle) single = A::shape(j, 0);
+  [[maybe_unused]] I single_id(-1), single_sub(-1);
+  if constexpr (kSingle) {
+    single = A::shape(j, 0);
+    single_id = I(ids[0]);
+    single_sub = I(subs ? subs[0] : -1);
+  }
   const F zero(0.0f);
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
@@ -123,8 +128,8 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
       if constexpr (Q == Query::kClosest && kSingle) {
         // One candidate: its hits are the answer (h.t < +inf holds for every hit); no merge.
         best_t = h.t;
-        best_id = select(h.hit, I(ids[0]), best_id);
-        best_sub = select(h.hit, I(subs ? subs[0] : -1), best_sub);
+        best_id = select(h.hit, single_id, best_id);
+        best_sub = select(h.hit, single_sub, best_sub);
         if constexpr (kWantFields) {
           if (any(h.hit)) {
             const TriangleFinal<kK> fin = A::finalize(p, s, h, f);
