@@ -26,6 +26,12 @@ foreach(isa RANGE 0 3)
     target_include_directories(${obj} PRIVATE dispatch/include dispatch/src)
     target_link_libraries(${obj} PRIVATE isect_kernels)
     set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    if(family STREQUAL "triangle" AND CMAKE_CXX_FLAGS MATCHES "sanitize=[a-z,]*address")
+      # ASan's use-after-scope marks on the many inlined locals of the trace loops make GCC 12's
+      # register allocator take ~15 min per unit (2 min without); the loops keep no pointer to
+      # a local beyond its scope, and the rest of ASan stays on.
+      target_compile_options(${obj} PRIVATE -fno-sanitize-address-use-after-scope)
+    endif()
     list(APPEND isa_objects $<TARGET_OBJECTS:${obj}>)
   endforeach()
 endforeach()

@@ -437,8 +437,9 @@ TEST(HostileTriangles, ScalarEntryPointsAndBlocks) {
 }
 
 // Frozen cases: hits on triangles whose float edge vectors or normal products overflow. The shared
-// normal formula (triangle/common.h) then gives inf − inf = NaN in a component where the exact
-// normal is 0 or ±inf (the reference reports (0, 0, −inf) for the first). t, u and v stay in range.
+// normal formula's float products (triangle/common.h) give inf − inf = NaN in a component where the
+// exact normal is 0 or ±inf (the reference reports (0, 0, −inf) for the first); those lanes are
+// recomputed in double. t, u and v stay in range.
 struct FrozenHit {
   const char* what;
   Triangle tri;
@@ -482,9 +483,9 @@ TEST(HostileTriangles, FrozenOverflowingNormalsKeepTAndUvInRange) {
   expect_frozen_overflow_cases<TriangleMollerDouble>("triangle.moller_double", false);
 }
 
-// Fails today (a NaN normal component on both cases): enable once the normal formula keeps ±inf
-// instead of producing inf − inf.
-TEST(HostileTriangles, DISABLED_FrozenOverflowingNormalsAreNotNaN) {
+// A lane whose float normal would meet inf − inf or inf · 0 is recomputed in double and rounded
+// once (triangle/common.h): the normal keeps ±inf, never NaN.
+TEST(HostileTriangles, FrozenOverflowingNormalsAreNotNaN) {
   expect_frozen_overflow_cases<TriangleMoller>("triangle.moller", true);
   expect_frozen_overflow_cases<TrianglePluecker>("triangle.pluecker", true);
   expect_frozen_overflow_cases<TriangleWatertight>("triangle.watertight", true);

@@ -139,6 +139,10 @@ auto wobbly(float scale, glm::vec3 offset, float wobble) {
   };
 }
 
+/// Frozen: v1 − v0 overflows to −inf in float, so the float normal formula meets inf · 0 (NaN);
+/// the exact normal is (0, 0, −2·max²), whose float is (0, 0, −inf).
+const Triangle kOverflowingEdge{{0x1.fffffep127f, 0, 0}, {-0x1.fffffep127f, 0, 0}, {0, 0x1.fffffep127f, 0}};
+
 /// Random triangles and quads of every awkward kind, a small mesh, degenerate ones.
 Scene surface_scene(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -164,6 +168,7 @@ Scene surface_scene(std::uint64_t seed) {
   s.add(Quad{{0, 0, 1}, {1, 0, 1}, {2, 0, 1}, {0, 1, 1}});       // half 0 collinear? no: v0, v1, v3 fine
   s.add(Quad{{0, 0, 2}, {1, 0, 2}, {0.5f, 1, 2}, {2, 0, 2}});    // half 0 = (v0, v1, v3) collinear
   s.add(Quad{{0, 0, 3}, {0, 0, 3}, {0, 0, 3}, {0, 0, 3}});       // degenerate
+  s.add(kOverflowingEdge);                                         // the normal's double fallback
   return s;
 }
 
@@ -195,7 +200,9 @@ RayBatch hostile_rays(std::uint64_t seed, std::size_t n, const std::vector<Trian
   RayBatch rays(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Triangle& t = tris[pick_tri(rng)];
-    const float size = all_finite(t.v0) && all_finite(t.v1) && all_finite(t.v2) ? std::fmax(extent(t), 0x1p-100f) : 1.0f;
+    const float size = all_finite(t.v0) && all_finite(t.v1) && all_finite(t.v2)
+                           ? std::fmin(std::fmax(extent(t), 0x1p-100f), 0x1p100f)  // extent() can overflow
+                           : 1.0f;
     const glm::vec3 v[3] = {t.v0, t.v1, t.v2};
     glm::vec3 target;
     const int mode = pick(rng);
@@ -387,6 +394,24 @@ void expect_known_answers(const char* name) {
                             Triangle{{0, 0, 0}, {1, 0, nan}, {0, 1, 0}}, Triangle{{0, 0, 0}, {inf, 0, 0}, {0, 1, 0}},
                             Triangle{{0.25f, 0.25f, 0}, {0.25f, 0.25f, 0}, {0.25f, 0.25f, 0}}})
     EXPECT_FALSE(intersect_triangle<P>(down, d).hit) << describe_tri(d);
+}
+
+TEST(TriangleKernels, OverflowingNormalsAreInfiniteNotNaN) {
+  EXPECT_EQ(triangle_normal(kOverflowingEdge), glm::vec3(0.0f, 0.0f, -__builtin_huge_valf()));
+  // Products that overflow on both sides of a subtraction (inf − inf in float).
+  const Triangle products{{-0x1.28814ap+60f, -0x1.9ad88ep+60f, 0x1.44cdc8p+63f},
+                          {0x1.b4bb84p+62f, -0x1.595b98p+63f, -0x1.728aa2p+63f},
+                          {0x1.d9cbacp+63f, -0x1.3fae0ep+64f, -0x1.0a78c2p+65f}};
+  for (const Triangle& t : {kOverflowingEdge, products}) {
+    const glm::vec3 n = triangle_normal(t);
+    EXPECT_FALSE(std::isnan(n.x) || std::isnan(n.y) || std::isnan(n.z)) << describe_tri(t) << " ng " << hex(n);
+  }
+  // A hit on the first one (moller_double finds it), with the same normal.
+  const Ray down{{0, 0x1p100f, 1}, {0, 0, -1}, 0, kMaxFloat};
+  const SingleHit h = intersect_triangle<TriangleMollerDouble>(down, kOverflowingEdge);
+  ASSERT_TRUE(h.hit);
+  EXPECT_EQ(h.t, 1.0f);
+  EXPECT_EQ(h.ng, triangle_normal(kOverflowingEdge));
 }
 
 TEST(TriangleKernels, KnownHitsAndMisses) {
@@ -652,6 +677,11 @@ void expect_quad_answers(const char* name) {
   EXPECT_EQ(h1.t, 4.5f);
   EXPECT_EQ(h1.u, 0.75f);
   EXPECT_EQ(h1.v, 0.75f);
+  // Its diagonal: both halves at t = 5 exactly; the tie goes to half 0, whose normal differs.
+  const SingleHit hd = intersect_quad<P>(Ray{{0.5f, 0.5f, 5}, {0, 0, -1}, 0, kMaxFloat}, bent);
+  ASSERT_TRUE(hd.hit);
+  EXPECT_EQ(hd.t, 5.0f);
+  EXPECT_EQ(hd.ng, triangle_normal(quad_half(bent, 0)));
   // A ray crossing both halves of a folded quad at different t reports the closer one.
   const Quad folded{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 1, 0}};  // half 1 = (v2, v3, v1) stands up
   const Ray across{{0.125f, 0.125f, 4}, {0, 0, -1}, 0, kMaxFloat};

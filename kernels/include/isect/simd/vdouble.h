@@ -153,7 +153,8 @@ ISECT_INLINE vbool<K> operator==(const vdoubleK<K>& a, const vdoubleK<K>& b) {
 /// m ? a : b per lane.
 ISECT_INLINE double select(bool m, double a, double b) { return m ? a : b; }
 template <int K>
-ISECT_INLINE vdoubleK<K> select(vbool<K> m, const vdoubleK<K>& a, const vdoubleK<K>& b) {
+ISECT_INLINE vdoubleK<K> select([[maybe_unused]] vbool<K> m, [[maybe_unused]] const vdoubleK<K>& a,
+                                [[maybe_unused]] const vdoubleK<K>& b) {
   using H [[maybe_unused]] = typename vdoubleK<K>::H;
   if constexpr (false) {
   }

@@ -24,6 +24,7 @@
 #include "isect/primitives.h"
 #include "isect/ray.h"
 #include "isect/simd/simd.h"
+#include "isect/simd/vdouble.h"
 
 namespace isect {
 
@@ -46,6 +47,10 @@ ISECT_INLINE TriangleK<K> broadcast_triangle(const Triangle& t) {
 
 /// The geometric normal (b − a) × (c − a) in float: the one formula every variant reports, so
 /// normals are the same bits whichever kernel found the hit. Plain products and subtractions.
+/// Where that overflows into inf − inf (or an edge difference overflows and meets a zero), the
+/// lane is recomputed with differences and products in double, which cannot overflow for float
+/// inputs, then rounded to float: ±inf or a finite value, never NaN for finite vertices. Lanes without a
+/// NaN keep the float formula's bits.
 template <int K>
 ISECT_INLINE void triangle_normal(const vfloat<K> (&a)[3], const vfloat<K> (&b)[3], const vfloat<K> (&c)[3],
                                   vfloat<K> (&ng)[3]) {
@@ -54,6 +59,19 @@ ISECT_INLINE void triangle_normal(const vfloat<K> (&a)[3], const vfloat<K> (&b)[
   ng[0] = e1[1] * e2[2] - e1[2] * e2[1];
   ng[1] = e1[2] * e2[0] - e1[0] * e2[2];
   ng[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  const vbool<K> overflowed = is_nan(ng[0]) | is_nan(ng[1]) | is_nan(ng[2]);
+  if (any(overflowed)) [[unlikely]] {
+    using D = vdouble<K>;
+    D d1[3], d2[3];
+    for (int i = 0; i < 3; ++i) {
+      const D ai = to_double<K>(a[i]);
+      d1[i] = to_double<K>(b[i]) - ai;
+      d2[i] = to_double<K>(c[i]) - ai;
+    }
+    ng[0] = select(overflowed, to_float<K>(d1[1] * d2[2] - d1[2] * d2[1]), ng[0]);
+    ng[1] = select(overflowed, to_float<K>(d1[2] * d2[0] - d1[0] * d2[2]), ng[1]);
+    ng[2] = select(overflowed, to_float<K>(d1[0] * d2[1] - d1[1] * d2[0]), ng[2]);
+  }
 }
 
 /// The normal of one triangle, on the host (the same bits as the K-wide formula).

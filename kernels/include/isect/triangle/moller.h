@@ -54,7 +54,8 @@ struct MollerKernel {
     h.V = xorsign(dot<K>(r.dir, q), det);
     h.T = xorsign(dot<K>(e2, q), det);
     const F zero(0.0f);
-    h.hit = r.valid & usable_det<K>(h.adet) & (h.U >= zero) & (h.V >= zero) & (h.U + h.V <= h.adet) &
+    const B det_ok = usable_det<K>(h.adet);
+    h.hit = r.valid & det_ok & (h.U >= zero) & (h.V >= zero) & (h.U + h.V <= h.adet) &
             (h.T >= h.adet * r.tnear) & (h.T <= h.adet * r.tfar);
     return h;
   }

@@ -78,7 +78,8 @@ struct PlueckerKernel {
     const F den = dot<K>(h.ng, r.dir);
     h.aden = abs(den);
     h.T = xorsign(dot<K>(a, h.ng), den);
-    h.hit = r.valid & same_sign & usable_det<K>(abs(h.uvw)) & usable_det<K>(h.aden) & (h.T >= h.aden * r.tnear) &
+    const B uvw_ok = usable_det<K>(abs(h.uvw)), den_ok = usable_det<K>(h.aden);
+    h.hit = r.valid & same_sign & uvw_ok & den_ok & (h.T >= h.aden * r.tnear) &
             (h.T <= h.aden * r.tfar);
     return h;
   }

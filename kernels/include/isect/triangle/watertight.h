@@ -120,7 +120,8 @@ struct WatertightKernel {
     h.T = U * Az + V * Bz + W * Cz;
     const F adet = abs(h.det);
     const F Tn = xorsign(h.T, h.det);
-    h.hit = r.valid & same_sign & tri_detail::usable_det<K>(adet) & (Tn >= adet * r.tnear) & (Tn <= adet * r.tfar);
+    const B det_ok = tri_detail::usable_det<K>(adet);
+    h.hit = r.valid & same_sign & det_ok & (Tn >= adet * r.tnear) & (Tn <= adet * r.tfar);
     return h;
   }
 
