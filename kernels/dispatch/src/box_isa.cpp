@@ -223,15 +223,17 @@ void trace_grids(const Job<Grid>& j) {
       grid_walk<kK>(r, j.prims[m], j.bounds[m], [&](const GridStep<kK>& s) {
         switch (j.query) {
           case Query::kClosest: {
-            // The first cell of each grid is that grid's closest hit; only it can improve best.
-            const B upd = s.active & (s.t_enter < best_t);
+            // The first cell of each grid has that grid's smallest t. When its piece is a single
+            // point the next cell starts at the same t, and the tie goes to the smaller cell index
+            // (hit.h): the walk goes on while a lane's piece has zero length.
+            const B upd = s.active & ((s.t_enter < best_t) | ((s.t_enter == best_t) & (id == best_id) & (s.cell < best_cell)));
             best_t = select(upd, s.t_enter, best_t);
             best_exit = select(upd, s.t_exit, best_exit);
             best_id = select(upd, id, best_id);
             best_cell = select(upd, s.cell, best_cell);
             for (int a = 0; a < 3; ++a) ng[a] = select(upd, s.ng[a], ng[a]);
             hit = hit | s.active;
-            return false;
+            return any(s.active & (s.t_exit == s.t_enter));
           }
           case Query::kAny: hit = hit | s.active; return false;
           case Query::kCount:

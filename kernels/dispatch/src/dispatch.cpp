@@ -2,6 +2,8 @@
 // Compiled for the baseline ISA; the kernels themselves run in the per-ISA units (jobs.h).
 #include "isect/dispatch.h"
 
+#include <cpuid.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
@@ -39,6 +41,15 @@ std::optional<Isa> parse_isa(std::string_view name) {
 
 namespace {
 
+// CPUID bits for the features __builtin_cpu_supports does not know in every compiler (clang 14
+// rejects "f16c", "movbe" and "lzcnt").
+constexpr int kEcx = 2;
+bool cpuid_bit(unsigned leaf, int reg, int bit) {
+  unsigned r[4] = {0, 0, 0, 0};
+  if (!__get_cpuid(leaf, &r[0], &r[1], &r[2], &r[3])) return false;
+  return (r[reg] >> bit) & 1u;
+}
+
 // What the CPU and OS can run: each level needs every feature its -march=x86-64-vN unit may use.
 bool cpu_has(Isa isa) {
   __builtin_cpu_init();
@@ -50,7 +61,7 @@ bool cpu_has(Isa isa) {
     case Isa::kAvx2:
       return cpu_has(Isa::kSse4) && __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
              __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
-             __builtin_cpu_supports("f16c") && __builtin_cpu_supports("movbe") && __builtin_cpu_supports("lzcnt");
+             cpuid_bit(1, kEcx, 29) && cpuid_bit(1, kEcx, 22) && cpuid_bit(0x80000001u, kEcx, 5);  // f16c, movbe, lzcnt
     case Isa::kAvx512:
       return cpu_has(Isa::kAvx2) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
              __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&

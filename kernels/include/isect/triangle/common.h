@@ -59,7 +59,8 @@ ISECT_INLINE void triangle_normal(const vfloat<K> (&a)[3], const vfloat<K> (&b)[
   ng[0] = e1[1] * e2[2] - e1[2] * e2[1];
   ng[1] = e1[2] * e2[0] - e1[0] * e2[2];
   ng[2] = e1[0] * e2[1] - e1[1] * e2[0];
-  const vbool<K> overflowed = is_nan(ng[0]) | is_nan(ng[1]) | is_nan(ng[2]);
+  const vbool<K> nan0 = is_nan(ng[0]), nan1 = is_nan(ng[1]), nan2 = is_nan(ng[2]);
+  const vbool<K> overflowed = nan0 | nan1 | nan2;
   if (any(overflowed)) [[unlikely]] {
     using D = vdouble<K>;
     D d1[3], d2[3];
