@@ -7,11 +7,25 @@ namespace isect::io {
 
 namespace {
 
-// A stray newline inside a message would split what the user sees into two unrelated lines.
+// A stray newline inside a message would split what the user sees into two unrelated lines; other
+// control bytes that reach a message from the input (a name in a PLY header, the byte a JSON
+// syntax error quotes) are escaped as printable() does: a NUL would cut what() short, a vertical
+// tab or form feed breaks the line for many tools.
 std::string one_line(std::string_view s) {
   std::string out;
   out.reserve(s.size());
-  for (char c : s) out.push_back(c == '\n' || c == '\r' ? ' ' : c);
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\n' || c == '\r') {
+      out.push_back(' ');
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    } else {
+      out.push_back(c);
+    }
+  }
   return out;
 }
 

@@ -1,0 +1,88 @@
+// Frozen cases found by the libFuzzer targets (fuzz/, docs/reliability.md), each with the invariant
+// it broke. Every case is the minimized input (or the decoded ray and primitives as hex floats);
+// the fuzz build replays the whole committed corpus as well (ctest -R FuzzCorpus in that build).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "isect/dispatch.h"
+#include "isect/io/describe.h"
+#include "isect/io/error.h"
+#include "isect/io/mesh_io.h"
+#include "isect/io/scene_json.h"
+
+namespace {
+
+using namespace isect;
+
+// True when the text has a byte that is not printable on one line (a NUL, a control byte, DEL).
+bool has_control_byte(std::string_view s) {
+  for (char c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return true;
+  return false;
+}
+
+// fuzz_ply: an element name with control bytes and a NUL went into the message unescaped, so what()
+// stopped at the NUL (the reason was lost) and the line held raw control bytes.
+TEST(FuzzRegression, PlyElementNameWithControlBytesStaysOneLine) {
+  const std::string ply = std::string("ply\nformat ascii 1.0\nelement k\x1a\0k 1\nproperty uchar q\n", 53) +
+                          "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 0\nproperty list uchar int vertex_indices\nend_header\n300\n0 0 0\n";
+  try {
+    io::parse_ply(ply, "x.ply");
+    FAIL() << "expected an InputError";
+  } catch (const io::InputError& e) {
+    EXPECT_FALSE(has_control_byte(e.message())) << io::printable(e.message(), 200);
+    const std::string what = e.what();  // as a C string: cut at a NUL
+    EXPECT_FALSE(has_control_byte(what)) << io::printable(what, 200);
+    EXPECT_NE(what.find("out of range"), std::string::npos) << io::printable(what, 200);
+    EXPECT_EQ(what.rfind("x.ply:12: ", 0), 0u) << io::printable(what, 200);
+  }
+}
+
+// fuzz_scene_json: the JSON library's syntax message quotes the last byte read as is; a DEL (0x7f)
+// reached the one-line message raw.
+TEST(FuzzRegression, SceneJsonSyntaxErrorQuotesControlBytesEscaped) {
+  for (const std::string_view text : {std::string_view("\x7f\"pwimi{"), std::string_view("{\"primitives\": [\x01]}")}) {
+    try {
+      io::parse_scene_json(text, "s.json");
+      FAIL() << "expected an InputError for " << io::printable(text);
+    } catch (const io::InputError& e) {
+      EXPECT_FALSE(has_control_byte(e.message())) << io::printable(e.message(), 200);
+      EXPECT_EQ(std::string(e.what()).rfind("s.json:1:", 0), 0u) << io::printable(e.what(), 200);
+    }
+  }
+}
+
+// fuzz_box: the segment enters the grid exactly on a cell boundary and its first piece is a single
+// point (cell 94, t_enter = t_exit), the next piece (cell 92) starts at the same t. The closest hit
+// must follow the tie rule (smallest t, then smallest id, then smallest sub-index: hit.h), i.e. be
+// the first all-hits record; the closest query reported the walk's first cell instead.
+TEST(FuzzRegression, GridClosestTiesGoToTheSmallestCell) {
+  const Grid g{{0x1.c6b658p-48f, 0x1.f6345ap-48f, 0x1.9ed556p-46f}, {0x1.c6b65ap-48f, 0x1.f6345cp-48f, 0x1.9ed558p-46f}, {8, 2, 6}};
+  const Ray r{{0x1.c6bc92p-48f, 0x1.f6345cp-48f, 0x1.9ed47ep-46f}, {-0x1.8f739ep-64f, -0x0p+0f, 0x1.b4633cp-65f}, 0x0p+0f,
+              0x1.fffffep+127f};
+  Scene s;
+  s.add(g);
+  RayBatch rays(1);
+  rays.set(0, r);
+  const Variant* chosen[] = {find_variant("grid.dda")};
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    SCOPED_TRACE(std::string(isa_name(isa)) + ": " + io::describe(r) + " vs " + io::describe(g));
+    TraceResult all, closest;
+    trace_scene(s, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, isa, chosen, all);
+    trace_scene(s, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, closest);
+    ASSERT_GE(all.all.size(), 2u);
+    EXPECT_EQ(all.all[0].t, all.all[1].t);  // the tie this case is about
+    EXPECT_EQ(all.all[0].sub, 92);
+    ASSERT_EQ(closest.hits.status[0], kHit);
+    EXPECT_EQ(closest.hits.t[0], all.all[0].t);
+    EXPECT_EQ(closest.hits.sub[0], all.all[0].sub);
+    EXPECT_EQ(closest.hits.t_exit[0], all.all[0].t_exit);
+  }
+}
+
+}  // namespace
