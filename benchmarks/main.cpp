@@ -1,19 +1,29 @@
-// benchmarks/main.cpp — the Google Benchmark suite of the box kernels.
+// benchmarks/main.cpp — the Google Benchmark suite of the box and triangle kernels.
 //
-// For each box kernel, ISA and batch (2048 rays, L1-resident; 16M rays, DRAM) and query mode
-// (closest: t and status; any: status only) it registers
-//   BM_Box<Fast|Robust,K>/rays:N/Q        the kernel templates of box.h, instantiated per ISA
-//   BM_Variant<name,isa>/rays:N/Q         every box-family variant through the registry
-//   BM_PlainSlab/rays:N/Q                 the plain compiler-vectorized loop (perf/baseline.h)
-//   BM_EmbreeBox/rays:N                   Embree rtcIntersect16 on the one-box scene
-//   BM_StreamProbe/rays:N                 the streaming-bandwidth probe (DRAM batches)
-// and one ray × M boxes (M = 4, 8, 16, 64): the registry's block kernels against the plain loop with
-// the same output (t per box, hit bits), BM_BoxBlock<variant,isa>/boxes:M and BM_PlainBoxBlock/boxes:M,
-// and the nearest hit over the boxes, BM_BoxRow<Fast|Robust,K>/boxes:M and BM_PlainBoxRow/boxes:M.
-// Rates are items (rays or boxes) per second via SetItemsProcessed. The counters x_plain,
-// x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process right
-// after the benchmark's own loop: median per-repetition ratios, side by side (docs/performance.md);
-// x_plain and bw_frac pair the kernel with the plain loop and with the probe.
+// For each kernel, ISA and batch (2048 rays, L1-resident; 16M rays, DRAM) and query mode (closest:
+// t and status, plus id through the registry for triangles and quads; any: status only;
+// closest-all: t, id, normal and uv, triangle family only) it registers
+//   BM_Box<Fast|Robust,K>/rays:N/Q          the kernel templates of box.h, instantiated per ISA
+//   BM_Triangle<Policy, K>/rays:N/Q         the kernel templates of triangle.h, instantiated per ISA
+//   BM_Variant<name,isa>/rays:N/Q           every box-, triangle- and quad variant through the registry
+//   BM_PlainSlab/rays:N/Q                   the plain slab loop (perf/baseline.h), the box family's bar
+//   BM_PlainMoller/rays:N/Q, BM_PlainMollerQuad/rays:N/Q   the plain Möller–Trumbore loops
+//   BM_EmbreeBox/rays:N                     Embree rtcIntersect16 on the oracle's one-box scene
+//   BM_EmbreeTriangle/rays:N/Q, BM_EmbreeQuad/rays:N/Q     Embree on one native triangle / quad
+//                                           (perf's direct path; rtcOccluded16 for any)
+//   BM_EmbreeTriangleOracle/rays:N/closest  the same triangle through the oracle (its overhead)
+//   BM_StreamProbe/rays:N                   the streaming-bandwidth probe (DRAM batches)
+// Each primitive family runs on its own workload (perf/workload.h). One ray × M boxes (M = 4, 8,
+// 16, 64): the registry's block kernels against the plain loop with the same output (t per box,
+// hit bits), BM_BoxBlock<variant,isa>/boxes:M and BM_PlainBoxBlock/boxes:M, and the nearest hit
+// over the boxes, BM_BoxRow<Fast|Robust,K>/boxes:M and BM_PlainBoxRow/boxes:M; one ray × M
+// triangles (M = 4, 8, 16): BM_TriangleBlock<variant,isa>/triangles:M (dispatch.h
+// triangle_block_function) and BM_PlainMollerBlock/triangles:M.
+// Rates are items (rays, boxes or triangles) per second via SetItemsProcessed. The counters
+// x_plain, x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process
+// right after the benchmark's own loop: median per-repetition ratios, side by side
+// (docs/performance.md); x_plain pairs the kernel with its family's plain loop, bw_frac with the
+// probe, x_embree divides by Embree on the same rays and query.
 // ISAs the CPU lacks are not registered, and a line says so.
 //
 // Extra flag (removed before Google Benchmark sees argv): --isect_batches=2048,16777216
@@ -25,16 +35,19 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <string>
 #include <vector>
 
 #include "box_kernels.h"
+#include "triangle_kernels.h"
 #include "isect/dispatch.h"
 #include "isect/perf/baseline.h"
 #include "isect/perf/bench.h"
 #include "isect/perf/embree_column.h"
 #include "isect/perf/timer.h"
 #include "isect/perf/workload.h"
+#include "isect/triangle_block.h"
 
 namespace isect::bench {
 
@@ -44,15 +57,18 @@ constexpr double kRatioMinTime = 0.05;
 constexpr int kRatioRepetitions = 5;
 constexpr std::uint64_t kSeed = 1;
 
+// One family's workload of n rays with every output buffer its loops write (the field buffers are
+// sized on first use: a DRAM batch is large).
 struct Batch {
+  PrimitiveType family;
   RayBatch rays;
-  AlignedVector<float> t;
+  AlignedVector<float> t, u, v, ng[3];
   AlignedVector<std::int32_t> status;
   RaySoA soa{};
-  std::optional<double> embree_rays_per_s;
-  bool embree_measured = false;
+  std::map<std::tuple<int, int, unsigned>, double> embree_rays_per_s;  // (path, query, fields) → rate
 
-  explicit Batch(std::size_t n) : rays(perf::make_rays(n, kSeed)), t(rays.padded_size()), status(rays.padded_size()) {
+  Batch(std::size_t n, PrimitiveType f)
+      : family(f), rays(perf::make_rays(n, kSeed, f)), t(rays.padded_size()), status(rays.padded_size()) {
     for (int a = 0; a < 3; ++a) {
       soa.org[a] = rays.org(a);
       soa.dir[a] = rays.dir(a);
@@ -62,42 +78,107 @@ struct Batch {
     soa.padded_size = rays.padded_size();
   }
   bool dram() const { return static_cast<double>(rays.size()) * perf::kBytesPerRay >= perf::kDramBatchBytes; }
+  void want_fields() {
+    if (!u.empty()) return;
+    for (auto* a : {&u, &v, &ng[0], &ng[1], &ng[2]}) a->resize(rays.padded_size());
+  }
+  perf::PlainTriangleOut plain_out(perf::BenchQuery q) {
+    perf::PlainTriangleOut o;
+    o.status = status.data();
+    if (q == perf::BenchQuery::kAny) return o;
+    o.t = t.data();
+    if (q == perf::BenchQuery::kClosestAll) {
+      want_fields();
+      o.u = u.data();
+      o.v = v.data();
+      for (int a = 0; a < 3; ++a) o.ng[a] = ng[a].data();
+    }
+    return o;
+  }
+  TriangleOut direct_out(TriangleQuery q) {
+    TriangleOut o;
+    o.status = status.data();
+    if (q == TriangleQuery::kAny) return o;
+    o.t = t.data();
+    if (q == TriangleQuery::kClosestAll) {
+      want_fields();
+      o.u = u.data();
+      o.v = v.data();
+      for (int a = 0; a < 3; ++a) o.ng[a] = ng[a].data();
+    }
+    return o;
+  }
 };
 
-// Batches are built on first use and kept: the 16M batch takes a while to generate.
-Batch& batch(std::size_t n) {
-  static std::map<std::size_t, std::unique_ptr<Batch>> cache;
-  auto& b = cache[n];
-  if (!b) b = std::make_unique<Batch>(n);
+// Batches are built on first use and kept: the 16M batch takes a while to generate. Only one
+// family's DRAM batches are kept at a time (the benchmarks are registered family by family).
+Batch& batch(std::size_t n, PrimitiveType family) {
+  static std::map<std::pair<std::size_t, PrimitiveType>, std::unique_ptr<Batch>> cache;
+  family = perf::workload_family(family);
+  auto& b = cache[{n, family}];
+  if (!b) {
+    b = std::make_unique<Batch>(n, family);
+    if (b->dram())
+      for (auto& [key, other] : cache)
+        if (other && other.get() != b.get() && key.second != family && other->dram()) other.reset();
+  }
   return *b;
 }
 
-const perf::EmbreeColumn& embree() {
-  static const perf::EmbreeColumn column = perf::EmbreeColumn::create();
-  return column;
+const perf::EmbreeColumn& embree(PrimitiveType family, perf::EmbreePath path = perf::EmbreePath::kDirect) {
+  static std::map<std::pair<PrimitiveType, perf::EmbreePath>, perf::EmbreeColumn> columns;
+  family = perf::workload_family(family);
+  auto it = columns.find({family, path});
+  if (it == columns.end())
+    it = columns.emplace(std::make_pair(family, path), perf::EmbreeColumn::create(family, path)).first;
+  return it->second;
 }
 
-std::optional<double> embree_rate(Batch& b) {
-  if (!b.embree_measured && embree().available()) {
-    const perf::Measurement m = embree().measure(b.rays, kRatioMinTime * 2, kRatioRepetitions);
-    b.embree_rays_per_s = m.calls_per_s.median * static_cast<double>(b.rays.size());
+// What Embree runs for a row's query: the box column always closest with t; the triangle
+// family's occlusion for any, closest with every field for closest-all, closest with t and id else.
+std::pair<Query, Fields> embree_query(PrimitiveType family, perf::BenchQuery q) {
+  if (perf::workload_family(family) == PrimitiveType::kBox) return {Query::kClosest, kFieldT};
+  if (q == perf::BenchQuery::kAny) return {Query::kAny, 0};
+  if (q == perf::BenchQuery::kClosestAll) return {Query::kClosest, kAllFields};
+  return {Query::kClosest, kFieldT | kFieldId};
+}
+
+std::optional<double> embree_rate(Batch& b, perf::BenchQuery q, perf::EmbreePath path = perf::EmbreePath::kDirect) {
+  const perf::EmbreeColumn& e = embree(b.family, path);
+  if (!e.available()) return std::nullopt;
+  const auto [query, fields] = embree_query(b.family, q);
+  const auto key = std::make_tuple(static_cast<int>(e.path()), static_cast<int>(query), fields);
+  auto it = b.embree_rays_per_s.find(key);
+  if (it == b.embree_rays_per_s.end()) {
+    const perf::Measurement m = e.measure(b.rays, kRatioMinTime * 2, kRatioRepetitions, query, fields);
+    it = b.embree_rays_per_s.emplace(key, m.calls_per_s.median * static_cast<double>(b.rays.size())).first;
   }
-  b.embree_measured = true;
-  return b.embree_rays_per_s;
+  return it->second;
 }
 
-// After the benchmark's own loop: the same kernel paired with the plain loop on the same rays,
-// and, on DRAM batches, with the bandwidth probe; Embree is measured once per batch and process.
-void ratio_counters(benchmark::State& state, Batch& b, bool with_t, const std::function<void()>& kernel) {
+// The family's plain loop for a query, writing the batch's buffers.
+void run_plain(Batch& b, perf::BenchQuery q) {
+  switch (b.family) {
+    case PrimitiveType::kTriangle: return perf::plain_moller_rays(b.rays, perf::kUnitTriangle, b.plain_out(q));
+    case PrimitiveType::kQuad: return perf::plain_moller_quad_rays(b.rays, perf::kUnitQuad, b.plain_out(q));
+    default:
+      return perf::plain_slab_rays(b.rays, perf::kUnitBox, q == perf::BenchQuery::kAny ? nullptr : b.t.data(),
+                                   b.status.data());
+  }
+}
+
+// After the benchmark's own loop: the same kernel paired with the plain loop of its family on the
+// same rays, and, on DRAM batches, with the bandwidth probe; Embree is measured once per batch,
+// query and process. The kernel under test writes buffers of its own or the batch's: the plain loop
+// and the probe then overwrite them, which none of them reads.
+void ratio_counters(benchmark::State& state, Batch& b, perf::BenchQuery q, const std::function<void()>& kernel) {
   const double n = static_cast<double>(b.rays.size());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(b.rays.size()));
-  float* t = with_t ? b.t.data() : nullptr;
-  const perf::PairedMeasurement p = perf::measure_paired(
-      kernel, [&] { perf::plain_slab_rays(b.rays, perf::kUnitBox, t, b.status.data()); }, kRatioMinTime,
-      kRatioRepetitions);
+  const perf::PairedMeasurement p =
+      perf::measure_paired(kernel, [&] { run_plain(b, q); }, kRatioMinTime, kRatioRepetitions);
   const double kernel_rate = p.a.calls_per_s.median * n;
   state.counters["x_plain"] = p.ratio.median;
-  if (const std::optional<double> e = embree_rate(b)) state.counters["x_embree"] = kernel_rate / *e;
+  if (const std::optional<double> e = embree_rate(b, q)) state.counters["x_embree"] = kernel_rate / *e;
   if (b.dram()) {
     // Paired with the probe (separate output buffers) for the same reason as with the plain loop.
     AlignedVector<float> pf(b.rays.padded_size());
@@ -108,70 +189,91 @@ void ratio_counters(benchmark::State& state, Batch& b, bool with_t, const std::f
   }
 }
 
+std::string query_suffix(perf::BenchQuery q) {
+  std::string s(1, '/');
+  s += perf::bench_query_name(q);
+  return s;
+}
 std::string query_suffix(bool with_t) { return with_t ? "/closest" : "/any"; }
 
 void register_box(const char* policy, int width, RaysFn fn, std::size_t n, bool with_t) {
   const std::string name = std::string("BM_Box<") + policy + "," + std::to_string(width) + ">/rays:" +
                            std::to_string(n) + query_suffix(with_t);
   benchmark::RegisterBenchmark(name.c_str(), [fn, n, with_t](benchmark::State& state) {
-    Batch& b = batch(n);
+    Batch& b = batch(n, PrimitiveType::kBox);
     float* t = with_t ? b.t.data() : nullptr;
     for (auto _ : state) {
       fn(b.soa, perf::kUnitBox, t, b.status.data());
       benchmark::ClobberMemory();
     }
-    ratio_counters(state, b, with_t, [&] { fn(b.soa, perf::kUnitBox, t, b.status.data()); });
+    ratio_counters(state, b, with_t ? perf::BenchQuery::kClosest : perf::BenchQuery::kAny,
+                   [&] { fn(b.soa, perf::kUnitBox, t, b.status.data()); });
   })->UseRealTime();
 }
 
-void register_variant(const Variant& v, Isa isa, std::size_t n, Query q) {
+void register_triangle(int policy, int width, TriangleRaysFn fn, std::size_t n, TriangleQuery tq) {
+  const perf::BenchQuery q = tq == TriangleQuery::kAny          ? perf::BenchQuery::kAny
+                             : tq == TriangleQuery::kClosestAll ? perf::BenchQuery::kClosestAll
+                                                                : perf::BenchQuery::kClosest;
+  const std::string name = std::string("BM_Triangle<") + kTrianglePolicyNames[policy] + ", " + std::to_string(width) +
+                           ">/rays:" + std::to_string(n) + query_suffix(q);
+  benchmark::RegisterBenchmark(name.c_str(), [fn, n, tq, q](benchmark::State& state) {
+    Batch& b = batch(n, PrimitiveType::kTriangle);
+    const BaldwinWeberCompact bw = compact(baldwin_weber_precompute(perf::kUnitTriangle));
+    const TriangleOut out = b.direct_out(tq);
+    for (auto _ : state) {
+      fn(b.soa, perf::kUnitTriangle, bw, tq, out);
+      benchmark::ClobberMemory();
+    }
+    ratio_counters(state, b, q, [&] { fn(b.soa, perf::kUnitTriangle, bw, tq, out); });
+  })->UseRealTime();
+}
+
+void register_variant(const Variant& v, Isa isa, std::size_t n, perf::BenchQuery q) {
   const TraceFn fn = v.trace[static_cast<int>(isa)];
-  const bool with_t = q == Query::kClosest;
   const std::string name = "BM_Variant<" + std::string(v.name) + "," + std::string(isa_name(isa)) + ">/rays:" +
-                           std::to_string(n) + query_suffix(with_t);
+                           std::to_string(n) + query_suffix(q);
   const PrimitiveType prim = v.primitive;
-  benchmark::RegisterBenchmark(name.c_str(), [fn, prim, n, q, with_t](benchmark::State& state) {
-    Batch& b = batch(n);
+  // Closest: t for the box family (as its plain loop), t and id for triangles and quads.
+  const Fields closest = v.family == "box" ? kFieldT : kFieldT | kFieldId;
+  benchmark::RegisterBenchmark(name.c_str(), [fn, prim, n, q, closest](benchmark::State& state) {
+    Batch& b = batch(n, prim);
     const Scene scene = perf::unit_scene(prim);
-    const TraceRequest req{q, with_t ? kFieldT : Fields{0}};
+    const TraceRequest req = perf::bench_request(q, closest);
     TraceResult out;
     fn(scene, b.rays, req, out);  // sizes `out` outside the timed loop (a 16M batch runs few iterations)
     for (auto _ : state) {
       fn(scene, b.rays, req, out);
       benchmark::ClobberMemory();
     }
-    ratio_counters(state, b, with_t, [&] { fn(scene, b.rays, req, out); });
+    ratio_counters(state, b, q, [&] { fn(scene, b.rays, req, out); });
+  })->UseRealTime();
+}
+
+void register_rate(const std::string& name, std::size_t n, PrimitiveType family, std::function<void(Batch&)> body) {
+  benchmark::RegisterBenchmark(name.c_str(), [n, family, body](benchmark::State& state) {
+    Batch& b = batch(n, family);
+    for (auto _ : state) {
+      body(b);
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
   })->UseRealTime();
 }
 
 void register_baselines(std::size_t n) {
   for (bool with_t : {true, false}) {
-    const std::string name = "BM_PlainSlab/rays:" + std::to_string(n) + query_suffix(with_t);
-    benchmark::RegisterBenchmark(name.c_str(), [n, with_t](benchmark::State& state) {
-      Batch& b = batch(n);
-      float* t = with_t ? b.t.data() : nullptr;
-      for (auto _ : state) {
-        perf::plain_slab_rays(b.rays, perf::kUnitBox, t, b.status.data());
-        benchmark::ClobberMemory();
-      }
-      state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
-    })->UseRealTime();
+    const perf::BenchQuery q = with_t ? perf::BenchQuery::kClosest : perf::BenchQuery::kAny;
+    register_rate("BM_PlainSlab/rays:" + std::to_string(n) + query_suffix(with_t), n, PrimitiveType::kBox,
+                  [q](Batch& b) { run_plain(b, q); });
   }
-  if (embree().available()) {
-    const std::string name = "BM_EmbreeBox/rays:" + std::to_string(n);
-    benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& state) {
-      Batch& b = batch(n);
-      for (auto _ : state) {
-        embree().trace(b.rays, b.t.data(), b.status.data());
-        benchmark::ClobberMemory();
-      }
-      state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
-    })->UseRealTime();
-  }
+  if (embree(PrimitiveType::kBox).available())
+    register_rate("BM_EmbreeBox/rays:" + std::to_string(n), n, PrimitiveType::kBox,
+                  [](Batch& b) { embree(PrimitiveType::kBox).run(b.rays); });
   if (static_cast<double>(n) * perf::kBytesPerRay >= perf::kDramBatchBytes) {
     const std::string name = "BM_StreamProbe/rays:" + std::to_string(n);
     benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& state) {
-      Batch& b = batch(n);
+      Batch& b = batch(n, PrimitiveType::kBox);
       for (auto _ : state) {
         perf::stream_probe(b.rays, b.t.data(), b.status.data());
         benchmark::ClobberMemory();
@@ -181,6 +283,28 @@ void register_baselines(std::size_t n) {
                               static_cast<std::int64_t>(static_cast<double>(n) * perf::kBytesPerRay));
     })->UseRealTime();
   }
+}
+
+constexpr perf::BenchQuery kTriangleQueries[] = {perf::BenchQuery::kClosest, perf::BenchQuery::kAny,
+                                                 perf::BenchQuery::kClosestAll};
+
+void register_triangle_baselines(std::size_t n, PrimitiveType family) {
+  {
+    const std::string plain = family == PrimitiveType::kTriangle ? "BM_PlainMoller" : "BM_PlainMollerQuad";
+    const std::string emb = family == PrimitiveType::kTriangle ? "BM_EmbreeTriangle" : "BM_EmbreeQuad";
+    for (perf::BenchQuery q : kTriangleQueries) {
+      register_rate(plain + "/rays:" + std::to_string(n) + query_suffix(q), n, family, [q](Batch& b) { run_plain(b, q); });
+      if (!embree(family).available()) continue;
+      const auto [query, fields] = embree_query(family, q);
+      register_rate(emb + "/rays:" + std::to_string(n) + query_suffix(q), n, family,
+                    [family, query = query, fields = fields](Batch& b) { embree(family).run(b.rays, query, fields); });
+    }
+  }
+  if (family == PrimitiveType::kTriangle && embree(PrimitiveType::kTriangle, perf::EmbreePath::kOracle).available())
+    register_rate("BM_EmbreeTriangleOracle/rays:" + std::to_string(n) + "/closest", n, PrimitiveType::kTriangle,
+                  [](Batch& b) {
+                    embree(PrimitiveType::kTriangle, perf::EmbreePath::kOracle).run(b.rays, Query::kClosest, kFieldT | kFieldId);
+                  });
 }
 
 struct RowData {
@@ -296,6 +420,69 @@ void register_plain_row(std::size_t m) {
   })->UseRealTime();
 }
 
+// The registry's triangle block kernel (dispatch.h triangle_block_function) against the plain loop
+// with the same output (perf::plain_moller_block): t per triangle and hit bits.
+void register_triangle_block(const char* variant, Isa isa, std::size_t m) {
+  const std::string name = std::string("BM_TriangleBlock<") + variant + "," + std::string(isa_name(isa)) +
+                           ">/triangles:" + std::to_string(m);
+  const TriangleBlockFn fn = triangle_block_function(variant, isa);
+  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
+    const std::vector<Triangle> tris = perf::triangle_row(m);
+    const perf::TriangleArray arr(tris);
+    const TriangleBlock block(tris);
+    const TriangleBlockView view = block.view();
+    AlignedVector<float> t(std::max(block.padded_size(), arr.padded_size()));
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    auto kernel = [&] {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      fn(r, view, t.data(), words.data());
+      benchmark::ClobberMemory();
+    };
+    for (auto _ : state) kernel();
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+    const perf::PairedMeasurement p = perf::measure_paired(
+        kernel,
+        [&] {
+          Ray r = ray;
+          benchmark::DoNotOptimize(r);
+          perf::plain_moller_block(r, arr, t.data(), words.data());
+          benchmark::ClobberMemory();
+        },
+        kRatioMinTime, kRatioRepetitions);
+    state.counters["x_plain"] = p.ratio.median;
+  })->UseRealTime();
+}
+
+void register_plain_triangle_block(std::size_t m) {
+  const std::string name = "BM_PlainMollerBlock/triangles:" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
+    const perf::TriangleArray arr(perf::triangle_row(m));
+    AlignedVector<float> t(arr.padded_size());
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    for (auto _ : state) {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      perf::plain_moller_block(r, arr, t.data(), words.data());
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+  })->UseRealTime();
+}
+
+std::optional<TriangleKernels> triangle_kernels_for(Isa isa) {
+  if (!isa_supported(isa)) return std::nullopt;
+  switch (isa) {
+    case Isa::kScalar: return triangle_kernels<Isa::kScalar>();
+    case Isa::kSse4: return triangle_kernels<Isa::kSse4>();
+    case Isa::kAvx2: return triangle_kernels<Isa::kAvx2>();
+    case Isa::kAvx512: return triangle_kernels<Isa::kAvx512>();
+  }
+  return std::nullopt;
+}
+
 std::optional<BoxKernels> kernels_for(Isa isa) {
   if (!isa_supported(isa)) return std::nullopt;
   switch (isa) {
@@ -349,7 +536,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 
-  std::printf("embree: %s\n", embree().status().c_str());
+  std::printf("embree: %s (box column: oracle; triangle and quad columns: %s)\n",
+              embree(PrimitiveType::kBox).status().c_str(), embree(PrimitiveType::kTriangle).status().c_str());
   for (std::size_t n : batches) register_baselines(n);
   for (Isa isa : kAllIsas) {
     const std::optional<BoxKernels> k = kernels_for(isa);
@@ -381,8 +569,37 @@ int main(int argc, char** argv) {
     for (Isa isa : kAllIsas) {
       if (!isa_supported(isa) || v.trace[static_cast<int>(isa)] == nullptr) continue;
       for (std::size_t n : batches)
-        for (Query q : {Query::kClosest, Query::kAny}) register_variant(v, isa, n, q);
+        for (perf::BenchQuery q : {perf::BenchQuery::kClosest, perf::BenchQuery::kAny}) register_variant(v, isa, n, q);
     }
+  }
+
+  // The triangle family, triangles first, then quads (one family's DRAM batches in memory at a time).
+  for (std::size_t n : batches) register_triangle_baselines(n, PrimitiveType::kTriangle);
+  for (Isa isa : kAllIsas) {
+    const std::optional<TriangleKernels> k = triangle_kernels_for(isa);
+    if (!k) continue;
+    for (int policy = 0; policy < kTrianglePolicies; ++policy)
+      for (std::size_t n : batches)
+        for (TriangleQuery q : {TriangleQuery::kClosest, TriangleQuery::kAny, TriangleQuery::kClosestAll})
+          register_triangle(policy, k->width, k->rays[policy], n, q);
+  }
+  for (PrimitiveType prim : {PrimitiveType::kTriangle, PrimitiveType::kQuad}) {
+    if (prim == PrimitiveType::kQuad)
+      for (std::size_t n : batches) register_triangle_baselines(n, PrimitiveType::kQuad);
+    for (const Variant& v : variants()) {
+      if (v.primitive != prim) continue;
+      for (Isa isa : kAllIsas) {
+        if (!isa_supported(isa) || v.trace[static_cast<int>(isa)] == nullptr) continue;
+        for (std::size_t n : batches)
+          for (perf::BenchQuery q : kTriangleQueries) register_variant(v, isa, n, q);
+      }
+    }
+  }
+  for (std::size_t m : {4, 8, 16}) register_plain_triangle_block(m);
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    for (const char* variant : kTriangleVariantNames)
+      for (std::size_t m : {4, 8, 16}) register_triangle_block(variant, isa, m);
   }
   std::fflush(stdout);
   benchmark::RunSpecifiedBenchmarks();

@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
-"""Renders isect fuzz / bench JSON as Markdown tables into a doc, between generated markers.
+"""Renders isect fuzz / bench / crossover JSON as Markdown tables into a doc, between generated markers.
 
-usage: render_tables.py --fuzz FUZZ.json [--bench BENCH.json] [--leaks LEAKS.json] --doc docs/box.md --command "…"
-The doc must contain the lines '<!-- BEGIN GENERATED -->' and '<!-- END GENERATED -->'.
+usage: render_tables.py [--fuzz FUZZ.json] [--bench BENCH.json] [--leaks LEAKS.json]
+                        [--crossover CROSSOVER.json] [--section NAME] --doc docs/box.md --command "…"
+At least one input is needed. The doc must contain the lines '<!-- BEGIN GENERATED -->' and
+'<!-- END GENERATED -->', or with --section NAME '<!-- BEGIN GENERATED NAME -->' and
+'<!-- END GENERATED NAME -->' (several generated sections can then share one doc).
+With --crossover (and a triangle-family --bench) a summary of the triangle targets comes first.
 """
 import argparse
 import datetime
@@ -68,14 +72,34 @@ def ratio(x):
     return "–" if x is None else f"{x:.2f}×"
 
 
+BASELINES = {
+    "plain_slab_rays": "the compiler-vectorized SoA slab loop (`-O3 -march=native`)",
+    "plain_moller_rays": "the compiler-vectorized textbook Möller–Trumbore loop (`-O3 -march=native`, one division)",
+    "plain_moller_quad_rays": "the same Möller–Trumbore loop on both halves of the quad",
+}
+
+
 def bench_tables(bn):
+    rows = bn["rows"]
+    baselines = sorted({r.get("baseline", "plain_slab_rays") for r in rows})
+    triangle = any(b != "plain_slab_rays" for b in baselines)
+    if not triangle:
+        what = ("`plain` is the compiler-vectorized SoA slab loop (`-O3 -march=native`), `Embree` the one-box "
+                "user-geometry scene through rtcIntersect16.")
+    else:
+        what = ("`plain` is the loop of the variant's family: " +
+                "; ".join(f"`{b}`: {BASELINES.get(b, b)}" for b in baselines) + ". `Embree` is the one-primitive "
+                "scene of the variant's type (" + ", ".join(sorted({f"{r['embree_path']} path" for r in rows
+                                                                     if r.get("embree_path")})) +
+                "), rtcIntersect16 for closest hits, rtcOccluded16 for `any`. `closest` asks for "
+                + (bn["options"].get("closest_fields", "t") if "options" in bn else "t") +
+                ", `closest-all` for t, id, normal and uv.")
     out = ["### Throughput", "",
            "Medians over repetitions on one core; ratios are medians of per-repetition ratios measured "
-           "side by side in the same run. `plain` is the compiler-vectorized SoA slab loop "
-           "(`-O3 -march=native`), `Embree` the one-box user-geometry scene through rtcIntersect16.", "",
+           "side by side in the same run. " + what, "",
            "| variant | ISA | rays | query | kernel | plain | kernel / plain | Embree | kernel / Embree | of bandwidth |",
            "|---|---|---:|---|---:|---:|---:|---:|---:|---:|"]
-    for r in bn["rows"]:
+    for r in rows:
         bw = r.get("bandwidth_fraction")
         out.append(f"| `{r['variant']}` | {r['isa']} | {r['rays']} | {r['query']} | {grate(med(r['kernel_rays_per_s']))} | "
                    f"{grate(med(r['plain_rays_per_s']))} | {ratio(r['ratio_plain'])} | "
@@ -108,26 +132,111 @@ def leak_tables(lk):
     return out
 
 
+def crossover_tables(cx):
+    o = cx["options"]
+    out = ["### Brute force or BVH: the crossover", "",
+           f"{o['rays']} rays of the box workload against M triangles in the unit box "
+           "(`perf::crossover_triangles`, seed " + str(o["seed"]) + "). Brute force is the variant's registry "
+           "entry point (every ray against every triangle, closest hit with t and id); Embree is its BVH over "
+           f"the same triangles ({o.get('embree_path', 'direct')} path, native triangles, RTC_SCENE_FLAG_NONE, "
+           "rtcIntersect16, build time not counted). Both are timed side by side; `brute / Embree` is the "
+           "median of the per-repetition ratios. `agree` is the share of rays on which both report the same "
+           "hit or miss and the same triangle.", "",
+           "| variant | ISA | M | brute force | Embree | brute / Embree | hit | agree |",
+           "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in cx["rows"]:
+        ag = r.get("agreement")
+        out.append(f"| `{r['variant']}` | {r['isa']} | {r['m']} | {grate(med(r['brute_rays_per_s']))} | "
+                   f"{grate(med(r.get('embree_rays_per_s')))} | {ratio(r.get('ratio_brute_embree'))} | "
+                   f"{r['brute_hit_fraction']:.1%} | {'–' if ag is None else f'{ag:.2%}'} |")
+    out += ["", "| variant | ISA | Embree faster from M = | ratio 1 near M ≈ |", "|---|---|---:|---:|"]
+    for c in cx["crossovers"]:
+        fm, est = c.get("first_m"), c.get("estimate")
+        out.append(f"| `{c['variant']}` | {c['isa']} | {'none measured' if fm is None else fm} | "
+                   f"{'–' if est is None else f'{est:.0f}'} |")
+    return out
+
+
+def triangle_summary(bn, cx):
+    """The triangle targets of docs/performance.md, read off the two runs."""
+    rows = [r for r in (bn or {}).get("rows", []) if r.get("baseline", "plain_slab_rays") != "plain_slab_rays"]
+
+    def find(variant, isa, rays, query):
+        for r in rows:
+            if (r["variant"], r["isa"], r["rays"], r["query"]) == (variant, isa, rays, query):
+                return r
+        return None
+
+    out = ["### Triangle targets", "",
+           "Read off the tables below. The watertight / Möller cost is the ratio of their paired ratios to "
+           "the plain loop (the plain loop cancels); occlusion / closest-all pairs the kernel's two queries "
+           "directly (`ratio_closest_all`).", "",
+           "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"]
+    isas = sorted({r["isa"] for r in rows}, key=lambda i: ["scalar", "sse4", "avx2", "avx512"].index(i)
+                  if i in ["scalar", "sse4", "avx2", "avx512"] else 9)
+    sizes = sorted({r["rays"] for r in rows})
+    for isa in isas:
+        for n in sizes:
+            m = find("triangle.moller", isa, n, "closest")
+            w = find("triangle.watertight", isa, n, "closest")
+            if m:
+                out.append(f"| `triangle.moller` closest / plain loop | {isa} | {n} | {ratio(m['ratio_plain'])} | ≥ 1.0× |")
+            if m and w:
+                cost = med(m["ratio_plain"]) / med(w["ratio_plain"])
+                out.append(f"| `triangle.watertight` cost / `triangle.moller` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+    best = isas[-1] if isas else None
+    if best and sizes:
+        n = sizes[0]
+        for r in rows:
+            if r["isa"] == best and r["rays"] == n and r["query"] == "closest" and r.get("ratio_embree") is not None:
+                out.append(f"| `{r['variant']}` closest / Embree ({r.get('embree_path')}) | {best} | {n} | "
+                           f"{ratio(r['ratio_embree'])} | ≥ 30× |")
+        for r in rows:
+            if r["isa"] == best and r["rays"] == n and r["query"] == "any" and r.get("ratio_closest_all"):
+                out.append(f"| `{r['variant']}` occlusion / closest with all fields | {best} | {n} | "
+                           f"{ratio(r['ratio_closest_all'])} | > 1× |")
+    for c in (cx or {}).get("crossovers", []):
+        est = c.get("estimate")
+        out.append(f"| `{c['variant']}` brute force = Embree BVH at M ≈ | {c['isa']} | {cx['options']['rays']} | "
+                   f"{'–' if est is None else f'{est:.0f}'} (first M measured: {c.get('first_m')}) | reported |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--fuzz", required=True)
+    ap.add_argument("--fuzz")
     ap.add_argument("--bench")
     ap.add_argument("--leaks")
+    ap.add_argument("--crossover")
+    ap.add_argument("--section", help="name of the generated section (markers '<!-- BEGIN GENERATED NAME -->')")
     ap.add_argument("--doc", required=True)
     ap.add_argument("--command", required=True)
     a = ap.parse_args()
+    if not (a.fuzz or a.bench or a.leaks or a.crossover):
+        fail("nothing to render: give --fuzz, --bench, --leaks or --crossover")
     lines = [f"Generated {datetime.date.today().isoformat()} on `{platform.node() or 'this machine'}` "
              f"({platform.processor() or platform.machine()}) by `{a.command}`. Do not edit by hand.", ""]
-    lines += fuzz_tables(load(a.fuzz))
+    parts = []
+    bench = load(a.bench) if a.bench else None
+    cross = load(a.crossover) if a.crossover else None
+    if cross:
+        parts.append(triangle_summary(bench, cross))
+    if a.fuzz:
+        parts.append(fuzz_tables(load(a.fuzz)))
     if a.leaks:
-        lines += [""] + leak_tables(load(a.leaks))
-    if a.bench:
-        lines += [""] + bench_tables(load(a.bench))
+        parts.append(leak_tables(load(a.leaks)))
+    if bench:
+        parts.append(bench_tables(bench))
+    if cross:
+        parts.append(crossover_tables(cross))
+    for k, p in enumerate(parts):
+        lines += ([""] if k else []) + p
     try:
         doc = open(a.doc).read()
     except OSError as e:
         fail(f"{a.doc}: {e}")
-    begin, end = "<!-- BEGIN GENERATED -->", "<!-- END GENERATED -->"
+    name = f" {a.section}" if a.section else ""
+    begin, end = f"<!-- BEGIN GENERATED{name} -->", f"<!-- END GENERATED{name} -->"
     if begin not in doc or end not in doc:
         fail(f"{a.doc}: missing the generated-section markers")
     head, rest = doc.split(begin, 1)

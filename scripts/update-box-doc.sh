@@ -11,7 +11,7 @@ cmake --build --preset release --target isect
 mkdir -p out
 bin=build/release/cli/isect
 "$bin" fuzz --kernel box --rays "$rays" --json out/fuzz-box.json >/dev/null || true
-"$bin" bench --kernel all --json out/bench-box.json >/dev/null
+"$bin" bench --kernel box --fields t --json out/bench-box.json >/dev/null
 python3 scripts/render_tables.py --fuzz out/fuzz-box.json --bench out/bench-box.json --doc docs/box.md \
   --command "scripts/update-box-doc.sh --rays $rays"
 echo "docs/box.md updated"

@@ -1,21 +1,31 @@
-// Tests of the timing harness (perf/): the baselines compute the right thing, measure() yields
-// usable numbers, and the bench JSON carries its documented keys. Nothing here asserts a speed.
+// Tests of the timing harness (perf/): the baselines compute the right thing, the workloads hit
+// what they claim, measure() yields usable numbers, and the bench and crossover JSON carry their
+// documented keys. Nothing here asserts a speed.
 #include <gtest/gtest.h>
 
 #include "isect/io/describe.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <cstdio>
+#include <fstream>
+#include <sys/wait.h>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
 
 #include "isect/box.h"
 #include "isect/box_block.h"
+#include "isect/triangle_block.h"
 #include "isect/dispatch.h"
 #include "isect/perf/baseline.h"
 #include "isect/perf/bench.h"
+#include "isect/perf/crossover.h"
 #include "isect/perf/embree_column.h"
 #include "isect/perf/timer.h"
 #include "isect/perf/workload.h"
@@ -338,23 +348,26 @@ TEST(PerfBench, JsonHasDocumentedKeys) {
   perf::BenchOptions o;
   o.variants = {"box.slab", "box.slab_robust"};
   o.batches = {512};
-  o.queries = {Query::kClosest, Query::kAny};
+  o.queries = {perf::BenchQuery::kClosest, perf::BenchQuery::kAny};
   o.min_time = 0.002;
   o.repetitions = 3;
   const perf::BenchResult r = perf::run_bench(o);
   const nlohmann::json j = perf::to_json(r);
   for (const char* key : {"schema", "options", "bytes_per_ray", "embree_status", "bandwidth", "rows", "skipped"})
     EXPECT_TRUE(j.contains(key)) << "missing top-level key " << key;
-  EXPECT_EQ(j["schema"], "isect.bench/1");
+  EXPECT_EQ(j["schema"], "isect.bench/2");
   ASSERT_FALSE(j["rows"].empty());
   std::size_t supported = 0;
   for (Isa isa : kAllIsas) supported += isa_supported(isa) ? 1 : 0;
   EXPECT_EQ(r.rows.size() + r.skipped.size(), 2 * 2 * supported);
   for (const auto& row : j["rows"]) {
-    for (const char* key : {"variant", "primitive", "isa", "width", "rays", "query", "dram", "kernel_rays_per_s",
-                            "plain_rays_per_s", "ratio_plain", "embree_rays_per_s", "ratio_embree",
-                            "bandwidth_fraction", "probe_gb_per_s", "hit_fraction"})
+    for (const char* key : {"variant", "primitive", "isa", "width", "rays", "query", "fields", "baseline", "dram",
+                            "kernel_rays_per_s", "plain_rays_per_s", "ratio_plain", "embree_rays_per_s",
+                            "ratio_embree", "embree_call", "embree_path", "bandwidth_fraction", "probe_gb_per_s",
+                            "ratio_closest_all", "hit_fraction"})
       ASSERT_TRUE(row.contains(key)) << "row missing key " << key << ": " << row.dump();
+    EXPECT_EQ(row["baseline"], "plain_slab_rays") << row.dump();
+    EXPECT_TRUE(row["ratio_closest_all"].is_null()) << "closest-all was not timed: " << row.dump();
     for (const char* rate : {"kernel_rays_per_s", "plain_rays_per_s", "ratio_plain"}) {
       const double med = row[rate]["median"];
       EXPECT_TRUE(std::isfinite(med) && med > 0.0) << rate << " in " << row.dump();
@@ -390,8 +403,26 @@ TEST(PerfBench, RejectsBadOptions) {
   perf::BenchOptions q;
   q.variants = {"box.slab"};
   q.batches = {64};
-  q.queries = {Query::kAll};
+  q.queries = {};
   EXPECT_THROW(perf::run_bench(q), std::invalid_argument);
+  perf::BenchOptions f;
+  f.variants = {"triangle.moller"};
+  f.batches = {64};
+  f.closest_fields = 0;
+  EXPECT_THROW(perf::run_bench(f), std::invalid_argument);
+}
+
+TEST(PerfBench, QueryNamesRoundTrip) {
+  for (perf::BenchQuery q : perf::kAllBenchQueries) {
+    const auto back = perf::parse_bench_query(perf::bench_query_name(q));
+    ASSERT_TRUE(back.has_value()) << perf::bench_query_name(q);
+    EXPECT_EQ(*back, q);
+  }
+  EXPECT_FALSE(perf::parse_bench_query("all").has_value());
+  EXPECT_EQ(perf::bench_request(perf::BenchQuery::kClosestAll, kFieldT).fields, kAllFields);
+  EXPECT_EQ(perf::bench_request(perf::BenchQuery::kAny, kFieldT).fields, Fields{0});
+  EXPECT_EQ(perf::bench_request(perf::BenchQuery::kClosest, kFieldT | kFieldUV).fields, kFieldT | kFieldUV);
+  EXPECT_EQ(perf::fields_name(kAllFields), "t,id,normal,uv");
 }
 
 TEST(PerfEmbree, AgreesWithPlainLoopAwayFromBoundary) {
@@ -408,6 +439,625 @@ TEST(PerfEmbree, AgreesWithPlainLoopAwayFromBoundary) {
     if (s[i] == 1) {
       ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
     }
+  }
+}
+
+// ---- Triangle family ----
+
+struct DoubleMoller {
+  bool parallel = true;  // det == 0 in double
+  double det = 0.0, u = 0.0, v = 0.0, t = 0.0;
+  double margin = 0.0;  // smallest of u, v, 1 − u − v
+};
+
+// Möller–Trumbore in double (a reference for classification away from edges, not an exact one).
+DoubleMoller double_moller(const Ray& r, const Triangle& tri) {
+  auto d3 = [](const glm::vec3& a) { return std::array<double, 3>{a.x, a.y, a.z}; };
+  const auto v0 = d3(tri.v0), v1 = d3(tri.v1), v2 = d3(tri.v2), o = d3(r.org), d = d3(r.dir);
+  const std::array<double, 3> e1{v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]}, e2{v2[0] - v0[0], v2[1] - v0[1], v2[2] - v0[2]};
+  auto cross = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  auto dot = [](const std::array<double, 3>& a, const std::array<double, 3>& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  const auto p = cross(d, e2);
+  DoubleMoller m;
+  m.det = dot(e1, p);
+  if (m.det == 0.0) return m;
+  m.parallel = false;
+  const std::array<double, 3> sv{o[0] - v0[0], o[1] - v0[1], o[2] - v0[2]};
+  const auto q = cross(sv, e1);
+  m.u = dot(sv, p) / m.det;
+  m.v = dot(d, q) / m.det;
+  m.t = dot(e2, q) / m.det;
+  m.margin = std::min({m.u, m.v, 1.0 - m.u - m.v});
+  return m;
+}
+
+// Decided with margin: not grazing, away from every edge and from both ends of the segment.
+bool clearly_decided(const Ray& r, const Triangle& tri, const DoubleMoller& m) {
+  if (m.parallel) return false;
+  const glm::vec3 n = glm::cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
+  const double cosine = std::fabs(glm::dot(glm::normalize(n), glm::normalize(r.dir)));
+  if (cosine < 1e-2) return false;
+  if (std::fabs(m.margin) < 1e-3) return false;
+  const double scale = std::max(1.0, std::fabs(m.t));
+  return std::fabs(m.t - r.tnear) > 1e-3 * scale && std::fabs(m.t - r.tfar) > 1e-3 * scale;
+}
+
+bool double_hit(const Ray& r, const DoubleMoller& m) {
+  return !m.parallel && m.margin >= 0.0 && m.t >= r.tnear && m.t <= r.tfar;
+}
+
+std::vector<Triangle> random_test_triangles(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<float> pos(-2.0f, 2.0f);
+  std::vector<Triangle> out;
+  while (static_cast<int>(out.size()) < n) {
+    const Triangle t{{pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)}, {pos(rng), pos(rng), pos(rng)}};
+    if (!is_degenerate(t)) out.push_back(t);
+  }
+  return out;
+}
+
+RayBatch random_test_rays(std::mt19937_64& rng, std::size_t n) {
+  std::uniform_real_distribution<float> pos(-4.0f, 4.0f), dir(-1.0f, 1.0f), len(0.5f, 12.0f), near(-1.0f, 1.0f);
+  RayBatch b(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Ray r;
+    r.org = {pos(rng), pos(rng), pos(rng)};
+    r.dir = {dir(rng), dir(rng), dir(rng)};
+    r.tnear = i % 4 == 0 ? near(rng) : 0.0f;
+    r.tfar = len(rng);
+    b.set(i, r);
+  }
+  return b;
+}
+
+TraceResult registry_trace(const char* variant, const Scene& scene, const RayBatch& rays, Fields fields) {
+  const Variant* v = find_variant(variant);
+  EXPECT_NE(v, nullptr) << variant << " is not registered";
+  TraceResult out;
+  if (v != nullptr) v->trace[static_cast<int>(best_isa())](scene, rays, TraceRequest{Query::kClosest, fields}, out);
+  return out;
+}
+
+TEST(PerfBaseline, PlainMollerAgreesWithMollerDoubleAwayFromEdges) {
+  const std::uint64_t seed = 0x7a1;
+  std::mt19937_64 rng(seed);
+  std::vector<Triangle> tris = random_test_triangles(rng, 24);
+  tris.push_back(perf::kUnitTriangle);
+  int compared = 0, hits = 0;
+  for (std::size_t k = 0; k < tris.size(); ++k) {
+    const Triangle& tri = tris[k];
+    // The unit triangle with its own workload, the others with random rays.
+    const RayBatch rays = k + 1 == tris.size() ? perf::make_rays(3000, seed, PrimitiveType::kTriangle) : random_test_rays(rng, 3000);
+    const std::size_t padded = rays.padded_size();
+    AlignedVector<float> t(padded), u(padded), v(padded), nx(padded), ny(padded), nz(padded), t_only(padded);
+    AlignedVector<std::int32_t> status(padded, -7), status_t(padded, -7), status_only(padded, -7);
+    perf::PlainTriangleOut all;
+    all.status = status.data();
+    all.t = t.data();
+    all.u = u.data();
+    all.v = v.data();
+    all.ng[0] = nx.data(), all.ng[1] = ny.data(), all.ng[2] = nz.data();
+    perf::plain_moller_rays(rays, tri, all);
+    perf::PlainTriangleOut with_t;
+    with_t.status = status_t.data();
+    with_t.t = t_only.data();
+    perf::plain_moller_rays(rays, tri, with_t);
+    perf::PlainTriangleOut bare;
+    bare.status = status_only.data();
+    perf::plain_moller_rays(rays, tri, bare);
+    Scene scene;
+    scene.add(tri);
+    const TraceResult ref = registry_trace("triangle.moller_double", scene, rays, kAllFields);
+    ASSERT_GE(ref.hits.status.size(), rays.size());
+    const glm::vec3 n = triangle_normal(tri);
+    for (std::size_t i = 0; i < padded; ++i) {
+      ASSERT_EQ(status[i], status_t[i]) << "seed " << seed << " triangle " << k << " lane " << i;
+      ASSERT_EQ(status[i], status_only[i]) << "seed " << seed << " triangle " << k << " lane " << i;
+      if (status[i] == 1) ASSERT_EQ(t[i], t_only[i]) << "seed " << seed << " triangle " << k << " lane " << i;
+      if (i >= rays.size()) {
+        ASSERT_EQ(status[i], 0) << "padding lane " << i;
+        continue;
+      }
+      const Ray r = rays.get(i);
+      const DoubleMoller m = double_moller(r, tri);
+      if (!clearly_decided(r, tri, m)) continue;
+      ++compared;
+      const bool ref_hit = ref.hits.status[i] == kHit;
+      ASSERT_EQ(ref_hit, double_hit(r, m)) << "seed " << seed << " triangle " << k << " ray " << i << ": " << io::describe(r);
+      ASSERT_EQ(status[i] == 1, ref_hit) << "seed " << seed << " triangle " << k << " ray " << i << ": " << io::describe(r)
+                                         << " " << io::describe(tri);
+      if (!ref_hit) {
+        ASSERT_EQ(t[i], std::numeric_limits<float>::infinity()) << "seed " << seed << " ray " << i;
+        ASSERT_EQ(u[i], 0.0f);
+        ASSERT_EQ(nx[i], 0.0f);
+        continue;
+      }
+      ++hits;
+      const float tol = 1e-4f * std::max(1.0f, std::fabs(ref.hits.t[i]));
+      ASSERT_NEAR(t[i], ref.hits.t[i], tol) << "seed " << seed << " triangle " << k << " ray " << i;
+      ASSERT_NEAR(u[i], ref.hits.u[i], 1e-4f) << "seed " << seed << " triangle " << k << " ray " << i;
+      ASSERT_NEAR(v[i], ref.hits.v[i], 1e-4f) << "seed " << seed << " triangle " << k << " ray " << i;
+      ASSERT_EQ(glm::vec3(nx[i], ny[i], nz[i]), n) << "seed " << seed << " triangle " << k << " ray " << i;
+    }
+  }
+  EXPECT_GT(compared, 40000);
+  EXPECT_GT(hits, 1500);
+}
+
+TEST(PerfBaseline, PlainMollerQuadAgreesWithQuadMollerDouble) {
+  const std::uint64_t seed = 0x9ad;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> pos(-2.0f, 2.0f);
+  std::vector<Quad> quads = {perf::kUnitQuad};
+  while (quads.size() < 16) {
+    // Parallelograms: exactly planar only up to rounding, which is all the halves need.
+    const glm::vec3 a{pos(rng), pos(rng), pos(rng)}, b{pos(rng), pos(rng), pos(rng)}, d{pos(rng), pos(rng), pos(rng)};
+    const Quad q{a, b, b + d - a, d};
+    if (!is_degenerate(q) && !is_collinear(quad_half(q, 0)) && !is_collinear(quad_half(q, 1))) quads.push_back(q);
+  }
+  int compared = 0, second_half = 0;
+  for (std::size_t k = 0; k < quads.size(); ++k) {
+    const Quad& q = quads[k];
+    const RayBatch rays = k == 0 ? perf::make_rays(3000, seed, PrimitiveType::kQuad) : random_test_rays(rng, 3000);
+    const std::size_t padded = rays.padded_size();
+    AlignedVector<float> t(padded), u(padded), v(padded), nx(padded), ny(padded), nz(padded);
+    AlignedVector<std::int32_t> status(padded, -7);
+    perf::PlainTriangleOut all;
+    all.status = status.data();
+    all.t = t.data();
+    all.u = u.data();
+    all.v = v.data();
+    all.ng[0] = nx.data(), all.ng[1] = ny.data(), all.ng[2] = nz.data();
+    perf::plain_moller_quad_rays(rays, q, all);
+    Scene scene;
+    scene.add(q);
+    const TraceResult ref = registry_trace("quad.moller_double", scene, rays, kAllFields);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Ray r = rays.get(i);
+      const Triangle h0 = quad_half(q, 0), h1 = quad_half(q, 1);
+      const DoubleMoller m0 = double_moller(r, h0), m1 = double_moller(r, h1);
+      if (!clearly_decided(r, h0, m0) || !clearly_decided(r, h1, m1)) continue;
+      const bool hit0 = double_hit(r, m0), hit1 = double_hit(r, m1);
+      if (hit0 && hit1 && std::fabs(m0.t - m1.t) < 1e-3 * std::max(1.0, std::fabs(m0.t))) continue;  // no clear order
+      ++compared;
+      const bool ref_hit = ref.hits.status[i] == kHit;
+      ASSERT_EQ(ref_hit, hit0 || hit1) << "seed " << seed << " quad " << k << " ray " << i << ": " << io::describe(r);
+      ASSERT_EQ(status[i] == 1, ref_hit) << "seed " << seed << " quad " << k << " ray " << i << ": " << io::describe(r)
+                                         << " " << io::describe(q);
+      if (!ref_hit) continue;
+      const bool second = hit1 && (!hit0 || m1.t < m0.t);
+      second_half += second ? 1 : 0;
+      const DoubleMoller& m = second ? m1 : m0;
+      ASSERT_NEAR(t[i], ref.hits.t[i], 1e-4f * std::max(1.0f, std::fabs(ref.hits.t[i]))) << "seed " << seed << " ray " << i;
+      // The plain loop reports the half's own barycentrics and normal.
+      ASSERT_NEAR(u[i], m.u, 1e-4) << "seed " << seed << " quad " << k << " ray " << i;
+      ASSERT_NEAR(v[i], m.v, 1e-4) << "seed " << seed << " quad " << k << " ray " << i;
+      ASSERT_EQ(glm::vec3(nx[i], ny[i], nz[i]), triangle_normal(second ? h1 : h0)) << "seed " << seed << " ray " << i;
+    }
+    for (std::size_t i = rays.size(); i < padded; ++i) ASSERT_EQ(status[i], 0) << "padding lane " << i;
+  }
+  EXPECT_GT(compared, 20000);
+  EXPECT_GT(second_half, 500);
+}
+
+TEST(PerfBaseline, PlainMollerBlockAgreesWithRegisteredBlockKernel) {
+  const std::uint64_t seed = 0xb10c;
+  std::mt19937_64 rng(seed);
+  int compared = 0, hits = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int m = 1 + trial % 40;
+    const std::vector<Triangle> tris = random_test_triangles(rng, m);
+    const perf::TriangleArray arr(tris);
+    const RayBatch one = random_test_rays(rng, 1);
+    const Ray r = one.get(0);
+    AlignedVector<float> t_plain(arr.padded_size());
+    std::vector<std::uint32_t> w_plain(arr.padded_size() / 32 + 1, 0xdeadbeefu);
+    perf::plain_moller_block(r, arr, t_plain.data(), w_plain.data());
+    const TriangleBlock block(tris);
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      AlignedVector<float> t(block.padded_size());
+      std::vector<std::uint32_t> w(block.padded_size() / 32 + 1);
+      triangle_block_function("triangle.moller_double", isa)(r, block.view(), t.data(), w.data());
+      for (int j = 0; j < m; ++j) {
+        const DoubleMoller dm = double_moller(r, tris[j]);
+        if (!clearly_decided(r, tris[j], dm)) continue;
+        const bool hp = (w_plain[j / 32] >> (j % 32)) & 1u, hk = (w[j / 32] >> (j % 32)) & 1u;
+        ASSERT_EQ(hp, hk) << "seed " << seed << " trial " << trial << " triangle " << j << " isa " << isa_name(isa)
+                          << ": " << io::describe(r) << " " << io::describe(tris[j]);
+        if (hp) {
+          ++hits;
+          ASSERT_NEAR(t_plain[j], t[j], 1e-4f * std::max(1.0f, std::fabs(t[j]))) << "seed " << seed << " trial " << trial;
+        } else {
+          ASSERT_EQ(t_plain[j], 0.0f) << "seed " << seed << " trial " << trial << " triangle " << j;
+        }
+        ++compared;
+      }
+    }
+    for (std::size_t j = static_cast<std::size_t>(m); j < arr.padded_size(); ++j)
+      ASSERT_EQ((w_plain[j / 32] >> (j % 32)) & 1u, 0u) << "padding triangle " << j << " hit";
+  }
+  EXPECT_GT(compared, 2000);
+  EXPECT_GT(hits, 50);
+}
+
+TEST(PerfBaseline, TriangleRowIsHitAtEvenTriangles) {
+  const Ray r = perf::box_row_ray();
+  for (std::size_t m : {4u, 8u, 16u}) {
+    const std::vector<Triangle> row = perf::triangle_row(m);
+    ASSERT_EQ(row.size(), m);
+    const perf::TriangleArray arr(row);
+    AlignedVector<float> t(arr.padded_size());
+    std::vector<std::uint32_t> w(arr.padded_size() / 32 + 1);
+    perf::plain_moller_block(r, arr, t.data(), w.data());
+    for (std::size_t j = 0; j < m; ++j) {
+      EXPECT_EQ(((w[j / 32] >> (j % 32)) & 1u) != 0, j % 2 == 0) << "m " << m << " triangle " << j;
+      if (j % 2 == 0) EXPECT_NEAR(t[j], 1.5f + 2.0f * static_cast<float>(j), 1e-4f) << "m " << m << " triangle " << j;
+    }
+  }
+}
+
+TEST(PerfWorkload, TriangleAndQuadWorkloadsHitAboutHalfWithMargin) {
+  const std::uint64_t seed = 12;
+  const std::size_t n = 20000;
+  for (PrimitiveType type : {PrimitiveType::kTriangle, PrimitiveType::kQuad}) {
+    std::size_t hits = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Ray r = perf::workload_ray(seed, i, type);
+      const bool built_hit = perf::workload_ray_hits(seed, i);
+      // Same origin as the box workload; the miss half is the same rays.
+      const Ray box = perf::workload_ray(seed, i, PrimitiveType::kBox);
+      ASSERT_EQ(r.org, box.org) << "seed " << seed << " ray " << i;
+      if (!built_hit) ASSERT_EQ(r.dir, box.dir) << "seed " << seed << " ray " << i;
+      std::vector<Triangle> parts;
+      if (type == PrimitiveType::kTriangle) parts = {perf::kUnitTriangle};
+      else parts = {quad_half(perf::kUnitQuad, 0), quad_half(perf::kUnitQuad, 1)};
+      bool hit = false;
+      double best_margin = -1.0;
+      for (const Triangle& tri : parts) {
+        const DoubleMoller m = double_moller(r, tri);
+        ASSERT_FALSE(m.parallel) << "seed " << seed << " ray " << i;
+        hit = hit || double_hit(r, m);
+        best_margin = std::max(best_margin, m.margin);
+      }
+      ASSERT_EQ(hit, built_hit) << "seed " << seed << " ray " << i << " type " << primitive_name(type) << ": " << io::describe(r);
+      if (built_hit && type == PrimitiveType::kTriangle)
+        ASSERT_GE(best_margin, 0.049) << "seed " << seed << " ray " << i << ": " << io::describe(r);
+      hits += hit ? 1 : 0;
+    }
+    const double f = static_cast<double>(hits) / n;
+    EXPECT_GT(f, 0.45) << primitive_name(type);
+    EXPECT_LT(f, 0.55) << primitive_name(type);
+  }
+}
+
+TEST(PerfWorkload, UnitScenesHoldOneProperPrimitiveInTheUnitBox) {
+  for (PrimitiveType type : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
+                             PrimitiveType::kQuad}) {
+    const Scene s = perf::unit_scene(type);
+    EXPECT_EQ(s.primitive_count(), 1u) << primitive_name(type);
+  }
+  EXPECT_FALSE(is_degenerate(perf::kUnitTriangle));
+  EXPECT_FALSE(is_degenerate(perf::kUnitQuad));
+  const Quad& q = perf::kUnitQuad;
+  EXPECT_EQ(q.v2, q.v1 + q.v3 - q.v0) << "the unit quad is a parallelogram";
+  for (const glm::vec3& p : {perf::kUnitTriangle.v0, perf::kUnitTriangle.v1, perf::kUnitTriangle.v2, q.v0, q.v1, q.v2, q.v3})
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(p[a], 0.0f);
+      EXPECT_LE(p[a], 1.0f);
+    }
+  const glm::vec3 n = triangle_normal(perf::kUnitTriangle);
+  EXPECT_NE(n.x, 0.0f);
+  EXPECT_NE(n.y, 0.0f);
+  EXPECT_NE(n.z, 0.0f);
+}
+
+TEST(PerfWorkload, CrossoverTrianglesLieInTheUnitBox) {
+  for (std::size_t m : {1u, 16u, 256u}) {
+    const std::vector<Triangle> a = perf::crossover_triangles(m, 5), b = perf::crossover_triangles(m, 5);
+    ASSERT_EQ(a.size(), m);
+    double area = 0.0;
+    for (std::size_t j = 0; j < m; ++j) {
+      ASSERT_FALSE(is_degenerate(a[j])) << "m " << m << " triangle " << j;
+      ASSERT_EQ(a[j].v0, b[j].v0) << "not deterministic";
+      ASSERT_EQ(a[j].v2, b[j].v2) << "not deterministic";
+      for (const glm::vec3& p : {a[j].v0, a[j].v1, a[j].v2})
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_GE(p[k], 0.0f) << "m " << m << " triangle " << j;
+          ASSERT_LE(p[k], 1.0f) << "m " << m << " triangle " << j;
+        }
+      area += 0.5 * glm::length(triangle_normal(a[j]));
+    }
+    // Corners at distance min(0.45, 1 / √M) from the centroid: the total area stays of the same order.
+    EXPECT_GT(area, 0.05) << "m " << m;
+    EXPECT_LT(area, 1.0) << "m " << m;
+  }
+  EXPECT_NE(perf::crossover_triangles(4, 1)[0].v0, perf::crossover_triangles(4, 2)[0].v0);
+}
+
+// triangle_isa.cpp traces a one-primitive scene through its own loop (the shape read once, no
+// closest merge); it must give the bits of the general loop, which a second primitive that no ray
+// can reach (beyond every tfar) forces.
+TEST(PerfKernels, SinglePrimitiveLoopMatchesTheGeneralLoop) {
+  const std::uint64_t seed = 0x51e;
+  std::mt19937_64 rng(seed);
+  RayBatch rays = random_test_rays(rng, 1500);
+  const RayBatch workload = perf::make_rays(1500, seed, PrimitiveType::kTriangle);
+  RayBatch both(rays.size() + workload.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) both.set(i, rays.get(i));
+  for (std::size_t i = 0; i < workload.size(); ++i) both.set(rays.size() + i, workload.get(i));
+  const Triangle far{{1000.0f, 1000.0f, 1000.0f}, {1001.0f, 1000.0f, 1000.0f}, {1000.0f, 1001.0f, 1000.0f}};
+  const Quad far_quad{far.v0, far.v1, {1001.0f, 1001.0f, 1000.0f}, far.v2};
+  int checked = 0;
+  for (const Variant& v : variants()) {
+    if (v.primitive != PrimitiveType::kTriangle && v.primitive != PrimitiveType::kQuad) continue;
+    Scene one, two;
+    if (v.primitive == PrimitiveType::kTriangle) {
+      one.add(perf::kUnitTriangle);
+      two.add(perf::kUnitTriangle);
+      two.add(far);
+    } else {
+      one.add(perf::kUnitQuad);
+      two.add(perf::kUnitQuad);
+      two.add(far_quad);
+    }
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      for (const TraceRequest req : {TraceRequest{Query::kClosest, kFieldT | kFieldId}, TraceRequest{Query::kClosest, kAllFields},
+                                     TraceRequest{Query::kAny, 0}, TraceRequest{Query::kCount, 0}}) {
+        TraceResult a, b;
+        v.trace[static_cast<int>(isa)](one, both, req, a);
+        v.trace[static_cast<int>(isa)](two, both, req, b);
+        ++checked;
+        const HitBuffer &x = a.hits, &y = b.hits;
+        ASSERT_EQ(x.status.size(), y.status.size());
+        auto same = [](const auto& p, const auto& q) {
+          return p.size() == q.size() && (p.empty() || std::memcmp(p.data(), q.data(), p.size() * sizeof(p[0])) == 0);
+        };
+        const std::string where = std::string(v.name) + " " + std::string(isa_name(isa)) + " " +
+                                  std::string(query_name(req.query)) + " fields " + perf::fields_name(req.fields) +
+                                  " seed " + std::to_string(seed);
+        ASSERT_TRUE(same(x.status, y.status)) << where;
+        ASSERT_TRUE(same(x.t, y.t)) << where;
+        ASSERT_TRUE(same(x.t_exit, y.t_exit)) << where;
+        ASSERT_TRUE(same(x.id, y.id)) << where;
+        ASSERT_TRUE(same(x.sub, y.sub)) << where;
+        for (int k = 0; k < 3; ++k) ASSERT_TRUE(same(x.ng[k], y.ng[k])) << where;
+        ASSERT_TRUE(same(x.u, y.u)) << where;
+        ASSERT_TRUE(same(x.v, y.v)) << where;
+        ASSERT_TRUE(same(x.count, y.count)) << where;
+      }
+    }
+  }
+  EXPECT_GE(checked, 40);
+}
+
+TEST(PerfBench, TriangleJsonHasDocumentedKeys) {
+  perf::BenchOptions o;
+  o.variants = {"triangle.moller", "quad.watertight"};
+  o.isas = {best_isa()};
+  o.batches = {512};
+  o.queries = {perf::BenchQuery::kClosest, perf::BenchQuery::kClosestAll, perf::BenchQuery::kAny};
+  o.min_time = 0.002;
+  o.repetitions = 3;
+  const perf::BenchResult r = perf::run_bench(o);
+  const nlohmann::json j = perf::to_json(r);
+  ASSERT_EQ(j["rows"].size(), 6u) << j.dump();
+  EXPECT_EQ(j["options"]["closest_fields"], "t,id");
+  EXPECT_EQ(j["options"]["embree_path"], "direct");
+  const bool embree = r.embree_status == "measured";
+  for (const auto& row : j["rows"]) {
+    const bool quad = row["variant"] == "quad.watertight";
+    EXPECT_EQ(row["primitive"], quad ? "quad" : "triangle");
+    EXPECT_EQ(row["baseline"], quad ? "plain_moller_quad_rays" : "plain_moller_rays") << row.dump();
+    const std::string q = row["query"];
+    EXPECT_EQ(row["fields"], q == "closest" ? "t,id" : q == "closest-all" ? "t,id,normal,uv" : "") << row.dump();
+    for (const char* rate : {"kernel_rays_per_s", "plain_rays_per_s", "ratio_plain"}) {
+      const double med = row[rate]["median"];
+      EXPECT_TRUE(std::isfinite(med) && med > 0.0) << rate << " in " << row.dump();
+    }
+    EXPECT_EQ(row["embree_rays_per_s"].is_null(), !embree) << row.dump();
+    if (embree) {
+      EXPECT_EQ(row["embree_call"], q == "any" ? "rtcOccluded16" : "rtcIntersect16") << row.dump();
+      EXPECT_EQ(row["embree_path"], "direct") << row.dump();
+    } else {
+      EXPECT_TRUE(row["embree_call"].is_null()) << row.dump();
+    }
+    const double hf = row["hit_fraction"];
+    EXPECT_GT(hf, 0.35) << row.dump();
+    EXPECT_LT(hf, 0.65) << row.dump();
+    // Occlusion rows carry the paired ratio to closest with every field; the others do not.
+    EXPECT_EQ(row["ratio_closest_all"].is_null(), q != "any") << row.dump();
+    if (q == "any") EXPECT_GT(row["ratio_closest_all"]["median"].get<double>(), 0.0) << row.dump();
+  }
+  const std::string table = perf::format_table(r);
+  EXPECT_NE(table.find("plain_moller_quad_rays"), std::string::npos) << table;
+  EXPECT_NE(table.find("closest-all"), std::string::npos) << table;
+}
+
+TEST(PerfCrossover, TinySizesAreWellFormed) {
+  perf::CrossoverOptions o;
+  o.variants = {"triangle.moller", "triangle.watertight"};
+  o.sizes = {16, 1};  // unsorted on purpose: the output is in increasing M
+  o.rays = 256;
+  o.min_time = 0.002;
+  o.repetitions = 3;
+  const perf::CrossoverResult r = perf::run_crossover(o);
+  const nlohmann::json j = perf::crossover_json(r);
+  for (const char* key : {"schema", "options", "rows", "crossovers", "embree_status"})
+    EXPECT_TRUE(j.contains(key)) << "missing top-level key " << key;
+  EXPECT_EQ(j["schema"], "isect.crossover/1");
+  EXPECT_EQ(j["options"]["sizes"], nlohmann::json::array({1, 16}));
+  ASSERT_EQ(j["rows"].size(), 4u) << j.dump();
+  const bool embree = r.embree_status == "measured";
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    const auto& row = j["rows"][k];
+    for (const char* key : {"variant", "isa", "width", "m", "brute_rays_per_s", "embree_rays_per_s", "ratio_brute_embree",
+                            "brute_hit_fraction", "agreement"})
+      ASSERT_TRUE(row.contains(key)) << "row missing key " << key << ": " << row.dump();
+    EXPECT_EQ(row["m"], k < 2 ? 1 : 16) << row.dump();
+    EXPECT_GT(row["brute_rays_per_s"]["median"].get<double>(), 0.0) << row.dump();
+    EXPECT_EQ(row["embree_rays_per_s"].is_null(), !embree) << row.dump();
+    if (embree) {
+      // Same triangles, same rays: Embree's BVH and brute force agree on hit, miss and id except
+      // where a ray grazes an edge.
+      EXPECT_GT(row["agreement"].get<double>(), 0.97) << row.dump();
+      EXPECT_NEAR(row["ratio_brute_embree"]["median"].get<double>(),
+                  row["brute_rays_per_s"]["median"].get<double>() / row["embree_rays_per_s"]["median"].get<double>(),
+                  10.0 * row["ratio_brute_embree"]["median"].get<double>())
+          << row.dump();
+    }
+    EXPECT_GT(row["brute_hit_fraction"].get<double>(), 0.0) << row.dump();
+  }
+  ASSERT_EQ(j["crossovers"].size(), embree ? 2u : 0u) << j.dump();
+  for (const auto& c : j["crossovers"]) {
+    ASSERT_TRUE(c.contains("first_m") && c.contains("estimate")) << c.dump();
+    if (!c["first_m"].is_null()) EXPECT_TRUE(c["first_m"] == 1 || c["first_m"] == 16) << c.dump();
+    if (!c["estimate"].is_null()) {
+      EXPECT_GE(c["estimate"].get<double>(), 1.0) << c.dump();
+      EXPECT_LE(c["estimate"].get<double>(), 16.0) << c.dump();
+    }
+  }
+  if (embree) EXPECT_NE(perf::format_crossover(r).find("crossover triangle.watertight"), std::string::npos);
+}
+
+TEST(PerfCrossover, RejectsBadOptions) {
+  perf::CrossoverOptions box;
+  box.variants = {"box.slab"};
+  box.sizes = {1};
+  EXPECT_THROW(perf::run_crossover(box), std::invalid_argument);
+  perf::CrossoverOptions quad;
+  quad.variants = {"quad.moller"};
+  quad.sizes = {1};
+  EXPECT_THROW(perf::run_crossover(quad), std::invalid_argument);
+  perf::CrossoverOptions zero;
+  zero.sizes = {0};
+  EXPECT_THROW(perf::run_crossover(zero), std::invalid_argument);
+  perf::CrossoverOptions none;
+  none.sizes = {};
+  EXPECT_THROW(perf::run_crossover(none), std::invalid_argument);
+}
+
+TEST(PerfEmbree, TriangleAndQuadColumnsAgreeWithPlainLoops) {
+  for (PrimitiveType type : {PrimitiveType::kTriangle, PrimitiveType::kQuad}) {
+    for (perf::EmbreePath path : {perf::EmbreePath::kDirect, perf::EmbreePath::kOracle}) {
+      const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, path);
+      if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
+      EXPECT_EQ(e.path(), path);
+      const std::uint64_t seed = 41;
+      const RayBatch rays = perf::make_rays(2000, seed, type);
+      const std::size_t padded = rays.padded_size();
+      AlignedVector<float> t(padded);
+      AlignedVector<std::int32_t> s(padded);
+      perf::PlainTriangleOut o;
+      o.status = s.data();
+      o.t = t.data();
+      if (type == PrimitiveType::kTriangle) perf::plain_moller_rays(rays, perf::kUnitTriangle, o);
+      else perf::plain_moller_quad_rays(rays, perf::kUnitQuad, o);
+      perf::EmbreeHits h;
+      e.trace(rays, h);
+      ASSERT_EQ(h.status.size(), padded);
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        ASSERT_EQ(s[i], h.status[i]) << "seed " << seed << " ray " << i << " " << primitive_name(type) << " "
+                                     << perf::embree_path_name(path) << ": " << io::describe(rays.get(i));
+        if (s[i] == 1) {
+          ASSERT_EQ(h.id[i], 0) << "seed " << seed << " ray " << i;
+          // t of a grazing ray is ill-conditioned in every float formula; compare the others.
+          const glm::vec3 n = glm::normalize(triangle_normal(type == PrimitiveType::kTriangle ? perf::kUnitTriangle
+                                                                                            : quad_half(perf::kUnitQuad, 0)));
+          if (std::fabs(glm::dot(n, glm::normalize(rays.get(i).dir))) > 0.05f)
+            ASSERT_NEAR(t[i], h.t[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+        }
+      }
+      // Every query the bench times runs.
+      for (Query q : {Query::kClosest, Query::kAny, Query::kCount}) e.run(rays, q, q == Query::kClosest ? kAllFields : 0);
+    }
+  }
+}
+
+TEST(PerfEmbree, TriangleSceneColumnFindsTheSameTriangles) {
+  const std::vector<Triangle> tris = perf::crossover_triangles(64, 3);
+  const perf::EmbreeColumn direct = perf::EmbreeColumn::create(tris, perf::EmbreePath::kDirect);
+  const perf::EmbreeColumn oracle = perf::EmbreeColumn::create(tris, perf::EmbreePath::kOracle);
+  if (!direct.available() || !oracle.available()) GTEST_SKIP() << "Embree column unavailable: " << direct.status();
+  const RayBatch rays = perf::make_rays(1500, 3);
+  perf::EmbreeHits a, b;
+  direct.trace(rays, a);
+  oracle.trace(rays, b);
+  std::size_t hits = 0, differ = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    hits += a.status[i];
+    differ += (a.status[i] != b.status[i] || a.id[i] != b.id[i]) ? 1 : 0;
+  }
+  EXPECT_GT(hits, 100u);
+  // The oracle's robust rules and the fast scene flag differ only on grazing rays.
+  EXPECT_LE(differ, 3u);
+}
+
+// `isect bench` end to end for what the triangle family added: --crossover, closest-all, --fields.
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CliRun run_cli(const std::string& args) {
+  const std::string cmd = std::string(ISECT_CLI_PATH) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t k;
+  while ((k = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, k);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f, nullptr, false);
+}
+
+TEST(PerfCli, BenchCrossoverAndTriangleQueries) {
+  const std::string dir = ::testing::TempDir();
+  const std::string cross = dir + "/perf_cli_crossover.json", bench = dir + "/perf_cli_bench.json";
+  const CliRun c = run_cli("bench --crossover --kernel triangle.moller --sizes 4,1 --batch 64 --reps 1 --min-time 0.001 "
+                           "--json " + cross);
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("crossover triangle.moller"), std::string::npos) << c.out;
+  const nlohmann::json cj = read_json_file(cross);
+  ASSERT_FALSE(cj.is_discarded()) << cross;
+  EXPECT_EQ(cj["schema"], "isect.crossover/1");
+  ASSERT_EQ(cj["rows"].size(), 2u) << cj.dump();
+  EXPECT_EQ(cj["rows"][0]["m"], 1);
+  EXPECT_EQ(cj["rows"][0]["isa"], std::string(isa_name(best_isa())));
+
+  const CliRun b = run_cli("bench --kernel quad --isa auto --batch 64 --reps 1 --min-time 0.001 --no-embree "
+                           "--query closest-all,any --fields t --json " + bench);
+  ASSERT_EQ(b.code, 0) << b.out;
+  const nlohmann::json bj = read_json_file(bench);
+  ASSERT_FALSE(bj.is_discarded()) << bench;
+  ASSERT_EQ(bj["rows"].size(), 10u) << bj.dump();  // five quad variants × two queries
+  EXPECT_EQ(bj["options"]["closest_fields"], "t");
+  for (const auto& row : bj["rows"]) {
+    EXPECT_EQ(row["primitive"], "quad") << row.dump();
+    EXPECT_EQ(row["baseline"], "plain_moller_quad_rays") << row.dump();
+  }
+
+  // Bad usage: one line naming the option, exit 2, no file.
+  for (const std::string& bad : {std::string("--crossover --query any"), std::string("--crossover --kernel box.slab"),
+                                 std::string("--crossover --batch 64,128"), std::string("--sizes 4"),
+                                 std::string("--fields t,t"), std::string("--query closest-some"),
+                                 std::string("--embree-path fast")}) {
+    const std::string out = dir + "/perf_cli_bad.json";
+    std::remove(out.c_str());
+    const CliRun r = run_cli("bench " + bad + " --reps 1 --min-time 0.001 --json " + out);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << bad << ": " << r.out;
+    std::ifstream f(out);
+    EXPECT_FALSE(f.good()) << bad << " wrote " << out;
   }
 }
 

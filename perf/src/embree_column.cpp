@@ -1,42 +1,230 @@
-// EmbreeColumn (see embree_column.h): the embree_ref oracle's one-box user-geometry scene.
+// EmbreeColumn (see embree_column.h): the oracle's scenes, or perf's direct native-geometry path.
 //
 // Timing set-up, chosen to give Embree its best case rather than the oracle's strictest one:
 // a single-threaded device ("threads=1", like our kernels), RTC_SCENE_FLAG_NONE (Embree's own
-// default traversal, not the oracle's robust flag), the scalar box.slab test as the user-geometry
-// callback, closest hit with t only, and FTZ/DAZ on during the trace as Embree's manual recommends.
+// default traversal and, for native triangles, its Möller–Trumbore test, not the oracle's robust
+// flag), FTZ/DAZ on during the trace as Embree's manual recommends. The box column runs the scalar
+// box.slab test as the user-geometry callback, closest hit with t only.
 #include "isect/perf/embree_column.h"
+
+#include <embree3/rtcore.h>
 
 #include <exception>
 #include <limits>
 #include <stdexcept>
 
 #include "isect/embree/ftz.h"
+#include "isect/embree/handles.h"
 #include "isect/embree/oracle.h"
 #include "isect/perf/workload.h"
 
 namespace isect::perf {
 
+namespace {
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+}
+
+std::string_view embree_path_name(EmbreePath p) { return p == EmbreePath::kOracle ? "oracle" : "direct"; }
+
 struct EmbreeColumn::Impl {
+  virtual ~Impl() = default;
+  virtual void run(const RayBatch& rays, Query q, Fields f) const = 0;
+  virtual void closest(const RayBatch& rays, EmbreeHits& out) const = 0;
+};
+
+namespace {
+
+embree::BuildOptions fast_options() {
+  embree::BuildOptions o;
+  o.robust = false;
+  return o;
+}
+
+// The oracle's scene: user geometry for the box family, native triangles and quads behind its filters.
+struct OracleImpl final : EmbreeColumn::Impl {
   embree::Device device{"threads=1"};
   embree::EmbreeScene scene;
+  bool box_column;
   mutable TraceResult out;
 
-  Impl() : scene(device, unit_scene(PrimitiveType::kBox), embree::kernel_callbacks(), options()) {}
-  static embree::BuildOptions options() {
-    embree::BuildOptions o;
-    o.robust = false;
-    return o;
-  }
-  void run(const RayBatch& rays) const {
+  OracleImpl(const Scene& s, bool box) : scene(device, s, embree::kernel_callbacks(), fast_options()), box_column(box) {}
+
+  void run(const RayBatch& rays, Query q, Fields f) const override {
     const embree::ScopedFtzDaz ftz;
-    embree::trace(scene, rays, TraceRequest{Query::kClosest, kFieldT}, embree::EntryPoint::k16, out);
+    TraceRequest req{Query::kClosest, kFieldT};
+    if (!box_column) req = TraceRequest{q, q == Query::kAny || q == Query::kCount ? Fields{0} : f};
+    embree::trace(scene, rays, req, embree::EntryPoint::k16, out);
+  }
+  void closest(const RayBatch& rays, EmbreeHits& h) const override {
+    {
+      const embree::ScopedFtzDaz ftz;
+      embree::trace(scene, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, embree::EntryPoint::k16, out);
+    }
+    const std::size_t n = rays.padded_size();
+    h.status.assign(n, 0);
+    h.t.assign(n, kInfinity);
+    h.id.assign(n, -1);
+    for (std::size_t i = 0; i < n && i < out.hits.status.size(); ++i) {
+      if (out.hits.status[i] != kHit) continue;
+      h.status[i] = 1;
+      h.t[i] = out.hits.t[i];
+      h.id[i] = out.hits.id[i];
+    }
   }
 };
 
-EmbreeColumn EmbreeColumn::create() {
+// perf's own integration: native geometry, no filters, SoA rays copied into Embree's packets.
+struct DirectImpl final : EmbreeColumn::Impl {
+  embree::Device device{"threads=1"};
+  embree::Scene scene{device, RTC_SCENE_FLAG_NONE, RTC_BUILD_QUALITY_MEDIUM};
+  // Outputs, owned here so that a timed call allocates nothing.
+  mutable std::vector<std::int32_t> status, id;
+  mutable std::vector<float> t, u, v, ng[3];
+
+  // corners: 3 (triangles) or 4 (quads) vertices per primitive, primitive after primitive.
+  DirectImpl(const std::vector<glm::vec3>& corners, unsigned per_prim) {
+    const std::size_t prims = corners.size() / per_prim;
+    embree::Geometry geom(device, per_prim == 3 ? RTC_GEOMETRY_TYPE_TRIANGLE : RTC_GEOMETRY_TYPE_QUAD);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), corners.size()));
+    geom.check("rtcSetNewGeometryBuffer(vertex)");
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_INDEX, 0,
+                                                              per_prim == 3 ? RTC_FORMAT_UINT3 : RTC_FORMAT_UINT4,
+                                                              per_prim * sizeof(unsigned), prims));
+    geom.check("rtcSetNewGeometryBuffer(index)");
+    for (std::size_t k = 0; k < corners.size(); ++k)
+      for (int a = 0; a < 3; ++a) vb[3 * k + a] = corners[k][a];
+    for (std::size_t k = 0; k < corners.size(); ++k) ib[k] = static_cast<unsigned>(k);
+    geom.commit();
+    geom.attach(scene);
+    scene.commit();
+  }
+
+  void size(std::size_t n, Fields f) const {
+    status.resize(n);
+    t.resize(n);
+    id.resize(n);
+    const std::size_t m = (f & (kFieldNormal | kFieldUV)) ? n : 0;
+    u.resize(m);
+    v.resize(m);
+    for (auto& a : ng) a.resize(m);
+  }
+
+  static void load(const RayBatch& rays, std::size_t i, RTCRay16& r, int* valid) {
+    for (int l = 0; l < 16; ++l) {
+      r.org_x[l] = rays.org(0)[i + l];
+      r.org_y[l] = rays.org(1)[i + l];
+      r.org_z[l] = rays.org(2)[i + l];
+      r.dir_x[l] = rays.dir(0)[i + l];
+      r.dir_y[l] = rays.dir(1)[i + l];
+      r.dir_z[l] = rays.dir(2)[i + l];
+      r.tnear[l] = rays.tnear()[i + l];
+      r.tfar[l] = rays.tfar()[i + l];
+      r.time[l] = 0.0f;
+      r.mask[l] = ~0u;
+      r.id[l] = static_cast<unsigned>(l);
+      r.flags[l] = 0;
+      valid[l] = r.tnear[l] <= r.tfar[l] ? -1 : 0;  // padding lanes (tnear > tfar) are not traced
+    }
+  }
+
+  template <bool kAllFields>
+  void intersect(const RayBatch& rays) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    const std::size_t n = rays.padded_size();
+    for (std::size_t i = 0; i < n; i += 16) {
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) int valid[16];
+      load(rays, i, rh.ray, valid);
+      for (int l = 0; l < 16; ++l) rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect16(valid, scene.get(), &ctx, &rh);
+      for (int l = 0; l < 16; ++l) {
+        const bool hit = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID;
+        status[i + l] = hit ? 1 : 0;
+        t[i + l] = hit ? rh.ray.tfar[l] : kInfinity;
+        id[i + l] = hit ? static_cast<std::int32_t>(rh.hit.primID[l]) : -1;
+        if constexpr (kAllFields) {
+          u[i + l] = hit ? rh.hit.u[l] : 0.0f;
+          v[i + l] = hit ? rh.hit.v[l] : 0.0f;
+          ng[0][i + l] = hit ? rh.hit.Ng_x[l] : 0.0f;
+          ng[1][i + l] = hit ? rh.hit.Ng_y[l] : 0.0f;
+          ng[2][i + l] = hit ? rh.hit.Ng_z[l] : 0.0f;
+        }
+      }
+    }
+  }
+
+  void occluded(const RayBatch& rays) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    const std::size_t n = rays.padded_size();
+    for (std::size_t i = 0; i < n; i += 16) {
+      alignas(64) RTCRay16 r;
+      alignas(64) int valid[16];
+      load(rays, i, r, valid);
+      rtcOccluded16(valid, scene.get(), &ctx, &r);
+      for (int l = 0; l < 16; ++l) status[i + l] = r.tfar[l] == -kInfinity ? 1 : 0;
+    }
+  }
+
+  void run(const RayBatch& rays, Query q, Fields f) const override {
+    // RayBatch pads to kMaxWidth = 16 lanes, so every packet is whole.
+    static_assert(kMaxWidth % 16 == 0);
+    const embree::ScopedFtzDaz ftz;
+    size(rays.padded_size(), q == Query::kClosest ? f : Fields{0});
+    if (q == Query::kAny) occluded(rays);
+    else if (q == Query::kClosest && (f & (kFieldNormal | kFieldUV))) intersect<true>(rays);
+    else intersect<false>(rays);
+  }
+  void closest(const RayBatch& rays, EmbreeHits& h) const override {
+    run(rays, Query::kClosest, kFieldT | kFieldId);
+    h.status = status;
+    h.t = t;
+    h.id = id;
+  }
+};
+
+std::vector<glm::vec3> corners_of(const std::vector<Triangle>& tris) {
+  std::vector<glm::vec3> c;
+  for (const Triangle& t : tris) c.insert(c.end(), {t.v0, t.v1, t.v2});
+  return c;
+}
+
+}  // namespace
+
+EmbreeColumn EmbreeColumn::create() { return create(PrimitiveType::kBox, EmbreePath::kOracle); }
+
+EmbreeColumn EmbreeColumn::create(PrimitiveType type, EmbreePath path) {
   EmbreeColumn c;
+  const bool box = workload_family(type) == PrimitiveType::kBox;
+  c.path_ = box ? EmbreePath::kOracle : path;
   try {
-    c.impl_ = std::make_shared<Impl>();
+    if (box) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
+    else if (c.path_ == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);
+    else if (type == PrimitiveType::kTriangle) c.impl_ = std::make_shared<DirectImpl>(corners_of({kUnitTriangle}), 3);
+    else
+      c.impl_ = std::make_shared<DirectImpl>(
+          std::vector<glm::vec3>{kUnitQuad.v0, kUnitQuad.v1, kUnitQuad.v2, kUnitQuad.v3}, 4);
+    c.status_ = "measured";
+  } catch (const std::exception& e) {
+    c.impl_.reset();
+    c.status_ = std::string("not measured: Embree scene failed: ") + e.what();
+  }
+  return c;
+}
+
+EmbreeColumn EmbreeColumn::create(const std::vector<Triangle>& triangles, EmbreePath path) {
+  EmbreeColumn c;
+  c.path_ = path;
+  try {
+    if (path == EmbreePath::kDirect) {
+      c.impl_ = std::make_shared<DirectImpl>(corners_of(triangles), 3);
+    } else {
+      Scene s;
+      for (const Triangle& t : triangles) s.add(t);
+      c.impl_ = std::make_shared<OracleImpl>(s, false);
+    }
     c.status_ = "measured";
   } catch (const std::exception& e) {
     c.impl_.reset();
@@ -51,20 +239,30 @@ EmbreeColumn EmbreeColumn::disabled(std::string why) {
   return c;
 }
 
-void EmbreeColumn::trace(const RayBatch& rays, float* t, std::int32_t* status) const {
+void EmbreeColumn::trace(const RayBatch& rays, EmbreeHits& out) const {
   if (!impl_) throw std::logic_error("EmbreeColumn::trace: column unavailable (" + status_ + ")");
-  impl_->run(rays);
-  const HitBuffer& h = impl_->out.hits;
+  impl_->closest(rays, out);
+}
+
+void EmbreeColumn::trace(const RayBatch& rays, float* t, std::int32_t* status) const {
+  EmbreeHits h;
+  trace(rays, h);
   for (std::size_t i = 0; i < rays.padded_size(); ++i) {
-    const bool hit = i < h.status.size() && h.status[i] == kHit;
-    status[i] = hit ? 1 : 0;
-    t[i] = hit ? h.t[i] : std::numeric_limits<float>::infinity();
+    status[i] = h.status[i];
+    t[i] = h.t[i];
   }
 }
 
-Measurement EmbreeColumn::measure(const RayBatch& rays, double min_time, int repetitions) const {
+void EmbreeColumn::run(const RayBatch& rays, Query query, Fields fields) const {
+  if (!impl_) throw std::logic_error("EmbreeColumn::run: column unavailable (" + status_ + ")");
+  impl_->run(rays, query, fields);
+}
+
+Measurement EmbreeColumn::measure(const RayBatch& rays, double min_time, int repetitions, Query query,
+                                  Fields fields) const {
   if (!impl_) throw std::logic_error("EmbreeColumn::measure: column unavailable (" + status_ + ")");
-  return perf::measure([&] { impl_->run(rays); }, min_time, repetitions);
+  const Impl& im = *impl_;
+  return perf::measure([&] { im.run(rays, query, fields); }, min_time, repetitions);
 }
 
 }  // namespace isect::perf

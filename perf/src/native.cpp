@@ -91,10 +91,12 @@ void plain_slab_block(const Ray& ray, const BoxArray& boxes, float* t, std::uint
   const float ox = ray.org.x, oy = ray.org.y, oz = ray.org.z;
   const float ix = 1.0f / ray.dir.x, iy = 1.0f / ray.dir.y, iz = 1.0f / ray.dir.z;
   const float tn = ray.tnear, tf = ray.tfar;
-  // Hit flags go through a byte buffer so that the slab loop has no loop-carried bit packing and
-  // vectorizes; the packing pass is the plain-C++ way to build the words.
+  // Hit flags go through a buffer so that the slab loop has no loop-carried bit packing and
+  // vectorizes; the packing pass is the plain-C++ way to build the words. The flags are 32-bit like
+  // the floats: with bytes GCC picks 64 lanes per vector iteration, and blocks of fewer than 64
+  // boxes ran the scalar epilogue.
   constexpr std::size_t kChunk = 256;
-  alignas(64) std::uint8_t hit[kChunk];
+  alignas(64) std::uint32_t hit[kChunk];
   for (std::size_t w = 0; w < (n + 31) / 32; ++w) hit_words[w] = 0;
   for (std::size_t base = 0; base < n; base += kChunk) {
     const std::size_t m = std::min(kChunk, n - base);
@@ -111,6 +113,168 @@ void plain_slab_block(const Ray& ray, const BoxArray& boxes, float* t, std::uint
     }
     for (std::size_t j = 0; j < m; ++j)
       hit_words[(base + j) / 32] |= static_cast<std::uint32_t>(hit[j]) << ((base + j) % 32);
+  }
+}
+
+namespace {
+
+// Output modes of the Möller loops: each compiles to its own loop with only its stores.
+enum MollerMode { kStatusOnly, kWithT, kAllFields };
+
+// The per-triangle constants of the textbook test (hoisted out of the ray loop).
+struct MollerTri {
+  float v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, nx, ny, nz;
+};
+
+MollerTri moller_tri(const Triangle& tri) {
+  MollerTri c;
+  c.v0x = tri.v0.x, c.v0y = tri.v0.y, c.v0z = tri.v0.z;
+  c.e1x = tri.v1.x - tri.v0.x, c.e1y = tri.v1.y - tri.v0.y, c.e1z = tri.v1.z - tri.v0.z;
+  c.e2x = tri.v2.x - tri.v0.x, c.e2y = tri.v2.y - tri.v0.y, c.e2z = tri.v2.z - tri.v0.z;
+  c.nx = c.e1y * c.e2z - c.e1z * c.e2y;
+  c.ny = c.e1z * c.e2x - c.e1x * c.e2z;
+  c.nz = c.e1x * c.e2y - c.e1y * c.e2x;
+  return c;
+}
+
+struct MollerHit {
+  bool hit;
+  float t, u, v;
+};
+
+// Möller & Trumbore 1997, the paper's code without the ε cut-off: one division per ray.
+inline MollerHit moller(const MollerTri& c, float ox, float oy, float oz, float dx, float dy, float dz, float tn,
+                        float tf) {
+  const float px = dy * c.e2z - dz * c.e2y, py = dz * c.e2x - dx * c.e2z, pz = dx * c.e2y - dy * c.e2x;
+  const float det = c.e1x * px + c.e1y * py + c.e1z * pz;
+  const float inv = 1.0f / det;
+  const float sx = ox - c.v0x, sy = oy - c.v0y, sz = oz - c.v0z;
+  const float u = (sx * px + sy * py + sz * pz) * inv;
+  const float qx = sy * c.e1z - sz * c.e1y, qy = sz * c.e1x - sx * c.e1z, qz = sx * c.e1y - sy * c.e1x;
+  const float v = (dx * qx + dy * qy + dz * qz) * inv;
+  const float t = (c.e2x * qx + c.e2y * qy + c.e2z * qz) * inv;
+  // `&` rather than `&&`: the same test without branches, which GCC's if-conversion needs to
+  // vectorize the loops (with `&&` only some of them were).
+  const bool hit = (det != 0.0f) & (u >= 0.0f) & (v >= 0.0f) & (u + v <= 1.0f) & (t >= tn) & (t <= tf);
+  return {hit, t, u, v};
+}
+
+// In the loops below every array is a __restrict parameter of the loop function itself: GCC
+// honours restrict on parameters, not on pointers copied out of a struct, and without it the loops
+// need run-time alias checks, which the quad loop has too many of to be vectorized at all.
+template <MollerMode Mode>
+[[gnu::noinline]] void moller_rays_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                                        const float* __restrict oz, const float* __restrict dx,
+                                        const float* __restrict dy, const float* __restrict dz,
+                                        const float* __restrict tn, const float* __restrict tf, const MollerTri c,
+                                        std::int32_t* __restrict status, float* __restrict t, float* __restrict u,
+                                        float* __restrict v, float* __restrict nx, float* __restrict ny,
+                                        float* __restrict nz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const MollerHit h = moller(c, ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
+    status[i] = h.hit ? 1 : 0;
+    if constexpr (Mode != kStatusOnly) t[i] = h.hit ? h.t : kInf;
+    if constexpr (Mode == kAllFields) {
+      u[i] = h.hit ? h.u : 0.0f;
+      v[i] = h.hit ? h.v : 0.0f;
+      nx[i] = h.hit ? c.nx : 0.0f;
+      ny[i] = h.hit ? c.ny : 0.0f;
+      nz[i] = h.hit ? c.nz : 0.0f;
+    }
+  }
+}
+
+template <MollerMode Mode>
+[[gnu::noinline]] void moller_quad_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                                        const float* __restrict oz, const float* __restrict dx,
+                                        const float* __restrict dy, const float* __restrict dz,
+                                        const float* __restrict tn, const float* __restrict tf, const MollerTri c0,
+                                        const MollerTri c1, std::int32_t* __restrict status, float* __restrict t,
+                                        float* __restrict u, float* __restrict v, float* __restrict nx,
+                                        float* __restrict ny, float* __restrict nz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const MollerHit h0 = moller(c0, ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
+    const MollerHit h1 = moller(c1, ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
+    // Ties go to half 0. The int status and the split selects are the forms GCC's if-conversion
+    // takes (nested selects on `hit` left some of the three loops scalar).
+    const bool second = h1.hit & (!h0.hit | (h1.t < h0.t));
+    status[i] = static_cast<std::int32_t>(h0.hit) | static_cast<std::int32_t>(h1.hit);
+    if constexpr (Mode != kStatusOnly) {
+      const float ts = second ? h1.t : h0.t;
+      t[i] = (h0.hit | h1.hit) ? ts : kInf;
+    }
+    if constexpr (Mode == kAllFields) {
+      u[i] = second ? h1.u : (h0.hit ? h0.u : 0.0f);
+      v[i] = second ? h1.v : (h0.hit ? h0.v : 0.0f);
+      nx[i] = second ? c1.nx : (h0.hit ? c0.nx : 0.0f);
+      ny[i] = second ? c1.ny : (h0.hit ? c0.ny : 0.0f);
+      nz[i] = second ? c1.nz : (h0.hit ? c0.nz : 0.0f);
+    }
+  }
+}
+
+}  // namespace
+
+void plain_moller_rays(const RayBatch& rays, const Triangle& tri, const PlainTriangleOut& o) {
+  const MollerTri c = moller_tri(tri);
+  const auto run = [&](auto loop, float* t, float* u, float* v, float* const (&ng)[3]) {
+    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
+         rays.tfar(), c, o.status, t, u, v, ng[0], ng[1], ng[2]);
+  };
+  if (o.u != nullptr) run(moller_rays_loop<kAllFields>, o.t, o.u, o.v, o.ng);
+  else if (o.t != nullptr) run(moller_rays_loop<kWithT>, o.t, nullptr, nullptr, o.ng);
+  else run(moller_rays_loop<kStatusOnly>, nullptr, nullptr, nullptr, o.ng);
+}
+
+void plain_moller_quad_rays(const RayBatch& rays, const Quad& quad, const PlainTriangleOut& o) {
+  const MollerTri c0 = moller_tri(quad_half(quad, 0)), c1 = moller_tri(quad_half(quad, 1));
+  const auto run = [&](auto loop, float* t, float* u, float* v, float* const (&ng)[3]) {
+    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
+         rays.tfar(), c0, c1, o.status, t, u, v, ng[0], ng[1], ng[2]);
+  };
+  if (o.u != nullptr) run(moller_quad_loop<kAllFields>, o.t, o.u, o.v, o.ng);
+  else if (o.t != nullptr) run(moller_quad_loop<kWithT>, o.t, nullptr, nullptr, o.ng);
+  else run(moller_quad_loop<kStatusOnly>, nullptr, nullptr, nullptr, o.ng);
+}
+
+namespace {
+
+// One chunk of the block loop; every array a __restrict parameter (see moller_rays_loop).
+[[gnu::noinline]] void moller_block_chunk(std::size_t m, const float* __restrict ax, const float* __restrict ay,
+                                          const float* __restrict az, const float* __restrict bx,
+                                          const float* __restrict by, const float* __restrict bz,
+                                          const float* __restrict cx, const float* __restrict cy,
+                                          const float* __restrict cz, const Ray ray, float* __restrict out,
+                                          std::uint32_t* __restrict hit) {
+  const float ox = ray.org.x, oy = ray.org.y, oz = ray.org.z;
+  const float dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+  const float tn = ray.tnear, tf = ray.tfar;
+  for (std::size_t k = 0; k < m; ++k) {
+    MollerTri c{};
+    c.v0x = ax[k], c.v0y = ay[k], c.v0z = az[k];
+    c.e1x = bx[k] - ax[k], c.e1y = by[k] - ay[k], c.e1z = bz[k] - az[k];
+    c.e2x = cx[k] - ax[k], c.e2y = cy[k] - ay[k], c.e2z = cz[k] - az[k];
+    const MollerHit h = moller(c, ox, oy, oz, dx, dy, dz, tn, tf);
+    out[k] = h.hit ? h.t : 0.0f;
+    hit[k] = h.hit ? 1 : 0;
+  }
+}
+
+}  // namespace
+
+void plain_moller_block(const Ray& ray, const TriangleArray& tris, float* t, std::uint32_t* hit_words) {
+  const std::size_t n = tris.padded_size();
+  // As in plain_slab_block: 32-bit hit flags through a buffer so the test loop vectorizes.
+  constexpr std::size_t kChunk = 256;
+  alignas(64) std::uint32_t hit[kChunk];
+  for (std::size_t w = 0; w < (n + 31) / 32; ++w) hit_words[w] = 0;
+  for (std::size_t base = 0; base < n; base += kChunk) {
+    const std::size_t m = std::min(kChunk, n - base);
+    auto at = [&](int vertex, int axis) { return tris.v[vertex][axis].data() + base; };
+    moller_block_chunk(m, at(0, 0), at(0, 1), at(0, 2), at(1, 0), at(1, 1), at(1, 2), at(2, 0), at(2, 1), at(2, 2), ray,
+                       t + base, hit);
+    for (std::size_t j = 0; j < m; ++j)
+      hit_words[(base + j) / 32] |= hit[j] << ((base + j) % 32);
   }
 }
 

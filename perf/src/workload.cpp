@@ -1,6 +1,7 @@
 // Deterministic workloads (see workload.h): a splitmix64-style hash of (seed, index, stream).
 #include "isect/perf/workload.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace isect::perf {
@@ -35,13 +36,54 @@ V3 unit_vector(double u, double v) {
 
 bool workload_ray_hits(std::uint64_t seed, std::size_t i) { return uniform(seed, i, 0) < 0.5; }
 
-Ray workload_ray(std::uint64_t seed, std::size_t i) {
+PrimitiveType workload_family(PrimitiveType type) {
+  switch (type) {
+    case PrimitiveType::kBox:
+    case PrimitiveType::kObb:
+    case PrimitiveType::kGrid: return PrimitiveType::kBox;
+    case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
+    case PrimitiveType::kQuad: return PrimitiveType::kQuad;
+  }
+  return PrimitiveType::kBox;
+}
+
+namespace {
+
+V3 vec(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+V3 lerp3(const V3& a, const V3& b, const V3& c, double wb, double wc) {
+  // a + wb·(b − a) + wc·(c − a), in double.
+  return {a.x + wb * (b.x - a.x) + wc * (c.x - a.x), a.y + wb * (b.y - a.y) + wc * (c.y - a.y),
+          a.z + wb * (b.z - a.z) + wc * (c.z - a.z)};
+}
+
+// The aim point of a ray built as a hit: a point of the target with margin (workload.h).
+V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
+  const double r3 = uniform(seed, i, 3), r4 = uniform(seed, i, 4), r5 = uniform(seed, i, 5);
+  switch (family) {
+    case PrimitiveType::kTriangle: {
+      // Uniform over the triangle shrunk to barycentrics >= m: fold the unit square onto the
+      // lower triangle, then scale it into [m, 1 − 2m].
+      constexpr double m = 0.05;
+      double a = r3, b = r4;
+      if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
+      const double wb = m + (1.0 - 3.0 * m) * a, wc = m + (1.0 - 3.0 * m) * b;
+      return lerp3(vec(kUnitTriangle.v0), vec(kUnitTriangle.v1), vec(kUnitTriangle.v2), wb, wc);
+    }
+    case PrimitiveType::kQuad:
+      return lerp3(vec(kUnitQuad.v0), vec(kUnitQuad.v1), vec(kUnitQuad.v3), 0.05 + 0.9 * r3, 0.05 + 0.9 * r4);
+    default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
+  }
+}
+
+}  // namespace
+
+Ray workload_ray(std::uint64_t seed, std::size_t i, PrimitiveType type) {
   const V3 c{0.5, 0.5, 0.5};
   const V3 s = unit_vector(uniform(seed, i, 1), uniform(seed, i, 2));
   const V3 o{c.x + 2.0 * s.x, c.y + 2.0 * s.y, c.z + 2.0 * s.z};
   V3 d;
   if (workload_ray_hits(seed, i)) {
-    const V3 p{0.1 + 0.8 * uniform(seed, i, 3), 0.1 + 0.8 * uniform(seed, i, 4), 0.1 + 0.8 * uniform(seed, i, 5)};
+    const V3 p = aim_point(seed, i, workload_family(type));
     d = {p.x - o.x, p.y - o.y, p.z - o.z};
   } else {
     d = unit_vector(uniform(seed, i, 3), uniform(seed, i, 4));
@@ -57,9 +99,9 @@ Ray workload_ray(std::uint64_t seed, std::size_t i) {
   return r;
 }
 
-RayBatch make_rays(std::size_t n, std::uint64_t seed) {
+RayBatch make_rays(std::size_t n, std::uint64_t seed, PrimitiveType type) {
   RayBatch b(n);
-  for (std::size_t i = 0; i < n; ++i) b.set(i, workload_ray(seed, i));
+  for (std::size_t i = 0; i < n; ++i) b.set(i, workload_ray(seed, i, type));
   return b;
 }
 
@@ -71,8 +113,42 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kGrid:
       s.add(Grid{kUnitBox.lo, kUnitBox.hi, glm::ivec3(kGridCells)});
       break;
+    case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
+    case PrimitiveType::kQuad: s.add(kUnitQuad); break;
   }
   return s;
+}
+
+std::vector<Triangle> crossover_triangles(std::size_t m, std::uint64_t seed) {
+  std::vector<Triangle> out;
+  out.reserve(m);
+  const double s = std::min(0.45, 1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(m, 1))));
+  // Stream 0x7c… keeps these draws apart from the ray workload's; M is mixed in so that every size
+  // is its own set (a prefix would keep the big early triangles of a small set).
+  const std::uint64_t base = mix(seed ^ 0x7c0ff5e7u) ^ mix(static_cast<std::uint64_t>(m));
+  for (std::size_t j = 0; out.size() < m; ++j) {
+    auto u = [&](unsigned k) { return uniform(base, j, k); };
+    const V3 c{s + (1.0 - 2.0 * s) * u(0), s + (1.0 - 2.0 * s) * u(1), s + (1.0 - 2.0 * s) * u(2)};
+    glm::vec3 p[3];
+    for (int k = 0; k < 3; ++k) {
+      const V3 d = unit_vector(u(3 + 2 * k), u(4 + 2 * k));
+      p[k] = glm::vec3(static_cast<float>(c.x + s * d.x), static_cast<float>(c.y + s * d.y),
+                       static_cast<float>(c.z + s * d.z));
+    }
+    const Triangle t{p[0], p[1], p[2]};
+    if (!is_degenerate(t)) out.push_back(t);
+  }
+  return out;
+}
+
+std::vector<Triangle> triangle_row(std::size_t m) {
+  std::vector<Triangle> out(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const float x = 0.5f + 2.0f * static_cast<float>(j);
+    const float dy = j % 2 == 1 ? 2.0f : 0.0f;
+    out[j] = Triangle{{x, 0.0f + dy, 0.0f}, {x, 1.0f + dy, 0.0f}, {x, 0.5f + dy, 1.0f}};
+  }
+  return out;
 }
 
 BoxArray box_row(std::size_t m) {

@@ -1,7 +1,8 @@
 // isect_perf_bench — run_bench from the command line, for use until (and beside) `isect bench`.
 //
-//   isect_perf_bench [--variant NAME]... [--isa NAME]... [--batch N]... [--query closest|any|count]...
-//                    [--min-time S] [--repetitions R] [--seed N] [--no-embree] [--json FILE]
+//   isect_perf_bench [--variant NAME]... [--isa NAME]... [--batch N]...
+//                    [--query closest|closest-all|any|count]... [--min-time S] [--repetitions R]
+//                    [--seed N] [--no-embree] [--embree-path direct|oracle] [--json FILE]
 // Prints the table to stdout; --json writes the JSON document (docs/performance.md) to FILE.
 // Bad arguments: one line on stderr naming the argument, exit status 2, nothing written.
 #include <cstdio>
@@ -54,10 +55,9 @@ int main(int argc, char** argv) {
       if (!queries_given) o.queries.clear();
       queries_given = true;
       const std::string v = value();
-      if (v == "closest") o.queries.push_back(Query::kClosest);
-      else if (v == "any") o.queries.push_back(Query::kAny);
-      else if (v == "count") o.queries.push_back(Query::kCount);
-      else usage_error("--query: '" + v + "' is not closest, any or count");
+      const auto q = perf::parse_bench_query(v);
+      if (!q) usage_error("--query: '" + v + "' is not closest, closest-all, any or count");
+      o.queries.push_back(*q);
     } else if (a == "--min-time") {
       const std::string v = value();
       char* end = nullptr;
@@ -66,6 +66,12 @@ int main(int argc, char** argv) {
     } else if (a == "--repetitions") o.repetitions = static_cast<int>(parse_count(a, value()));
     else if (a == "--seed") o.seed = parse_count(a, value());
     else if (a == "--no-embree") o.embree = false;
+    else if (a == "--embree-path") {
+      const std::string v = value();
+      if (v == "direct") o.embree_path = perf::EmbreePath::kDirect;
+      else if (v == "oracle") o.embree_path = perf::EmbreePath::kOracle;
+      else usage_error("--embree-path: '" + v + "' is not direct or oracle");
+    }
     else if (a == "--json") json_path = value();
     else usage_error("unknown argument '" + a + "'");
   }

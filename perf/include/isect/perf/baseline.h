@@ -3,18 +3,26 @@
 // Everything declared here is defined in src/native.cpp, the one translation unit built with
 // `-O3 -march=native -ffp-contract=off`: plain C++ loops over structure-of-arrays data with no
 // intrinsics, left to the compiler's auto-vectorizer. They are baselines for speed, not
-// references for correctness: the slab test here is the textbook one (Kay & Kajiya 1986, with the
-// reciprocal direction computed once per ray) and makes no promise on rays that touch a box's
-// boundary or have zero direction components lying in a slab plane (0 · ∞ = NaN).
+// references for correctness:
+//   * box family: the textbook slab test (Kay & Kajiya 1986, with the reciprocal direction computed
+//     once per ray); no promise on rays that touch a box's boundary or have zero direction
+//     components lying in a slab plane (0 · ∞ = NaN);
+//   * triangle family: the textbook Möller–Trumbore test (Möller & Trumbore, JGT 2(1), 1997) with
+//     its one division per ray and triangle: inv = 1/det, u = (s·p)·inv, v = (dir·q)·inv,
+//     t = (e2·q)·inv, hit when det ≠ 0, u ≥ 0, v ≥ 0, u + v ≤ 1 and tnear ≤ t ≤ tfar (no epsilon:
+//     the paper's ε only moves the parallel-ray cut-off). Edges are whatever the rounding makes of
+//     them; no NaN/inf care beyond det ≠ 0. Quads are the same test on both halves (Embree's split,
+//     primitives.h), the closer half kept.
 //
-// Output convention of both loops: status 1 (hit) or 0 (miss) per ray or per box, and t = the
-// entry distance max(tnear, slab entries) on a hit, +∞ on a miss. Padding lanes of a RayBatch are
-// invalid rays (tnear > tfar) and come out as misses.
+// Output convention of the many-rays loops: status 1 (hit) or 0 (miss) per ray or per primitive,
+// and t = the entry distance max(tnear, slab entries) or the triangle's t on a hit, +∞ on a miss.
+// Padding lanes of a RayBatch are invalid rays (tnear > tfar, zero direction) and come out as misses.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "isect/aligned.h"
 #include "isect/primitives.h"
@@ -67,6 +75,52 @@ NearestBox plain_slab_boxes(const Ray& ray, const BoxArray& boxes);
 /// t[m] for every padded slot (the entry t on a hit, 0 on a miss) and bit m of hit_words[m / 32]
 /// set for each box hit; hit_words holds (padded_size() + 31) / 32 words.
 void plain_slab_block(const Ray& ray, const BoxArray& boxes, float* t, std::uint32_t* hit_words);
+
+/// Where plain_moller_rays writes: status always (1/0 per padded lane); the others when non-null.
+/// t is the hit distance (+∞ on a miss); u, v the barycentrics of v1 and v2 and ng[a] the normal
+/// e1 × e2 on a hit, 0 on a miss.
+struct PlainTriangleOut {
+  std::int32_t* status = nullptr;
+  float* t = nullptr;
+  float* u = nullptr;  ///< with v and ng: all three or none (the "all fields" loop)
+  float* v = nullptr;
+  float* ng[3] = {nullptr, nullptr, nullptr};
+};
+
+/// Many rays × one triangle: the textbook Möller–Trumbore loop over every padded lane.
+/// Three compiled loops: status only (out.t == nullptr), t and status, and every field (out.u set).
+void plain_moller_rays(const RayBatch& rays, const Triangle& tri, const PlainTriangleOut& out);
+
+/// Many rays × one quad: plain_moller_rays' test on both halves (v0, v1, v3) and (v2, v3, v1), the
+/// closer kept (ties: half 0); u, v are the half's own barycentrics and ng its normal (this loop
+/// does not map them to quad (u, v): it is a bar for speed, not an implementation of quad.h).
+void plain_moller_quad_rays(const RayBatch& rays, const Quad& quad, const PlainTriangleOut& out);
+
+/// Triangles in structure-of-arrays form, v[vertex][axis][m], padded to a multiple of kMaxWidth with
+/// all-zero triangles (det = 0: every ray misses them).
+struct TriangleArray {
+  std::size_t count = 0;
+  AlignedVector<float> v[3][3];
+
+  TriangleArray() = default;
+  explicit TriangleArray(const std::vector<Triangle>& tris) {
+    count = tris.size();
+    for (auto& vertex : v)
+      for (auto& axis : vertex) axis.assign(padded_count(count), 0.0f);
+    for (std::size_t i = 0; i < count; ++i)
+      for (int a = 0; a < 3; ++a) {
+        v[0][a][i] = tris[i].v0[a];
+        v[1][a][i] = tris[i].v1[a];
+        v[2][a][i] = tris[i].v2[a];
+      }
+  }
+  std::size_t padded_size() const { return v[0][0].size(); }
+};
+
+/// One ray × M triangles with the output of the registry's triangle block kernels (dispatch.h
+/// TriangleBlockFn): t[m] for every padded slot (t on a hit, 0 on a miss) and bit m of
+/// hit_words[m / 32] set for each triangle hit; hit_words holds (padded_size() + 31) / 32 words.
+void plain_moller_block(const Ray& ray, const TriangleArray& tris, float* t, std::uint32_t* hit_words);
 
 /// Streaming-bandwidth probe: reads the 8 SoA arrays of the batch and writes one float and one
 /// int per lane, kBytesPerRay per lane in all, doing a trivial sum so that no load is elided.

@@ -1,16 +1,20 @@
 // isect/perf/bench.h — `isect bench`: kernels through the variant registry, timed beside the plain
-// loop and Embree on the same rays, with the bandwidth probe for DRAM-sized batches.
+// loop of their family and Embree on the same rays, with the bandwidth probe for DRAM-sized batches.
 //
 // Usage:
 //   isect::perf::BenchOptions opt;            // all box variants, supported ISAs, 2048 and 16M rays
-//   opt.variants = {"box.slab"};
+//   opt.variants = {"box.slab", "triangle.moller"};
+//   opt.queries = {isect::perf::BenchQuery::kClosest, isect::perf::BenchQuery::kAny};
 //   isect::perf::BenchResult r = isect::perf::run_bench(opt);
 //   std::cout << isect::perf::format_table(r) << isect::perf::to_json(r).dump(2);
 //
 // Method (docs/performance.md): every rate is a median over repetitions (perf::measure); the
-// kernel and the plain loop are timed side by side (perf::measure_paired) and their ratio is the
-// median of the per-repetition ratios; on DRAM batches the kernel is also paired with the bandwidth
-// probe (the bandwidth fraction is that median ratio); Embree is timed once per batch in the same run. Rays/s counts the rays of the batch (not the padding lanes).
+// kernel and the plain loop of its family are timed side by side (perf::measure_paired) and their
+// ratio is the median of the per-repetition ratios; on DRAM batches the kernel is also paired with
+// the bandwidth probe (the bandwidth fraction is that median ratio); Embree is timed once per
+// (batch, workload, Embree query) in the same run. Rays/s counts the rays of the batch (not the
+// padding lanes). Each primitive type is timed on its own workload (perf/workload.h: about half
+// the rays hit its one primitive).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -19,10 +23,12 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "isect/dispatch.h"
 #include "isect/hit.h"
+#include "isect/perf/embree_column.h"
 #include "isect/perf/timer.h"
 
 namespace isect::perf {
@@ -31,15 +37,41 @@ namespace isect::perf {
 /// last-level cache of any machine we run on, so they get a bandwidth fraction.
 inline constexpr double kDramBatchBytes = 128.0 * 1024 * 1024;
 
+/// What a row times: the query mode and the hit fields asked for.
+enum class BenchQuery {
+  kClosest,     ///< closest hit with BenchOptions::closest_fields (default t and id)
+  kClosestAll,  ///< closest hit with every field: t, id, normal, uv
+  kAny,         ///< occlusion: the hit flag only
+  kCount,       ///< number of hits
+};
+inline constexpr BenchQuery kAllBenchQueries[] = {BenchQuery::kClosest, BenchQuery::kClosestAll, BenchQuery::kAny,
+                                                  BenchQuery::kCount};
+/// "closest", "closest-all", "any", "count".
+std::string_view bench_query_name(BenchQuery q);
+/// Parses a name of bench_query_name(); nullopt for anything else.
+std::optional<BenchQuery> parse_bench_query(std::string_view name);
+/// The registry request a query makes (closest_fields for kClosest).
+TraceRequest bench_request(BenchQuery q, Fields closest_fields);
+
+/// The plain compiler-vectorized loop a variant is compared with (perf/baseline.h).
+enum class Baseline { kSlab, kMoller, kMollerQuad };
+/// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays".
+std::string_view baseline_name(Baseline b);
+/// kSlab for the box family's types, kMoller for triangles, kMollerQuad for quads.
+Baseline baseline_for(PrimitiveType type);
+
 struct BenchOptions {
   std::vector<std::string> variants;  ///< names; empty = every variant of the "box" family
   std::vector<Isa> isas;              ///< empty = every supported ISA; an unsupported one is skipped
   std::vector<std::size_t> batches = {2048, std::size_t{1} << 24};  ///< rays per batch
-  std::vector<Query> queries = {Query::kClosest};  ///< closest (t), any, count; kAll is refused
+  std::vector<BenchQuery> queries = {BenchQuery::kClosest};
+  Fields closest_fields = kFieldT | kFieldId;  ///< fields of BenchQuery::kClosest (not empty)
   double min_time = 0.1;   ///< seconds per repetition
   int repetitions = 7;     ///< repetitions per measurement (median, p10, p90)
   std::uint64_t seed = 1;  ///< workload seed (perf/workload.h)
-  bool embree = true;      ///< time Embree rtcIntersect16 where the build has it
+  bool embree = true;      ///< time Embree rtcIntersect16 / rtcOccluded16 where the build has it
+  /// How triangles and quads reach Embree (embree_column.h); the box family always uses the oracle.
+  EmbreePath embree_path = EmbreePath::kDirect;
 };
 
 /// One (variant, ISA, batch, query) measurement. Rates are rays/s.
@@ -48,15 +80,22 @@ struct BenchRow {
   std::string primitive;
   Isa isa = Isa::kScalar;
   std::size_t rays = 0;
-  Query query = Query::kClosest;
+  BenchQuery query = BenchQuery::kClosest;
+  Fields fields = 0;                    ///< the hit fields the kernel was asked for
+  Baseline baseline = Baseline::kSlab;  ///< the plain loop of the variant's family
   bool dram = false;
   Rate kernel;                          ///< via find_variant(variant)->trace[isa]
-  Rate plain;                           ///< perf::plain_slab_rays, timed paired with the kernel
+  Rate plain;                           ///< the baseline loop, timed paired with the kernel
   Rate ratio_plain;                     ///< kernel / plain, per-repetition ratios
-  std::optional<Rate> embree;           ///< rtcIntersect16 on the one-primitive scene
+  std::optional<Rate> embree;           ///< Embree on the one-primitive scene of the variant's type
   std::optional<double> ratio_embree;   ///< kernel median / Embree median
+  std::string embree_call;              ///< "rtcIntersect16" or "rtcOccluded16" (empty without Embree)
+  std::string embree_path;              ///< "oracle" or "direct" (empty without Embree)
   std::optional<double> bandwidth_fraction;  ///< DRAM batches: kernel / probe rays/s, paired, median ratio
   std::optional<Rate> probe_gb_per_s;         ///< DRAM batches: the probe as timed beside this kernel
+  /// kAny rows, when kClosestAll is timed too: this kernel's occlusion rays/s over its closest
+  /// rays/s with every field, the two paired directly (per-repetition ratios).
+  std::optional<Rate> ratio_closest_all;
   double hit_fraction = 0.0;            ///< share of rays the kernel reported as hits (sanity)
 };
 
@@ -81,7 +120,7 @@ struct BenchResult {
 };
 
 /// Runs the benchmark. Throws std::invalid_argument (one line, naming the option) for an unknown
-/// variant, a variant outside the box family, an empty batch, Query::kAll, or bad timing options.
+/// variant, an empty batch, empty closest_fields, or bad timing options.
 BenchResult run_bench(const BenchOptions& options);
 
 /// JSON document (docs/performance.md lists the keys): schema, options, bandwidth, rows, skipped,
@@ -90,5 +129,8 @@ nlohmann::json to_json(const BenchResult& result);
 
 /// Human-readable table, one line per row, rates in Mrays/s.
 std::string format_table(const BenchResult& result);
+
+/// "t,id,normal,uv" style list of a field set.
+std::string fields_name(Fields f);
 
 }  // namespace isect::perf
