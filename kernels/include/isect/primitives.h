@@ -68,6 +68,16 @@ struct Mesh {
   std::vector<std::array<std::int32_t, 3>> faces;
 };
 
+/// Sphere { p : |p − center| = radius }: a surface, not a solid, so a ray starting inside hits it
+/// on the way out. A ray meets it at the roots t0 ≤ t1 of |o + t·d − center|² = radius²; a tangent
+/// ray (double root, t0 = t1) hits. The normal is the unit outward normal (p − center) / radius,
+/// whichever side the ray comes from. Degenerate (missed by every ray) when a value is non-finite
+/// or radius ≤ 0 (a point sphere has no surface area to hit).
+struct Sphere {
+  glm::vec3 center{0.0f};
+  float radius = 1.0f;
+};
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -117,6 +127,7 @@ inline bool is_collinear(const Triangle& t) {
 inline bool is_degenerate(const Triangle& t) {
   return !all_finite(t.v0) || !all_finite(t.v1) || !all_finite(t.v2) || is_collinear(t);
 }
+inline bool is_degenerate(const Sphere& s) { return !all_finite(s.center) || !std::isfinite(s.radius) || !(s.radius > 0.0f); }
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||
          (is_collinear(quad_half(q, 0)) && is_collinear(quad_half(q, 1)));
