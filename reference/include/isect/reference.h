@@ -1,5 +1,5 @@
-// isect/reference.h — exact ground truth for the box family (Box, Obb, Grid) and for triangles and
-// quads, from float inputs.
+// isect/reference.h — exact ground truth for the box family (Box, Obb, Grid), for triangles and
+// quads and for spheres, from float inputs.
 //
 // Every input float is taken as the exact rational it denotes; decisions (hit or miss, which slab
 // is entered, which grid cell comes next) are made on exact rationals (GMP) and only the reported
@@ -87,6 +87,36 @@ ExactTriHit triangle(const Ray& ray, const Triangle& tri);
 /// (u, v) over the quad: half 0 reports its (u, v), half 1 reports (1 − u', 1 − v') of its own
 /// barycentrics, computed exactly and rounded once.
 ExactTriHit quad(const Ray& ray, const Quad& q);
+
+/// The exact answer for one ray against one sphere (primitives.h: a surface; roots t0 ≤ t1 of
+/// |o + t·d − c|² = r²). With f = o − c, a = d·d, b' = f·d, c' = f·f − r², the discriminant
+/// Δ' = b'² − a·c' = a·(r² − h²) (h the distance from the centre to the ray's line) is an exact
+/// rational and so are the comparisons of the roots (−b' ± √Δ')/a with tnear and tfar (decided by
+/// squaring, with the signs taken care of). t0, t1 and the normals are correctly rounded: exactly
+/// through rationals when Δ' is a square, else from MPFR at 256 bits or more (docs/quadric.md,
+/// "Accuracy"). A zero (or all-subnormal) direction has no quadratic and misses, as does
+/// is_degenerate(sphere). On kInvalid every field keeps its default; on kMiss `real_roots` and,
+/// when it is true, t0, t1, n0, n1 and `tangent` still describe the line's roots.
+struct ExactSphereHit {
+  HitStatus status = kMiss;
+  bool real_roots = false;  ///< Δ' ≥ 0: the ray's line meets the sphere
+  bool tangent = false;     ///< Δ' = 0 exactly: one double root, t0 == t1, reported once (sub 0)
+  int count = 0;            ///< roots in [tnear, tfar]: 0, 1 or 2 (a tangent root counts once)
+  bool in0 = false;         ///< t0 ∈ [tnear, tfar], decided exactly
+  bool in1 = false;         ///< t1 ∈ [tnear, tfar] (false for a tangent ray: its one root is t0)
+  float t0 = 0.0f;          ///< RN of the entering root (−b' − √Δ')/a
+  float t1 = 0.0f;          ///< RN of the exiting root (−b' + √Δ')/a
+  glm::vec3 n0{0.0f};       ///< RN of each component of the unit outward normal (f + t0·d)/r at the exact t0
+  glm::vec3 n1{0.0f};       ///< … at the exact t1
+  int sub = -1;             ///< the reported (closest) root: 0 = t0, 1 = t1; −1 on a miss
+  float t = 0.0f;           ///< the reported root: t0 if in0, else t1 if in1
+  glm::vec3 ng{0.0f};       ///< the normal at the reported root (n0 or n1)
+  double gap = 0.0;         ///< RN (double) of Δ'/(a·r²) = 1 − h²/r²: 0 tangent, < 0 miss, 1 through the centre; 0 when undefined
+};
+
+/// Exact hit of the closed segment with the sphere surface; the reported root is the smallest in
+/// [tnear, tfar] (a ray starting inside reports the exiting root, sub 1).
+ExactSphereHit sphere(const Ray& ray, const Sphere& s);
 
 /// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
 /// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.
