@@ -128,12 +128,13 @@ bool scene_has(const Scene& scene, PrimitiveType t) {
     case PrimitiveType::kGrid: return !scene.grids.empty();
     case PrimitiveType::kTriangle: return !scene.triangles.empty();
     case PrimitiveType::kQuad: return !scene.quads.empty();
+    case PrimitiveType::kSphere: return !scene.spheres.empty();
   }
   return false;
 }
 
 constexpr PrimitiveType kPrimitiveTypes[] = {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid,
-                                             PrimitiveType::kTriangle, PrimitiveType::kQuad};
+                                             PrimitiveType::kTriangle, PrimitiveType::kQuad, PrimitiveType::kSphere};
 
 // Looked up by scanning rather than default_variant(), which has no way to say "none".
 const Variant* registered_default(PrimitiveType t) {

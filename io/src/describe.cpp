@@ -33,4 +33,6 @@ std::string describe(const Quad& q) {
   return "quad v0=" + vec(q.v0) + " v1=" + vec(q.v1) + " v2=" + vec(q.v2) + " v3=" + vec(q.v3);
 }
 
+std::string describe(const Sphere& s) { return "sphere center=" + vec(s.center) + " radius=" + hex(s.radius); }
+
 }  // namespace isect::io

@@ -279,6 +279,13 @@ void parse_quad(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(Quad{p[0], p[1], p[2], p[3]});
 }
 
+void parse_sphere(const Json& obj, const Reader& r, Scene& scene) {
+  Sphere sp;
+  sp.center = r.vec3(obj, "center");
+  sp.radius = r.to_float(r.member(obj, "radius"), r.field_path("radius"));
+  scene.add(sp);
+}
+
 // An affine map p ↦ A·p + t with A and t as read (floats), applied in double.
 struct Affine {
   double a[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -404,6 +411,7 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"grid", {"lo", "hi", "cells"}, parse_grid},
       {"triangle", {"v"}, parse_triangle},
       {"quad", {"v"}, parse_quad},
+      {"sphere", {"center", "radius"}, parse_sphere},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -549,6 +557,18 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
       append_vec3(s, *p, format);
     }
     s += "]}";
+  }
+  for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
+    std::string& s = slot(scene.spheres.ids[i]);
+    const Sphere& sp = scene.spheres.items[i];
+    s = "{\"type\": \"sphere\", \"center\": ";
+    append_vec3(s, sp.center, format);
+    s += ", \"radius\": ";
+    if (format == FloatFormat::kHex) s += '"';
+    append_float(s, sp.radius, format);
+    if (format == FloatFormat::kHex) s += '"';
+    else if (sp.radius == 0.0f && std::signbit(sp.radius)) s += ".0";
+    s += "}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
   std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;

@@ -88,6 +88,7 @@ std::vector<const Variant*> resolve_variants(const BenchOptions& o) {
   for (const std::string& name : o.variants) {
     const Variant* v = find_variant(name);
     if (v == nullptr) bad_option("variants", "unknown variant '" + name + "'");
+    if (v->primitive == PrimitiveType::kSphere) bad_option("variants", "'" + name + "': spheres are not supported by the benchmark yet");
     out.push_back(v);
   }
   return out;

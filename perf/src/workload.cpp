@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace isect::perf {
 
@@ -43,6 +44,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kGrid: return PrimitiveType::kBox;
     case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
+    case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
   }
   return PrimitiveType::kBox;
 }
@@ -115,6 +117,7 @@ Scene unit_scene(PrimitiveType type) {
       break;
     case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
+    case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
   }
   return s;
 }

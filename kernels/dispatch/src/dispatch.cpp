@@ -10,6 +10,7 @@
 #include <string>
 
 #include "jobs.h"
+#include "quadric_jobs.h"
 
 namespace isect {
 
@@ -107,6 +108,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kGrid: return "grid";
     case PrimitiveType::kTriangle: return "triangle";
     case PrimitiveType::kQuad: return "quad";
+    case PrimitiveType::kSphere: return "sphere";
   }
   return "?";
 }
@@ -131,6 +133,15 @@ const detail::TriangleKernelTable& triangle_table(int isa) {
     case 1: return detail::triangle_kernel_table<1>();
     case 2: return detail::triangle_kernel_table<2>();
     default: return detail::triangle_kernel_table<3>();
+  }
+}
+
+const detail::QuadricKernelTable& quadric_table(int isa) {
+  switch (isa) {
+    case 0: return detail::quadric_kernel_table<0>();
+    case 1: return detail::quadric_kernel_table<1>();
+    case 2: return detail::quadric_kernel_table<2>();
+    default: return detail::quadric_kernel_table<3>();
   }
 }
 
@@ -353,6 +364,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.quads, triangle_table(IsaIdx).quad[k], rays, req, out, k == detail::kTriBaldwinWeber);
       break;
     }
+    case 15: case 16: case 17: {
+      constexpr int k = Which >= 15 && Which <= 17 ? Which - 15 : 0;  // detail::SphereVariant
+      run_variant(s.spheres, quadric_table(IsaIdx).sphere[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -428,6 +444,22 @@ const std::vector<Variant>& registry() {
       {"quad.moller_double", "triangle", PrimitiveType::kQuad, false,
        Contract{false, false, -1.0, true, "triangle.moller_double on both halves; t rounded once"},
        entries<14>()},
+      // Spheres (quadric/sphere.h); entries 15 + detail::SphereVariant.
+      {"sphere.naive", "quadric", PrimitiveType::kSphere, false,
+       Contract{false, false, -1.0, true,
+                "textbook b^2-4ac and (-b +- sqrt)/2a in float; no boundary or ulp promise, degrades with origin "
+                "distance (cancellation)"},
+       entries<15>()},
+      {"sphere.stable", "quadric", PrimitiveType::kSphere, true,
+       Contract{false, false, -1.0, true,
+                "Haines-Guenther-Akenine-Moller 2019 (RTG ch. 7): discriminant from the perpendicular distance, roots "
+                "c/q and q/a, float; no ulp bound (c = f.f - r^2 rounds relative to |f|^2), no boundary promise"},
+       entries<16>()},
+      {"sphere.double", "quadric", PrimitiveType::kSphere, false,
+       Contract{false, false, -1.0, true,
+                "the stable formulation in double on float inputs, segment test in double, t rounded once; no "
+                "general ulp bound (near-tangent roots), no boundary promise"},
+       entries<17>()},
   };
   return v;
 }
@@ -486,7 +518,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kObb, !scene.obbs.empty()},
                                                     {PrimitiveType::kGrid, !scene.grids.empty()},
                                                     {PrimitiveType::kTriangle, !scene.triangles.empty()},
-                                                    {PrimitiveType::kQuad, !scene.quads.empty()}};
+                                                    {PrimitiveType::kQuad, !scene.quads.empty()},
+                                                    {PrimitiveType::kSphere, !scene.spheres.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

@@ -31,6 +31,7 @@ struct Scene {
   PrimitiveArray<Grid> grids;
   PrimitiveArray<Triangle> triangles;  ///< standalone triangles and the faces of meshes
   PrimitiveArray<Quad> quads;
+  PrimitiveArray<Sphere> spheres;
   std::int32_t next_id = 0;
 
   std::int32_t add(const Box& b) { boxes.push(b, next_id); return next_id++; }
@@ -38,6 +39,7 @@ struct Scene {
   std::int32_t add(const Grid& g) { grids.push(g, next_id); return next_id++; }
   std::int32_t add(const Triangle& t) { triangles.push(t, next_id); return next_id++; }
   std::int32_t add(const Quad& q) { quads.push(q, next_id); return next_id++; }
+  std::int32_t add(const Sphere& s) { spheres.push(s, next_id); return next_id++; }
   /// A mesh is one primitive: face f becomes a Triangle with the mesh's id and sub-index f.
   /// Face indices must be in range (loaders check them); out-of-range faces throw std::out_of_range.
   std::int32_t add(const Mesh& m) {

@@ -21,5 +21,7 @@ std::string describe(const Grid& g);
 std::string describe(const Triangle& t);
 /// "quad v0=(…) v1=(…) v2=(…) v3=(…)"
 std::string describe(const Quad& q);
+/// "sphere center=(…) radius=…"
+std::string describe(const Sphere& s);
 
 }  // namespace isect::io

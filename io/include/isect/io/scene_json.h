@@ -6,6 +6,7 @@
 //     {"type": "grid", "lo": [x, y, z], "hi": [x, y, z], "cells": [nx, ny, nz]},
 //     {"type": "triangle", "v": [[x, y, z], [x, y, z], [x, y, z]]},
 //     {"type": "quad", "v": [[x, y, z], [x, y, z], [x, y, z], [x, y, z]]},
+//     {"type": "sphere", "center": [x, y, z], "radius": r},
 //     {"type": "mesh", "file": "bunny.off", "transform": {"scale": 2, "translate": [x, y, z]}},
 //     {"type": "mesh", "vertices": [[x, y, z], …], "faces": [[i, j, k], …], "transform": [[…] × 4]}]}
 //
@@ -17,7 +18,7 @@
 // axes (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 are errors.
 // Primitives that are well-formed but degenerate (a box with lo > hi, an OBB with a negative
 // half-extent, a grid with lo ≥ hi) are accepted: every ray misses them (primitives.h); so are
-// collinear triangles and quads, and mesh faces with repeated vertices.
+// collinear triangles and quads, mesh faces with repeated vertices, and spheres of radius ≤ 0.
 //
 // Triangles and quads follow primitives.h (v0, v1, v2[, v3]). A mesh is one primitive whose faces
 // are its sub-indices: either `file`, an OFF, OBJ or PLY file (mesh_io.h; chosen by extension)

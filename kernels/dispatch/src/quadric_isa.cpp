@@ -1,0 +1,180 @@
+// The quadric family (sphere.naive, sphere.stable, sphere.double) at one ISA. Compiled once per
+// ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
+#include <cstring>
+#include <new>
+#include <type_traits>
+
+#include "isect/quadric.h"
+#include "quadric_jobs.h"
+
+#ifndef ISECT_TARGET_ISA
+#error "ISECT_TARGET_ISA must be defined by the build"
+#endif
+
+namespace isect::detail {
+namespace {
+
+constexpr int kK = ISECT_TARGET_ISA == 0 ? 1 : ISECT_TARGET_ISA == 1 ? 4 : ISECT_TARGET_ISA == 2 ? 8 : 16;
+static_assert(kWidthAvailable<kK>, "this unit is not compiled with the flags its ISA needs");
+
+using F = vfloat<kK>;
+using I = vint<kK>;
+using B = vbool<kK>;
+
+/// Buffers all-hits records and hands them to the sink in blocks.
+class RecordBuffer {
+ public:
+  explicit RecordBuffer(const HitSink& s) : sink_(s) {}
+  ~RecordBuffer() { flush(); }
+  void push(const HitRecord& r) {
+    std::memcpy(storage_ + n_ * sizeof(HitRecord), &r, sizeof(HitRecord));
+    if (++n_ == kCap) flush();
+  }
+  void flush() {
+    if (n_ != 0) sink_.emit(sink_.ctx, reinterpret_cast<const HitRecord*>(storage_), n_);
+    n_ = 0;
+  }
+
+ private:
+  static constexpr std::size_t kCap = 512;
+  static_assert(std::is_trivially_copyable_v<HitRecord>);
+  HitSink sink_;
+  alignas(HitRecord) unsigned char storage_[kCap * sizeof(HitRecord)];
+  std::size_t n_ = 0;
+};
+
+ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
+  if (p) store<kK>(p + i, v);
+}
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
+  if (p) store<kK>(p + i, v);
+}
+
+/// One record per lane of `mask`, root `sub` of sphere m.
+ISECT_INLINE void emit(RecordBuffer& records, B mask, std::size_t first, std::int32_t id, std::int32_t sub, F t,
+                       const SphereFinal<kK>& fin, Fields f) {
+  std::uint32_t bits = movemask(mask);
+  while (bits) {
+    const int lane = __builtin_ctz(bits);
+    bits &= bits - 1;
+    HitRecord rec;
+    rec.ray = static_cast<std::uint32_t>(first + lane);
+    rec.id = id;
+    rec.sub = sub;
+    rec.t = extract(t, lane);
+    rec.t_exit = rec.t;
+    if (f & kFieldNormal) rec.ng = glm::vec3(extract(fin.ng[0], lane), extract(fin.ng[1], lane), extract(fin.ng[2], lane));
+    if (f & kFieldUV) {
+      rec.u = extract(fin.u, lane);
+      rec.v = extract(fin.v, lane);
+    }
+    records.push(rec);
+  }
+}
+
+/// Many rays × M spheres for one query mode. Spheres are in id order, so keeping the first of
+/// equal t gives the tie rule of closest hits; within a sphere t0 < t1 (or one tangent root).
+template <class Policy, Query Q, bool kWantFields>
+void trace_spheres_mode(const Job<Sphere>& j) {
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> rk = load_rays<kK>(rays, i);
+    const typename Kernel::Ray p = Kernel::precompute(rk);
+    F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
+    I best_id(-1), best_sub(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < j.count; ++m) {
+      const SphereK<kK> s = broadcast_sphere<kK>(j.prims[m]);
+      const SphereTestResult<kK> h = sphere_test<Policy, kK>(p, s);
+      const B either = h.hit0 | h.hit1;
+      if constexpr (Q == Query::kClosest) {
+        const F t = select(h.hit0, h.t0, h.t1);
+        const B upd = either & (t < best_t);
+        if (none(upd)) continue;
+        best_t = select(upd, t, best_t);
+        best_id = select(upd, I(j.ids[m]), best_id);
+        best_sub = select(upd, select(h.hit0, I(0), I(1)), best_sub);
+        if constexpr (kWantFields) {
+          const SphereFinal<kK> fin = sphere_finalize<kK>(p.base, s, t, f);
+          if (f & (kFieldNormal | kFieldUV))
+            for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+          if (f & kFieldUV) {
+            u = select(upd, fin.u, u);
+            v = select(upd, fin.v, v);
+          }
+        }
+        hit = hit | upd;
+      } else if constexpr (Q == Query::kAny) {
+        hit = hit | either;
+        if (all(hit | !rk.valid)) break;
+      } else if constexpr (Q == Query::kCount) {
+        hit = hit | either;
+        count = select(h.hit0, count + I(1), count);
+        count = select(h.hit1, count + I(1), count);
+      } else {
+        if (none(either)) continue;
+        hit = hit | either;
+        SphereFinal<kK> fin0{}, fin1{};
+        if (any(h.hit0)) {
+          if constexpr (kWantFields) fin0 = sphere_finalize<kK>(p.base, s, h.t0, f);
+          emit(*records, h.hit0, i, j.ids[m], 0, h.t0, fin0, f);
+        }
+        if (any(h.hit1)) {
+          if constexpr (kWantFields) fin1 = sphere_finalize<kK>(p.base, s, h.t1, f);
+          emit(*records, h.hit1, i, j.ids[m], 1, h.t1, fin1, f);
+        }
+      }
+    }
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(hit, best_t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, best_id);
+      store_i(out.sub, i, best_sub);
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
+        store_f(out.u, i, u);
+        store_f(out.v, i, v);
+      }
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+template <class Policy>
+void trace_spheres(const Job<Sphere>& j) {
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_spheres_mode<Policy, Query::kClosest, true>(j)
+                    : trace_spheres_mode<Policy, Query::kClosest, false>(j);
+    case Query::kAny: return trace_spheres_mode<Policy, Query::kAny, false>(j);
+    case Query::kCount: return trace_spheres_mode<Policy, Query::kCount, false>(j);
+    case Query::kAll:
+      return fields ? trace_spheres_mode<Policy, Query::kAll, true>(j) : trace_spheres_mode<Policy, Query::kAll, false>(j);
+  }
+}
+
+// In SphereVariant order (quadric_jobs.h).
+constexpr QuadricKernelTable kTable{
+    {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
+};
+
+}  // namespace
+
+template <>
+const QuadricKernelTable& quadric_kernel_table<ISECT_TARGET_ISA>() {
+  return kTable;
+}
+
+}  // namespace isect::detail

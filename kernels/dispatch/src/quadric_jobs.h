@@ -1,0 +1,27 @@
+// Internal interface between dispatch.cpp and the per-ISA units of the quadric family
+// (quadric_isa.cpp), on top of jobs.h: plain function pointers only.
+#pragma once
+
+#include "jobs.h"
+
+namespace isect::detail {
+
+/// The sphere variants, in the order of QuadricKernelTable::sphere.
+enum SphereVariant : int { kSphereNaive, kSphereStable, kSphereDouble, kSphereVariantCount };
+
+/// sphere.* variants, one table per ISA index (defined in quadric_isa.cpp).
+struct QuadricKernelTable {
+  void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
+};
+template <int IsaIndex>
+const QuadricKernelTable& quadric_kernel_table();
+template <>
+const QuadricKernelTable& quadric_kernel_table<0>();
+template <>
+const QuadricKernelTable& quadric_kernel_table<1>();
+template <>
+const QuadricKernelTable& quadric_kernel_table<2>();
+template <>
+const QuadricKernelTable& quadric_kernel_table<3>();
+
+}  // namespace isect::detail

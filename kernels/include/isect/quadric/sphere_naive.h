@@ -1,0 +1,60 @@
+// isect/quadric/sphere_naive.h — `sphere.naive`: the textbook quadratic formula in float
+// (SphereNaive).
+//
+// Algorithm. Substituting the ray o + t·d into |p − c|² = r² gives a·t² + b·t + c' = 0 with
+// f = o − c, a = d·d, b = 2·(f·d), c' = f·f − r²; the discriminant is Δ = b² − 4·a·c' and the
+// roots are t = (−b ∓ √Δ) / (2a) (any graphics text, e.g. Shirley & Marschner, "Fundamentals of
+// Computer Graphics", ch. 4.4). Kept as the baseline the stable variant is measured against.
+//
+// Conventions: quadric/sphere_common.h (t0 ≤ t1 are subs 0 and 1, tangent = one root, unit
+// outward normal by the shared formula, (u, v) longitude / polar angle about +z). Boundary: the
+// rounded roots are compared with the closed [tnear, tfar]; Δ exactly 0 is a tangent hit; rounding
+// can turn a near-tangent ray either way (no promise).
+// NaN/inf: invalid rays miss (RayK::valid). A lane misses when a < 2^-126 (a zero direction, or one
+// so short that d·d underflows) or when a, b, c' or Δ is not finite (|f|·|d| or |f|² beyond the float
+// range, about 1.8e19); a NaN root fails the segment test, so no NaN is reported.
+// Error: none promised. b² and 4ac cancel as the origin moves away (c' ≈ |f|² is rounded to
+// ulp(|f|²), which swamps r² once |f| ≫ r), and −b + √Δ cancels for the root nearer the origin;
+// tests/sphere_kernels_test.cpp measures the degradation against a double computation and
+// docs/quadric.md explains it. Identical bits at every width (plain IEEE operations, no FMA).
+#pragma once
+
+#include "isect/quadric/sphere_common.h"
+
+namespace isect {
+
+template <int K>
+struct SphereNaiveKernel {
+  using F = vfloat<K>;
+  using B = vbool<K>;
+  struct Ray {
+    SphereRayBase<K> base;
+  };
+
+  static ISECT_INLINE Ray precompute(const RayK<K>& r) { return Ray{sphere_ray_base<K>(r)}; }
+
+  static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
+    const SphereRayBase<K>& r = ray.base;
+    const F f[3] = {r.org[0] - s.c[0], r.org[1] - s.c[1], r.org[2] - s.c[2]};
+    const F a = r.dir[0] * r.dir[0] + r.dir[1] * r.dir[1] + r.dir[2] * r.dir[2];
+    const F b = F(2.0f) * (f[0] * r.dir[0] + f[1] * r.dir[1] + f[2] * r.dir[2]);
+    const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - s.r * s.r;
+    const F disc = b * b - F(4.0f) * a * c;
+    SphereRoots<K> q;
+    q.real = (a >= F(kMinNormal)) & is_finite(a) & is_finite(b) & is_finite(c) & is_finite(disc) & (disc >= F(0.0f));
+    const F root = sqrt(max(disc, F(0.0f)));
+    const F two_a = F(2.0f) * a;
+    q.t0 = (-b - root) / two_a;
+    q.t1 = (-b + root) / two_a;
+    q.tangent = disc == F(0.0f);
+    return q;
+  }
+};
+
+/// Policy: `sphere.naive`.
+struct SphereNaive {
+  template <int K>
+  using Kernel = SphereNaiveKernel<K>;
+};
+
+}  // namespace isect
