@@ -10,9 +10,10 @@
 
 namespace isect::embree {
 
-/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad).
-inline constexpr int kTypeCount = 5;
-static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4,
+/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere).
+inline constexpr int kTypeCount = 6;
+static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
+                  static_cast<int>(PrimitiveType::kSphere) == 5,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 struct GeomData {
@@ -25,7 +26,7 @@ struct GeomData {
 
 /// What a callback needs about one Embree primitive.
 struct PrimitiveRef {
-  const void* ptr = nullptr;  ///< Box, Obb, Triangle or Quad; for a cell, &cell
+  const void* ptr = nullptr;  ///< Box, Obb, Triangle, Quad or Sphere; for a cell, &cell
   Box cell;
   std::int32_t id = -1, sub = -1;
   bool skip = false;
@@ -52,6 +53,7 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kGrid: return callbacks.cell;
       case PrimitiveType::kTriangle: return callbacks.triangle;
       case PrimitiveType::kQuad: return callbacks.quad;
+      case PrimitiveType::kSphere: return nullptr;  // always Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT
     }
     return nullptr;
   }
@@ -60,8 +62,12 @@ struct EmbreeScene::Impl {
   unsigned add_native(const Device& device, RTCGeometryType type, std::size_t count, unsigned corners,
                       GeomData* data, const std::function<void(std::size_t, float*)>& fill);
   bool native(PrimitiveType type) const {
-    return (type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad) && fn(type) == nullptr;
+    return type == PrimitiveType::kSphere ||
+           ((type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad) && fn(type) == nullptr);
   }
+  /// Builds and attaches the native sphere geometry (one point + radius per sphere, NaN for those
+  /// left out) with the native filters.
+  unsigned add_spheres(const Device& device);
 
   isect::Scene scene;
   CallbackTable callbacks;

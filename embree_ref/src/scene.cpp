@@ -1,7 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
-// and quad geometry otherwise), the bounds Embree builds its BVH from, and the check for primitives
-// Embree would drop at commit.
+// and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT), the bounds
+// Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
@@ -111,6 +111,7 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kQuad:
       *args->bounds_o = im.skip[4][prim] ? kEmptyBounds : quad_bounds(im.scene.quads.items[prim]);
       return;
+    case PrimitiveType::kSphere: return;  // native geometry: Embree bounds the points itself
   }
 }
 
@@ -178,6 +179,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.id = scene.quads.ids[prim];
       p.sub = sub_of(scene.quads.subs, prim);
       p.skip = skip[4][prim] != 0;
+      break;
+    case PrimitiveType::kSphere:
+      // sub is the root (0 entering, 1 exiting), decided per hit by the native filter.
+      p.ptr = &scene.spheres.items[prim];
+      p.id = scene.spheres.ids[prim];
+      p.skip = skip[5][prim] != 0;
       break;
   }
   return p;
@@ -280,16 +287,33 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       quad_halves.push_back(QuadHalf{static_cast<std::uint32_t>(i), is_collinear(quad_half(q, 0)) ? 1 : 0});
     }
   }
+  // Spheres: Embree checks the point and the radius against its range; its bounds are centre ± radius.
+  skip[5].assign(scene.spheres.size(), 0);
+  for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
+    const Sphere& sp = scene.spheres.items[i];
+    if (is_degenerate(sp)) {
+      skip[5][i] = 1;
+    } else if (!representable(sp.center) || !representable(sp.radius) ||
+               !representable(glm::vec3(std::fabs(sp.center.x) + sp.radius, std::fabs(sp.center.y) + sp.radius,
+                                        std::fabs(sp.center.z) + sp.radius))) {
+      skip[5][i] = 1;
+      leave_out(PrimitiveType::kSphere, i, scene.spheres.ids[i], "centre ± radius exceeds Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
-                                         scene.quads.size()};
+                                         scene.quads.size(), scene.spheres.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};
     if (counts[t] == 0) continue;
+    if (type == PrimitiveType::kSphere) {
+      geom_ids[t] = add_spheres(device);
+      continue;
+    }
     if (native(type)) {
       const bool quads = type == PrimitiveType::kQuad;
       geom_ids[t] = add_native(device, quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE, counts[t],
@@ -353,6 +377,32 @@ unsigned EmbreeScene::Impl::add_native(const Device& device, RTCGeometryType typ
     for (unsigned k = 0; k < corners; ++k) ib[corners * i + k] = static_cast<unsigned>(corners * i + k);
   }
   rtcSetGeometryUserData(geom.get(), data);
+  rtcSetGeometryIntersectFilterFunction(geom.get(), native_filter_fn);
+  rtcSetGeometryOccludedFilterFunction(geom.get(), native_occluded_filter_fn);
+  geom.check("rtcSetGeometry*");
+  geom.commit();
+  const unsigned id = geom.attach(rtc);
+  geometries.push_back(std::move(geom));
+  return id;
+}
+
+unsigned EmbreeScene::Impl::add_spheres(const Device& device) {
+  const std::size_t count = scene.spheres.size();
+  if (count > std::numeric_limits<unsigned>::max())
+    throw std::length_error("embree oracle: " + std::to_string(count) + " spheres exceed Embree's 32-bit indices");
+  Geometry geom(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                         4 * sizeof(float), count));
+  geom.check("rtcSetNewGeometryBuffer(vertex)");
+  for (std::size_t i = 0; i < count; ++i) {
+    const Sphere& sp = scene.spheres.items[i];
+    const bool out = skip[5][i] != 0;
+    vb[4 * i + 0] = out ? kNaN : sp.center.x;
+    vb[4 * i + 1] = out ? kNaN : sp.center.y;
+    vb[4 * i + 2] = out ? kNaN : sp.center.z;
+    vb[4 * i + 3] = out ? kNaN : sp.radius;
+  }
+  rtcSetGeometryUserData(geom.get(), &geom_data[type_index(PrimitiveType::kSphere)]);
   rtcSetGeometryIntersectFilterFunction(geom.get(), native_filter_fn);
   rtcSetGeometryOccludedFilterFunction(geom.get(), native_occluded_filter_fn);
   geom.check("rtcSetGeometry*");

@@ -1,5 +1,5 @@
 // Tracing through Embree: the user-geometry callbacks (packets of any N, valid mask honoured), the
-// all-hits intersection filter, the filters of the native triangle and quad geometry, and the five
+// all-hits intersection filter, the filters of the native triangle, quad and sphere geometry, and the five
 // entry points (rtcIntersect1/4/8/16/1M, rtcOccluded…).
 //
 // A ray of the batch becomes one or two Embree rays ("jobs"): Embree segments start at 0, so a ray
@@ -266,9 +266,22 @@ NativeHit native_hit(const GeomData& gd, const RTCFilterFunctionNArguments* args
   return c;
 }
 
+/// Embree's sphere hits carry Ng = p − c (not normalized) and u = v = 0. The library reports the
+/// unit outward normal and the root as sub (0 entering, 1 exiting): Ng is normalized (in double,
+/// rounded once) and the root read from the side the ray crosses, Ng·dir > 0 exiting; a tangent
+/// hit (Ng·dir = 0) is root 0, as in the library.
+void sphere_root(NativeHit& c, const Ray& r) {
+  const double nx = c.h.ng.x, ny = c.h.ng.y, nz = c.h.ng.z;
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  const double side = nx * canonical_dir(r.dir.x) + ny * canonical_dir(r.dir.y) + nz * canonical_dir(r.dir.z);
+  c.sub = side > 0.0 ? 1 : 0;
+  if (len > 0.0 && std::isfinite(len))
+    c.h.ng = glm::vec3(static_cast<float>(nx / len), static_cast<float>(ny / len), static_cast<float>(nz / len));
+}
+
 }  // namespace
 
-// Embree calls this with every hit its own triangle or quad test found, the hit distance in the
+// Embree calls this with every hit its own triangle, quad or sphere test found, the hit distance in the
 // ray's tfar (rtcSetGeometryIntersectFilterFunction(3)). The Embree segment is widened and its
 // parameter is reversed for the backward part, so the closed segment of the original ray is applied
 // here. An accepted hit keeps the tfar written here (Embree restores tfar only for rejected ones).
@@ -288,7 +301,8 @@ void native_filter_fn(const RTCFilterFunctionNArguments* args) {
         args->valid[i] = 0;
         continue;
       }
-      const NativeHit c = native_hit(*gd, args, i, t);
+      NativeHit c = native_hit(*gd, args, i, t);
+      if (gd->type == PrimitiveType::kSphere) sphere_root(c, r);
       if (ctx->mode == Mode::kAll) {
         ctx->records->push_back(HitRecord{job.ray, c.id, c.sub, t, t, c.h.ng, c.h.u, c.h.v});
         args->valid[i] = 0;

@@ -21,6 +21,9 @@
 //     normals with a tolerance); with the default flags Embree's Möller test excludes t = tnear,
 //     which the widened segment repairs except at t = 0 (an origin on the surface is not a hit);
 //   * a quad with one collinear half is traced as its other half (a native triangle);
+//   * spheres are Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT (one point + radius each); Embree
+//     shows both roots to the filters, which apply the segment and report the root as sub (0
+//     entering, 1 exiting, from the sign of Ng·dir) and Ng normalized (Embree gives p − c);
 //   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds or vertices,
 //     unbounded OBBs, grids with too many cells) are left out and listed in
 //     EmbreeScene::unrepresentable(); degenerate ones (is_degenerate) are left out silently;
@@ -63,7 +66,8 @@ struct UserHit {
 };
 
 /// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
-/// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle or an isect::Quad.
+/// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle or an isect::Quad
+/// (spheres have no callback: they are always native).
 using PrimitiveFn = bool (*)(const Ray& ray, const void* primitive, UserHit& hit);
 
 /// The per-primitive-type tests the Embree callbacks run.
@@ -158,7 +162,7 @@ class EmbreeScene {
   /// (docs/embree.md); RTC_INVALID_GEOMETRY_ID when there is none or quads are user geometry.
   unsigned quad_half_geom_id() const;
   /// True when the primitive type is Embree's native geometry (triangles and quads without a
-  /// callback), false for user geometry.
+  /// callback, spheres always), false for user geometry.
   bool is_native(PrimitiveType type) const;
   const isect::Scene& scene() const;
   const CallbackTable& callbacks() const;
