@@ -17,6 +17,7 @@
 
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
+#include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
 
@@ -185,6 +186,7 @@ P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   else if constexpr (std::is_same_v<P, Obb>) return gen::obb_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Quad>) return gen::quad_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
@@ -193,6 +195,7 @@ Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   else if constexpr (std::is_same_v<P, Obb>) return gen::obb_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Quad>) return gen::quad_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
 }
 
@@ -210,6 +213,10 @@ Exact exact_hit(const Ray& r, const P& p) {
     if constexpr (std::is_same_v<P, Triangle>) h = ref::triangle(r, p);
     else h = ref::quad(r, p);
     return Exact{h.status, h.t, h.ng, h.u, h.v};
+  } else if constexpr (std::is_same_v<P, Sphere>) {
+    // The reference has no (u, v) for spheres: the campaign does not compare them (uv_ulp stays empty).
+    const ref::ExactSphereHit h = ref::sphere(r, p);
+    return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
   } else {
     ref::ExactHit h;
     if constexpr (std::is_same_v<P, Box>) h = ref::box(r, p);
@@ -260,7 +267,7 @@ class Campaign {
     for (Isa i : isas_)
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
     for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
-                            PrimitiveType::kQuad}) {
+                            PrimitiveType::kQuad, PrimitiveType::kSphere}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -296,6 +303,7 @@ class Campaign {
               case PrimitiveType::kGrid: run_block<Grid>(plan, d, b, cells); break;
               case PrimitiveType::kTriangle: run_block<Triangle>(plan, d, b, cells); break;
               case PrimitiveType::kQuad: run_block<Quad>(plan, d, b, cells); break;
+              case PrimitiveType::kSphere: run_block<Sphere>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -441,8 +449,9 @@ class Campaign {
               if (rt == 0.0f || std::fabs(rt) >= kUlpFloor) c.ulp.add(ref::ulp_diff(got.hits.t[i], rt));
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
-              c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
-                                    std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
+              if constexpr (!std::is_same_v<P, Sphere>)
+                c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
+                                      std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }
           }
           if (embree_block) {
