@@ -16,6 +16,8 @@
 #include <random>
 #include <string>
 
+#include "isect/raygen_sphere.h"
+
 namespace isect {
 namespace {
 
@@ -247,12 +249,14 @@ TEST(ReferenceSphere, ExtremeMagnitudes) {
 // ---------------------------------------------------------------------------------------------
 // Randomized: an independent evaluation.
 
-/// Roots of a·t² + 2b'·t + c = 0 from the textbook formula at 4096 bits, rounded to float: the
-/// cancellation in −b' + √Δ' costs at most a few hundred bits for float inputs.
+/// Roots of a·t² + 2b'·t + c = 0 from the textbook formula at 4096 bits, rounded to float, and the
+/// normals (f + t·d)/r from them: the cancellation in −b' + √Δ' and in f + t·d costs at most a few
+/// hundred bits for float inputs.
 struct Independent {
   int disc_sign = 0;
   float t0 = 0, t1 = 0;
   int cmp0_near = 0, cmp1_near = 0, cmp0_far = 0, cmp1_far = 0;  // sign(root − bound), 0 = undecided
+  glm::vec3 n0{0.0f}, n1{0.0f};  // (f + t·d)/r at each root, from the same 4096-bit roots
 };
 
 Independent independent(const Ray& r, const Sphere& s) {
@@ -268,8 +272,8 @@ Independent independent(const Ray& r, const Sphere& s) {
   const mpq_class disc = b * b - a * c;
   out.disc_sign = sgn(disc);
   if (out.disc_sign < 0) return out;
-  mpfr_t x, y, qa, qb, bound;
-  for (mpfr_ptr p : {x, y, qa, qb, bound}) mpfr_init2(p, 4096);
+  mpfr_t x, y, qa, qb, bound, comp;
+  for (mpfr_ptr p : {x, y, qa, qb, bound, comp}) mpfr_init2(p, 4096);
   mpfr_set_q(x, disc.get_mpq_t(), MPFR_RNDN);
   mpfr_sqrt(x, x, MPFR_RNDN);
   mpfr_set_q(qa, a.get_mpq_t(), MPFR_RNDN);
@@ -283,6 +287,16 @@ Independent independent(const Ray& r, const Sphere& s) {
     mpfr_sub(y, y, qb, MPFR_RNDN);
     mpfr_div(y, y, qa, MPFR_RNDN);
     *t[k] = mpfr_get_flt(y, MPFR_RNDN);
+    glm::vec3& n = k == 0 ? out.n0 : out.n1;
+    for (int a = 0; a < 3; ++a) {
+      mpfr_set_q(comp, d[a].get_mpq_t(), MPFR_RNDN);
+      mpfr_mul(comp, comp, y, MPFR_RNDN);
+      mpfr_set_q(bound, f[a].get_mpq_t(), MPFR_RNDN);
+      mpfr_add(comp, comp, bound, MPFR_RNDN);
+      mpfr_set_flt(bound, s.radius, MPFR_RNDN);
+      mpfr_div(comp, comp, bound, MPFR_RNDN);
+      n[a] = mpfr_get_flt(comp, MPFR_RNDN);
+    }
     for (int side = 0; side < 2; ++side) {
       mpfr_set_flt(bound, side == 0 ? r.tnear : r.tfar, MPFR_RNDN);
       mpfr_sub(bound, y, bound, MPFR_RNDN);
@@ -292,7 +306,7 @@ Independent independent(const Ray& r, const Sphere& s) {
       *(side == 0 ? cn[k] : cf[k]) = sign;
     }
   }
-  for (mpfr_ptr p : {x, y, qa, qb, bound}) mpfr_clear(p);
+  for (mpfr_ptr p : {x, y, qa, qb, bound, comp}) mpfr_clear(p);
   return out;
 }
 
@@ -374,6 +388,8 @@ TEST(ReferenceSphere, AgreesWithIndependentEvaluation) {
     ++real;
     ASSERT_EQ(h.t0, x.t0) << where;
     ASSERT_EQ(h.t1, x.t1) << where;
+    ASSERT_EQ(h.n0, x.n0) << where;
+    ASSERT_EQ(h.n1, x.n1) << where;
     if (x.cmp0_near != 0 && x.cmp0_far != 0 && x.cmp1_near != 0 && x.cmp1_far != 0) {
       ++decided;
       ASSERT_EQ(h.in0, x.cmp0_near > 0 && x.cmp0_far < 0) << where;
@@ -383,6 +399,41 @@ TEST(ReferenceSphere, AgreesWithIndependentEvaluation) {
   EXPECT_GT(tangents, 200);
   EXPECT_GT(decided, real / 2);
   std::printf("real roots %d, tangent %d, bound comparisons all decided %d\n", real, tangents, decided);
+}
+
+TEST(ReferenceSphere, AgreesWithIndependentEvaluationOnTheDistributions) {
+  // The campaign's own cases, sizes 2^-100 … 2^100 and far origins included.
+  const std::uint64_t seed = 9;
+  for (gen::Dist d : gen::kAllDists) {
+    for (std::uint64_t i = 0; i < 640; ++i) {
+      const Sphere s = gen::sphere_for(d, seed, i / gen::kRaysPerPrimitive);
+      const Ray r = gen::sphere_ray(d, seed, i, s);
+      const ExactSphereHit h = ref::sphere(r, s);
+      const std::string where = std::string(gen::dist_name(d)) + " seed " + std::to_string(seed) + " index " +
+                                std::to_string(i) + ": " + describe(r, s);
+      if (!is_valid(r)) {
+        ASSERT_EQ(h.status, kInvalid) << where;
+        continue;
+      }
+      bool zero = true;
+      for (int a = 0; a < 3; ++a) zero &= canonical_dir(r.dir[a]) == 0.0f;
+      if (is_degenerate(s) || zero) {
+        ASSERT_EQ(h.status, kMiss) << where;
+        continue;
+      }
+      const Independent x = independent(r, s);
+      ASSERT_EQ(h.real_roots, x.disc_sign >= 0) << where;
+      ASSERT_EQ(h.tangent, x.disc_sign == 0) << where;
+      if (!h.real_roots) continue;
+      ASSERT_EQ(h.t0, x.t0) << where;
+      ASSERT_EQ(h.t1, x.t1) << where;
+      ASSERT_EQ(h.n0, x.n0) << where;
+      ASSERT_EQ(h.n1, x.n1) << where;
+      if (x.cmp0_near != 0 && x.cmp0_far != 0) ASSERT_EQ(h.in0, x.cmp0_near > 0 && x.cmp0_far < 0) << where;
+      if (!h.tangent && x.cmp1_near != 0 && x.cmp1_far != 0)
+        ASSERT_EQ(h.in1, x.cmp1_near > 0 && x.cmp1_far < 0) << where;
+    }
+  }
 }
 
 TEST(ReferenceSphere, AgreesWithLongDoubleOnBenignRays) {
