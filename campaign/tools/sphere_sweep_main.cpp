@@ -66,6 +66,12 @@ int main(int argc, char** argv) {
       usage("unknown option " + a);
     }
   }
+  // Opened before the run, so a bad path fails before anything is printed.
+  std::ofstream json;
+  if (!json_path.empty()) {
+    json.open(json_path);
+    if (!json) usage(json_path + ": cannot open for writing");
+  }
   std::vector<campaign::SweepRow> rows;
   try {
     rows = campaign::sphere_sweep(opt);
@@ -80,9 +86,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(r.false_misses), static_cast<long long>(r.ulp.quantile(0.5)),
                 static_cast<long long>(r.ulp.quantile(0.99)), static_cast<long long>(r.ulp.max()));
   if (!json_path.empty()) {
-    std::ofstream f(json_path);
-    if (!f) usage(json_path + ": cannot open for writing");
-    f << campaign::sweep_to_json(rows, opt).dump(1) << "\n";
+    json << campaign::sweep_to_json(rows, opt).dump(1) << "\n";
+    if (!json.flush()) usage(json_path + ": write failed");
   }
   return 0;
 }
