@@ -302,7 +302,7 @@ Independent independent(const Ray& r, const Sphere& s) {
       mpfr_sub(bound, y, bound, MPFR_RNDN);
       // Decisive unless within 2^-3000 of the bound relative to the root (then equal, or undecided).
       int sign = mpfr_sgn(bound);
-      if (sign != 0 && mpfr_get_exp(bound) < mpfr_get_exp(y) - 3000) sign = 0;
+      if (sign != 0 && !mpfr_zero_p(y) && mpfr_get_exp(bound) < mpfr_get_exp(y) - 3000) sign = 0;
       *(side == 0 ? cn[k] : cf[k]) = sign;
     }
   }
