@@ -297,15 +297,57 @@ TEST(SphereKernels, HugeAndTinyRadii) {
     EXPECT_NEAR(m[0].t, 1.0 - double(1e-6f), 4 * 0x1p-24);
     EXPECT_NEAR(m[1].t, 1.0 + double(1e-6f), 4 * 0x1p-23);
   }
-  // |f|² beyond the float range: the float variants miss, sphere.double still hits.
+  // |f|² beyond the float range: sphere.naive misses; sphere.stable (which works in radius units)
+  // and sphere.double hit.
   const Sphere s{{0, 0, 0}, 1e19f};
   const Ray far{{0, 0, -3e19f}, {0, 0, 1}, 0, kMaxFloat};
   EXPECT_EQ(closest("sphere.naive", s, far).status, kMiss);
-  EXPECT_EQ(closest("sphere.stable", s, far).status, kMiss);
-  const One d = closest("sphere.double", s, far);
-  EXPECT_EQ(d.status, kHit);
-  EXPECT_NEAR(d.t, 2e19, 2e19 * 0x1p-22);
-  EXPECT_EQ(d.ng, glm::vec3(0, 0, -1));
+  for (const char* n : {"sphere.stable", "sphere.double"}) {
+    const One d = closest(n, s, far);
+    EXPECT_EQ(d.status, kHit) << n;
+    EXPECT_NEAR(d.t, 2e19, 2e19 * 0x1p-22) << n;
+    EXPECT_EQ(d.ng, glm::vec3(0, 0, -1)) << n;
+  }
+  // A direction of length 2^-100 and one of 2^100: d·d under- and overflows in float.
+  for (const char* n : {"sphere.stable", "sphere.double"}) {
+    EXPECT_EQ(closest(n, kUnit, Ray{{0, 0, -3}, {0, 0, 0x1p-100f}, 0, kMaxFloat}).t, 0x1p101f) << n;
+    EXPECT_EQ(closest(n, kUnit, Ray{{0, 0, -3}, {0, 0, 0x1p100f}, 0, kMaxFloat}).t, 0x1p-99f) << n;
+  }
+  EXPECT_EQ(closest("sphere.naive", kUnit, Ray{{0, 0, -3}, {0, 0, 0x1p-100f}, 0, kMaxFloat}).status, kMiss);
+}
+
+TEST(SphereKernels, StableAndDoubleAreExactlyScaleInvariant) {
+  // Positions (centre, radius, origin) scaled by 2^k and the direction by 2^m: the roots scale by
+  // exactly 2^(k−m) and the normal and (u, v) keep their bits, for sphere.stable (which rescales
+  // by powers of two itself) and sphere.double (no overflow or underflow in double).
+  std::mt19937_64 rng(kSeed + 9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> ks(-100, 100), ms(-60, 60);
+  for (const char* n : {"sphere.stable", "sphere.double"}) {
+    for (int i = 0; i < 3000; ++i) {
+      const Sphere s{{u(rng), u(rng), u(rng)}, 0.5f + std::fabs(u(rng))};
+      const glm::vec3 o{4 * u(rng), 4 * u(rng), 4 * u(rng)};
+      const glm::vec3 aim = s.center + s.radius * glm::vec3(u(rng), u(rng), u(rng));
+      const Ray r{o, aim - o, 0, kMaxFloat};
+      int k = ks(rng), m = ms(rng);
+      if (std::abs(k - m) > 110) m = k;
+      const Sphere ss{glm::vec3(std::ldexp(s.center.x, k), std::ldexp(s.center.y, k), std::ldexp(s.center.z, k)),
+                      std::ldexp(s.radius, k)};
+      const Ray rr{glm::vec3(std::ldexp(o.x, k), std::ldexp(o.y, k), std::ldexp(o.z, k)),
+                   glm::vec3(std::ldexp(r.dir.x, m), std::ldexp(r.dir.y, m), std::ldexp(r.dir.z, m)), 0, kMaxFloat};
+      const auto a = all_hits(n, s, r), b = all_hits(n, ss, rr);
+      SCOPED_TRACE(std::string(n) + " " + io::describe(r) + " " + io::describe(s) + " k " + std::to_string(k) + " m " +
+                   std::to_string(m) + " seed " + std::to_string(kSeed + 9));
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t h = 0; h < a.size(); ++h) {
+        ASSERT_EQ(std::ldexp(a[h].t, k - m), b[h].t);
+        ASSERT_EQ(a[h].sub, b[h].sub);
+        ASSERT_EQ(a[h].ng, b[h].ng);
+        ASSERT_EQ(a[h].u, b[h].u);
+        ASSERT_EQ(a[h].v, b[h].v);
+      }
+    }
+  }
 }
 
 // Random spheres and rays of every kind that matters here: aimed through the sphere, near

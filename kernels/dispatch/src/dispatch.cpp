@@ -453,7 +453,8 @@ const std::vector<Variant>& registry() {
       {"sphere.stable", "quadric", PrimitiveType::kSphere, true,
        Contract{false, false, -1.0, true,
                 "Haines-Guenther-Akenine-Moller 2019 (RTG ch. 7): discriminant from the perpendicular distance, roots "
-                "c/q and q/a, float; no ulp bound (c = f.f - r^2 rounds relative to |f|^2), no boundary promise"},
+                "c/q and q/a, float, rescaled by powers of two (exactly scale invariant); no ulp bound, no boundary "
+                "promise"},
        entries<16>()},
       {"sphere.double", "quadric", PrimitiveType::kSphere, false,
        Contract{false, false, -1.0, true,

@@ -16,6 +16,9 @@
 
 #include <glm/vec3.hpp>
 
+#include <cmath>
+#include <cstdint>
+
 #include "isect/box.h"
 #include "isect/hit.h"
 #include "isect/primitives.h"
@@ -25,10 +28,13 @@
 
 namespace isect {
 
-/// One sphere broadcast to K lanes.
+/// One sphere broadcast to K lanes, with the power of two that brings its radius near 1:
+/// inv_scale = 2^-e and scale = 2^e, e = ilogb(radius) clamped to [−126, 126] (so both are normal
+/// floats), and r_scaled = radius·inv_scale ∈ [2^-23, 4), exact. sphere.stable works in these units.
 template <int K>
 struct SphereK {
   vfloat<K> c[3], r;
+  vfloat<K> inv_scale, scale, r_scaled;
 };
 
 template <int K>
@@ -36,6 +42,12 @@ ISECT_INLINE SphereK<K> broadcast_sphere(const Sphere& s) {
   SphereK<K> k;
   for (int a = 0; a < 3; ++a) k.c[a] = vfloat<K>(s.center[a]);
   k.r = vfloat<K>(s.radius);
+  // Host-side scalar code, the same at every width: ilogb and ldexp are exact.
+  int e = s.radius > 0.0f && s.radius <= kMaxFloat ? std::ilogb(s.radius) : 0;
+  e = e < -126 ? -126 : e > 126 ? 126 : e;
+  k.inv_scale = vfloat<K>(std::ldexp(1.0f, -e));
+  k.scale = vfloat<K>(std::ldexp(1.0f, e));
+  k.r_scaled = vfloat<K>(std::ldexp(s.radius, -e));
   return k;
 }
 
@@ -98,6 +110,44 @@ ISECT_INLINE vdouble<K> sqrt_d(const vdouble<K>& x) {
   else if constexpr (K == 16) {
     using H = typename vdoubleK<16>::H;
     return vdoubleK<16>((H)_mm512_sqrt_pd((__m512d)x.lo), (H)_mm512_sqrt_pd((__m512d)x.hi));
+  }
+#endif
+}
+
+/// 2^-e per lane for x ≥ 0 with e = ilogb(x) clamped to [−126, 126] (x = 0 and subnormal x give
+/// 2^126): a normal power of two, so x·result is exact and lies in [1, 4) for normal x ≤ 2^127.
+/// Read from the exponent bits (the same integer operations at every width).
+template <int K>
+ISECT_INLINE vfloat<K> inv_pow2_floor(vfloat<K> x) {
+  if constexpr (K == 1) {
+    std::uint32_t b;
+    __builtin_memcpy(&b, &x, 4);
+    std::uint32_t eb = b >> 23;
+    eb = eb < 1 ? 1 : eb > 253 ? 253 : eb;
+    const std::uint32_t r = (254u - eb) << 23;
+    float f;
+    __builtin_memcpy(&f, &r, 4);
+    return f;
+  }
+#if ISECT_HAS_K4
+  else if constexpr (K == 4) {
+    __m128i eb = _mm_srli_epi32(_mm_castps_si128(x.v), 23);
+    eb = _mm_min_epi32(_mm_max_epi32(eb, _mm_set1_epi32(1)), _mm_set1_epi32(253));
+    return vfloat4(_mm_castsi128_ps(_mm_slli_epi32(_mm_sub_epi32(_mm_set1_epi32(254), eb), 23)));
+  }
+#endif
+#if ISECT_HAS_K8
+  else if constexpr (K == 8) {
+    __m256i eb = _mm256_srli_epi32(_mm256_castps_si256(x.v), 23);
+    eb = _mm256_min_epi32(_mm256_max_epi32(eb, _mm256_set1_epi32(1)), _mm256_set1_epi32(253));
+    return vfloat8(_mm256_castsi256_ps(_mm256_slli_epi32(_mm256_sub_epi32(_mm256_set1_epi32(254), eb), 23)));
+  }
+#endif
+#if ISECT_HAS_K16
+  else if constexpr (K == 16) {
+    __m512i eb = _mm512_srli_epi32(_mm512_castps_si512(x.v), 23);
+    eb = _mm512_min_epi32(_mm512_max_epi32(eb, _mm512_set1_epi32(1)), _mm512_set1_epi32(253));
+    return vfloat16(_mm512_castsi512_ps(_mm512_slli_epi32(_mm512_sub_epi32(_mm512_set1_epi32(254), eb), 23)));
   }
 #endif
 }

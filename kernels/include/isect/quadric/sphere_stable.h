@@ -2,8 +2,12 @@
 // distance and the root pair without cancellation, in float (SphereStable).
 //
 // Algorithm. E. Haines, J. Günther and T. Akenine-Möller, "Precision Improvements for Ray/Sphere
-// Intersection", Ray Tracing Gems (2019), ch. 7. With f = o − c, a = d·d, b' = f·d (half the
-// textbook b) and c' = f·f − r²:
+// Intersection", Ray Tracing Gems (2019), ch. 7, on the problem rescaled by powers of two (exact):
+// the direction by sd so that its largest component is in [1, 4), lengths by 2^-ilogb(r) so that
+// the radius is in [1, 2) (docs/quadric.md, "Scaling"). The roots do not change under either
+// scaling except by the exact factors undone at the end, and nothing overflows or underflows for
+// any radius or direction length the float range holds. In those units, with f = o − c,
+// a = d·d, b' = f·d (half the textbook b) and c' = f·f − r²:
 //   l = f − (b'/a)·d                the vector from the centre to the closest point of the line
 //   Δ' = a·(r² − l·l)               = b'² − a·c' (eq. 7.5: Δ/4), without the cancellation of b'² − a·c'
 //   q = −(b' + sign(b')·√Δ')        no cancellation: b' and sign(b')·√Δ' have the same sign
@@ -16,9 +20,10 @@
 // outward normal by the shared formula, (u, v) longitude / polar angle about +z). Boundary: the
 // rounded roots are compared with the closed [tnear, tfar]; Δ' exactly 0 is a tangent hit;
 // rounding can turn a near-tangent ray either way (no promise).
-// NaN/inf: invalid rays miss (RayK::valid). A lane misses when a < 2^-126 (zero or underflowing
-// direction) or a, b', c', b'/a or Δ' is not finite (|f|² beyond the float range, about 1.8e19);
-// a NaN root fails the segment test, so no NaN is reported.
+// NaN/inf: invalid rays miss (RayK::valid). A zero direction misses (a = 0). A lane also misses
+// when b', c', b'/a or Δ' is not finite: an origin more than about 2^62 radii from the centre
+// (|f|² beyond the float range in radius units). A root beyond the float range becomes ±inf and
+// fails the segment test; a NaN root fails it too, so no NaN is reported.
 // Error: no ulp bound is claimed (Contract::max_ulp < 0): t0 = c'/q inherits the rounding of
 // c' = f·f − r², which is relative to |f|², so for far origins t is accurate relative to the
 // distance but not to the radius, and near-tangent roots are ill-conditioned for any float
@@ -28,7 +33,10 @@
 // tests/sphere_kernels_test.cpp checks that t stays within a few ulps of a long double evaluation
 // on well-conditioned rays from 10^3 to 10^6 radii away, where sphere.naive is off by thousands of
 // ulps or misses; the exact-reference error tables are in docs/quadric.md ("Accuracy").
-// Identical bits at every width (plain IEEE operations, no FMA).
+// Exactly scale invariant: centre, radius and origin scaled by 2^k and the direction by 2^m give
+// roots scaled by exactly 2^(k−m) and the same normal and (u, v) bits (tested for |k| ≤ 100).
+// Identical bits at every width (plain IEEE operations, no FMA; the exponent read of sd is an
+// integer operation).
 #pragma once
 
 #include "isect/quadric/sphere_common.h"
@@ -41,36 +49,51 @@ struct SphereStableKernel {
   using B = vbool<K>;
   struct Ray {
     SphereRayBase<K> base;
-    F a;  ///< d·d
+    F dir[3];  ///< base.dir·sd: largest component in [1, 4)
+    F sd;      ///< the power of two of inv_pow2_floor(max |d_i|)
+    F a;       ///< dir·dir
   };
 
   static ISECT_INLINE Ray precompute(const RayK<K>& rk) {
-    Ray r{sphere_ray_base<K>(rk), F(0.0f)};
+    Ray r;
+    r.base = sphere_ray_base<K>(rk);
     const F* d = r.base.dir;
-    r.a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    r.sd = sphere_detail::inv_pow2_floor<K>(max(max(abs(d[0]), abs(d[1])), abs(d[2])));
+    // Exact, except that a component below 2^-126 of the largest one would become subnormal:
+    // such components are read as zeros (canonical_dir), whatever the FTZ/DAZ mode.
+    for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
+    r.a = r.dir[0] * r.dir[0] + r.dir[1] * r.dir[1] + r.dir[2] * r.dir[2];
     return r;
   }
 
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
+    const F* d = ray.dir;
     const F a = ray.a;
-    const F f[3] = {r.org[0] - s.c[0], r.org[1] - s.c[1], r.org[2] - s.c[2]};
-    const F b = f[0] * r.dir[0] + f[1] * r.dir[1] + f[2] * r.dir[2];
-    const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - s.r * s.r;
+    const F rad = s.r_scaled;
+    // f in radius units (times a power of two): exact but for components that fall below 2^-126
+    // of the radius, read as zeros.
+    F f[3];
+    for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.c[i]) * s.inv_scale);
+    const F b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+    const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
     const F k = b / a;
-    const F l[3] = {f[0] - k * r.dir[0], f[1] - k * r.dir[1], f[2] - k * r.dir[2]};
-    const F disc = a * (s.r * s.r - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+    const F l[3] = {f[0] - k * d[0], f[1] - k * d[1], f[2] - k * d[2]};
+    const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
     const F zero(0.0f);
     SphereRoots<K> res;
-    res.real = (a >= F(kMinNormal)) & is_finite(a) & is_finite(b) & is_finite(c) & is_finite(k) &
-               is_finite(disc) & (disc >= zero);
+    res.real = (a >= F(kMinNormal)) & is_finite(b) & is_finite(c) & is_finite(k) & is_finite(disc) & (disc >= zero);
     const F root = sqrt(max(disc, zero));
     const F q = -(b + copysign(root, b));
     const F tq = q / a;
     const F tc = select(q != zero, c / q, tq);
     res.tangent = disc == zero;
-    res.t0 = select(res.tangent, tq, min(tq, tc));
-    res.t1 = select(res.tangent, tq, max(tq, tc));
+    // Back to the ray's parameter: the scaled line is f + t''·dir with dir = d·sd and f in units
+    // of s.scale, so t = t''·sd·scale (two exact power-of-two products unless t leaves the range).
+    const F t0 = select(res.tangent, tq, min(tq, tc));
+    const F t1 = select(res.tangent, tq, max(tq, tc));
+    res.t0 = (t0 * ray.sd) * s.scale;
+    res.t1 = (t1 * ray.sd) * s.scale;
     return res;
   }
 };
