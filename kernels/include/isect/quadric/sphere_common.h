@@ -16,7 +16,6 @@
 
 #include <glm/vec3.hpp>
 
-#include <cmath>
 #include <cstdint>
 
 #include "isect/box.h"
@@ -42,12 +41,13 @@ ISECT_INLINE SphereK<K> broadcast_sphere(const Sphere& s) {
   SphereK<K> k;
   for (int a = 0; a < 3; ++a) k.c[a] = vfloat<K>(s.center[a]);
   k.r = vfloat<K>(s.radius);
-  // Host-side scalar code, the same at every width: ilogb and ldexp are exact.
-  int e = s.radius > 0.0f && s.radius <= kMaxFloat ? std::ilogb(s.radius) : 0;
+  // Scalar code, the same at every width: ilogb and ldexp are exact. The builtins rather than
+  // std:: wrappers, so that no inline library function is emitted from an ISA unit (jobs.h).
+  int e = s.radius > 0.0f && s.radius <= kMaxFloat ? __builtin_ilogbf(s.radius) : 0;
   e = e < -126 ? -126 : e > 126 ? 126 : e;
-  k.inv_scale = vfloat<K>(std::ldexp(1.0f, -e));
-  k.scale = vfloat<K>(std::ldexp(1.0f, e));
-  k.r_scaled = vfloat<K>(std::ldexp(s.radius, -e));
+  k.inv_scale = vfloat<K>(__builtin_ldexpf(1.0f, -e));
+  k.scale = vfloat<K>(__builtin_ldexpf(1.0f, e));
+  k.r_scaled = vfloat<K>(__builtin_ldexpf(s.radius, -e));
   return k;
 }
 
