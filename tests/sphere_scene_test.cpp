@@ -348,5 +348,19 @@ TEST_F(SphereCli, TraceEveryQuery) {
   EXPECT_NE(err.find("sphere.naive"), std::string::npos) << err;
 }
 
+TEST_F(SphereCli, InsideQueryCountsSphereCrossings) {
+  // Nested spheres of radius 2 and 1: a point inside the inner one crosses both (even: outside
+  // the hollow shell), a point between them crosses the outer one only.
+  write(dir_ / "shell.json", R"({"primitives": [{"type": "sphere", "center": [0, 0, 0], "radius": 2},
+                                                 {"type": "sphere", "center": [0, 0, 0], "radius": 1}]})");
+  write(dir_ / "points.csv", "0,0,0,0x1.3p-3,-0x1.7p-4,1\n1.5,0,0,0x1.3p-3,-0x1.7p-4,1\n3,0,0,0x1.3p-3,-0x1.7p-4,1\n");
+  std::string err;
+  const auto [code, out] = run({"trace", "--scene", (dir_ / "shell.json").string(), "--rays", (dir_ / "points.csv").string(),
+                                "--query", "inside"},
+                               &err);
+  ASSERT_EQ(code, 0) << err;
+  EXPECT_EQ(out, "ray,status,count,inside\n0,hit,2,false\n1,hit,1,true\n2,miss,0,false\n");
+}
+
 }  // namespace
 }  // namespace isect
