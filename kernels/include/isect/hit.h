@@ -80,7 +80,7 @@ struct HitBuffer {
 struct HitRecord {
   std::uint32_t ray = 0;
   std::int32_t id = -1;
-  std::int32_t sub = -1;  ///< grid cell (linear x + nx·(y + ny·z)), else −1
+  std::int32_t sub = -1;  ///< grid cell (linear x + nx·(y + ny·z)), mesh face, sphere root (0 entering, 1 exiting), else −1
   float t = 0.0f, t_exit = 0.0f;
   glm::vec3 ng{0.0f};
   float u = 0.0f, v = 0.0f;
