@@ -11,7 +11,7 @@ endif()
 # What the targets share: input decoding and the family checks against the exact reference.
 add_library(isect_fuzz_common STATIC src/family_check.cpp)
 target_include_directories(isect_fuzz_common PUBLIC src)
-target_link_libraries(isect_fuzz_common PUBLIC isect_dispatch isect_reference isect_io)
+target_link_libraries(isect_fuzz_common PUBLIC isect_dispatch isect_reference isect_io isect_embree_ref)
 
 # Tiny meshes that scene JSON inputs may name with a relative "file" path.
 set(ISECT_FUZZ_MESH_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)

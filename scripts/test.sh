@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
-# The whole test suite on a fresh Debian 12 machine: installs what is missing, configures and builds
-# the `ci` preset (optimized, assertions on) and runs every test through ctest.
+# The whole test suite on a fresh Debian 12 machine: installs what is missing, then
+#   1. configures, builds and tests the `ci` preset (GCC 12, optimized, assertions on): every test;
+#   2. builds the test suite and the libFuzzer targets with clang-14 under ASan + UBSan and runs the
+#      tests there (scripts/test-sanitizers.sh; a subset, see its header), the committed fuzz corpus
+#      included;
+#   3. fuzzes every target for a bounded time (scripts/fuzz-long.sh --seconds, two at a time).
+# docs/reliability.md has the time each step takes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+fuzz_seconds=${ISECT_CI_FUZZ_SECONDS:-30}
 bash scripts/install-deps.sh
 cmake --workflow --preset ci
+bash scripts/test-sanitizers.sh
+bash scripts/fuzz-long.sh --seconds "$fuzz_seconds" --no-build --corpus out/ci-fuzz-corpus --log out/ci-fuzz.log

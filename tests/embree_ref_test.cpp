@@ -192,10 +192,15 @@ long first_difference(const HitBuffer& a, const HitBuffer& b, std::size_t n) {
 // ---------------------------------------------------------------------------------------------
 // Handles
 
+// Between RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT (52) and RTC_GEOMETRY_TYPE_USER (120): no type.
+constexpr auto kUnknownGeometryType = static_cast<RTCGeometryType>(100);
+
 TEST(EmbreeHandles, EmbreeErrorsBecomeExceptionsWithText) {
   // rtcNewGeometry rejects an unknown geometry type with RTC_ERROR_UNKNOWN "invalid geometry type".
+  // kUnknownGeometryType is inside the enum's range of values (a cast of a value outside it is
+  // undefined behaviour) but names no geometry type.
   try {
-    embree::Geometry bad(device(), static_cast<RTCGeometryType>(999));
+    embree::Geometry bad(device(), kUnknownGeometryType);
     FAIL() << "an unknown geometry type did not throw";
   } catch (const embree::EmbreeError& e) {
     EXPECT_NE(e.code(), RTC_ERROR_NONE);
@@ -212,7 +217,7 @@ TEST(EmbreeHandles, ErrorsOfRawCallsAreCaughtByCheck) {
   embree::Geometry tri(device(), RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryUserPrimitiveCount(tri.get(), 4);  // only user geometry has a primitive count
   EXPECT_THROW(tri.check("rtcSetGeometryUserPrimitiveCount"), embree::EmbreeError);
-  EXPECT_THROW(embree::Geometry(device(), static_cast<RTCGeometryType>(999)), embree::EmbreeError);
+  EXPECT_THROW(embree::Geometry(device(), kUnknownGeometryType), embree::EmbreeError);
 }
 
 TEST(EmbreeHandles, HandlesAreMoveOnly) {

@@ -3,11 +3,14 @@
 // the fuzz build replays the whole committed corpus as well (ctest -R FuzzCorpus in that build).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <string_view>
 
 #include "isect/dispatch.h"
+#include "isect/embree/oracle.h"
+#include "isect/reference.h"
 #include "isect/io/describe.h"
 #include "isect/io/error.h"
 #include "isect/io/mesh_io.h"
@@ -82,6 +85,38 @@ TEST(FuzzRegression, GridClosestTiesGoToTheSmallestCell) {
     EXPECT_EQ(closest.hits.t[0], all.all[0].t);
     EXPECT_EQ(closest.hits.sub[0], all.all[0].sub);
     EXPECT_EQ(closest.hits.t_exit[0], all.all[0].t_exit);
+  }
+}
+
+// fuzz_box, Embree check: with the exact reference as the boxes' callback, Embree missed a box the
+// exact segment touches. The ray's direction components are about 1e-19: Embree's traversal raises
+// nonzero components below 1e-18 in magnitude to 1e-18 before taking reciprocals, and the node
+// test then misses (docs/embree.md). Embree's convention, frozen here: the fuzz targets and the
+// campaign do not compare such rays with the reference (embree::kEmbreeMinDirection).
+TEST(FuzzRegression, EmbreeClampsTinyDirectionComponents) {
+  Scene s;
+  s.add(Box{{0, 0, 0}, {0, 0, 0}});
+  s.add(Box{{0, 0, 0}, {0, 0, 0}});
+  s.add(Box{{0, 0, 0}, {0, 0x1.58p+55f, 0x1.5a4fc6p-75f}});
+  const Box far{{-0x1.5364p+6f, -0x1.84bp+5f, 0x1.694p+5f}, {-0x1.ca5p+4f, 0x1.7138p+5f, 0x1.88dp+5f}};
+  s.add(far);
+  embree::Device device("threads=1,verbose=0");
+  const embree::EmbreeScene es(device, s, embree::reference_callbacks());
+  auto embree_hits = [&](const Ray& r) {
+    RayBatch rays(1);
+    rays.set(0, r);
+    TraceResult out;
+    embree::trace(es, rays, TraceRequest{Query::kAny, 0}, embree::EntryPoint::k1, out);
+    return out.hits.status[0] == kHit;
+  };
+  // The same line with its direction scaled by powers of two: the exact answer cannot change.
+  for (int e : {0, 3, 4, 8}) {
+    const Ray r{{0x1.c6bc92p-48f, 0x1.f6345cp-48f, 0x1.d59e7ep-47f},
+                {std::ldexp(-0x1.8e8c6ep-64f, e), -0x0p+0f, std::ldexp(0x1.b4633cp-65f, e)}, 0, 0x1.fffffep+127f};
+    SCOPED_TRACE(io::describe(r));
+    ASSERT_EQ(ref::box(r, far).status, kHit);
+    const bool tiny = std::fabs(r.dir.x) < embree::kEmbreeMinDirection;
+    EXPECT_EQ(embree_hits(r), !tiny) << "Embree's handling of direction components below 1e-18 changed";
   }
 }
 

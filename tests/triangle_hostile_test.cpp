@@ -244,6 +244,8 @@ float daz(float x) { return std::fabs(x) < 0x1p-126f ? std::copysign(0.0f, x) : 
 /// t within the segment as the kernel reads it: under DAZ a subnormal tnear or tfar is 0 to every
 /// instruction, so t = 0 can be reported for tnear = 2^-140 (docs/semantics.md: the FTZ/DAZ promise
 /// is for values outside the subnormal range).
+// Under DAZ a subnormal tnear or tfar reads as zero, and so does a t clamped to it: min and max
+// are minss/minps at every width, which flush the value they return (simd/scalar.h).
 bool in_segment(float t, const Ray& r, bool ftz) {
   const float lo = ftz ? daz(r.tnear) : r.tnear, hi = ftz ? daz(r.tfar) : r.tfar;
   return t >= lo && t <= hi;

@@ -10,6 +10,7 @@
 #include <span>
 
 #include "isect/dispatch.h"
+#include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
 #include "isect/reference.h"
 
@@ -205,9 +206,82 @@ class Checker {
         by_isa.push_back(std::move(res));
       }
     }
+    check_embree();
   }
 
  private:
+  // Embree where its semantics are the library's (embree/oracle.h, docs/embree.md): an entry point
+  // (4, 8, 16 or 1M, from the input) gives the same bits as rtcIntersect1 in the all and any queries; with the exact reference
+  // as the callback of boxes and OBBs (user geometry, padded bounds, tnear < 0 split at 0), Embree
+  // finds exactly the boxes and OBBs the exact segment touches, each with the reference's t. Grid
+  // cells are closed boxes to the oracle but half-open pieces to the DDA, and native triangles and
+  // quads are Embree's own floating-point tests, so for those only the first check and the
+  // t-range and id checks apply. Rays or primitives Embree cannot represent are skipped, and so is
+  // the reference comparison for rays with a direction component Embree's traversal clamps
+  // (embree::kEmbreeMinDirection).
+  void check_embree() {
+    const Ray& r = c_.ray;
+    bool comparable = true;  // Embree's traversal is the library's geometry for this ray
+    for (int a = 0; a < 3; ++a) {
+      if (!(std::fabs(r.org[a]) <= embree::kEmbreeMaxCoordinate && std::fabs(r.dir[a]) <= embree::kEmbreeMaxCoordinate))
+        if (!ref_invalid_) return;
+      if (r.dir[a] != 0.0f && std::fabs(r.dir[a]) < embree::kEmbreeMinDirection) comparable = false;
+    }
+    static embree::Device device("threads=1,verbose=0");
+    const embree::EmbreeScene es(device, scene_, embree::reference_callbacks());
+    const bool complete = es.unrepresentable().empty();
+    cfg_ = nullptr;
+    isa_ = Isa::kScalar;
+    std::vector<HitRecord> first_all;
+    int first_any = 0;
+    // rtcIntersect1 and one other entry point, picked from the input's bits so that the fuzzer
+    // reaches every one (five per input would make the target several times slower).
+    std::uint32_t pick = 0;
+    for (float f : {r.org.x, r.org.y, r.org.z, r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar}) {
+      std::uint32_t u;
+      std::memcpy(&u, &f, sizeof u);
+      pick = pick * 31u + u;
+    }
+    const embree::EntryPoint other = embree::kAllEntryPoints[1 + pick % (embree::kAllEntryPoints.size() - 1)];
+    for (embree::EntryPoint ep : {embree::EntryPoint::k1, other}) {
+      const std::string where = "Embree rtcIntersect" + std::string(embree::entry_point_name(ep));
+      TraceResult all, any;
+      embree::trace(es, rays_, TraceRequest{Query::kAll, kAllFields}, ep, all);
+      embree::trace(es, rays_, TraceRequest{Query::kAny, 0}, ep, any);
+      if (ref_invalid_) {
+        if (all.hits.status[0] != kInvalid || any.hits.status[0] != kInvalid || !all.all.empty())
+          fail_plain(where + ": an invalid ray is not reported kInvalid");
+        continue;
+      }
+      if (ep == embree::EntryPoint::k1) {
+        first_all = all.all;
+        first_any = any.hits.status[0];
+      } else if (!same_records(all.all, first_all) || any.hits.status[0] != first_any) {
+        fail_plain(where + ": differs from rtcIntersect1 (all or any query)");
+      }
+      if ((any.hits.status[0] == kHit) != !all.all.empty()) fail_plain(where + ": any and all disagree on hit or miss");
+      for (const HitRecord& h : all.all) {
+        if (h.id < 0 || static_cast<std::size_t>(h.id) >= c_.prims.size()) fail_plain(where + ": a record names an id not in the scene");
+        if (!(std::isfinite(h.t) && h.t >= r.tnear && h.t <= r.tfar))
+          fail_plain(where + ": record t = " + hex(h.t) + " outside [tnear, tfar]");
+      }
+      if (!complete || !comparable) continue;
+      for (std::size_t i = 0; i < c_.prims.size(); ++i) {
+        const PrimitiveType type = type_of(c_.prims[i]);
+        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb) continue;
+        const auto id = static_cast<std::int32_t>(i);
+        const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
+        const bool exact_hit = ref_[i].status == kHit;
+        if (exact_hit != (rec != all.all.end()))
+          fail_plain(where + (exact_hit ? ": misses #" : ": hits #") + std::to_string(i) +
+                     (exact_hit ? " that the exact segment touches (t " + hex(ref_[i].t) + ")" : " that the exact segment misses") +
+                     " with the reference as its callback");
+        if (exact_hit && !bits_equal(rec->t, ref_[i].t))
+          fail_plain(where + ": t = " + hex(rec->t) + " on #" + std::to_string(i) + ", the reference callback gives " + hex(ref_[i].t));
+      }
+    }
+  }
+
   bool identical_promised() const {
     return std::all_of(cfg_->begin(), cfg_->end(), [](const Variant* v) { return v->contract.isa_identical; });
   }

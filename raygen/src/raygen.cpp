@@ -42,7 +42,10 @@ class Rng {
   double uniform(double a, double b) { return a + (b - a) * unit(); }
   double sign() { return coin() ? 1.0 : -1.0; }
   /// Log-uniform-ish in [2^lo, 2^hi): a uniform octave, then a uniform significand.
-  double octaves(int lo, int hi) { return std::ldexp(1.0 + unit(), lo + below(hi - lo)); }
+  double octaves(int lo, int hi) {
+    const int e = lo + below(hi - lo);  // drawn first: argument evaluation order is unspecified
+    return std::ldexp(1.0 + unit(), e);
+  }
   /// Non-zero integer in [-n, n].
   double small_int(int n) {
     const int k = 1 + below(n);
@@ -56,9 +59,18 @@ class Rng {
 
 using DVec = glm::dvec3;
 
+// Three small integers, drawn z first (the order GCC 12 evaluated the constructor's arguments in).
+DVec small_int_vec(Rng& r) {
+  const double z = r.small_int(4), y = r.small_int(4), x = r.small_int(4);
+  return DVec(x, y, z);
+}
+
 DVec random_unit(Rng& r) {
   for (int tries = 0; tries < 64; ++tries) {
-    const DVec v(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1));
+    // One draw per statement: the order of evaluation of function arguments is unspecified, and
+    // compilers differ (these orders are the ones GCC 12 used when the streams were first fixed).
+    const double z = r.uniform(-1, 1), y = r.uniform(-1, 1), x = r.uniform(-1, 1);
+    const DVec v(x, y, z);
     const double l2 = v.x * v.x + v.y * v.y + v.z * v.z;
     if (l2 > 1e-4 && l2 <= 1.0) return v / std::sqrt(l2);
   }
@@ -161,14 +173,17 @@ Ray through(Rng& r, const Frame& f, const DVec& target, DVec d) {
 }
 
 Ray targeted_ray(Rng& r, const Frame& f) {
-  const DVec o = f.c + random_unit(r) * (f.size * r.uniform(1.5, 4.5));
+  const double dist = f.size * r.uniform(1.5, 4.5);
+  const DVec o = f.c + random_unit(r) * dist;
   const DVec target = r.coin() ? inside_point(r, f) : outside_point(r, f, o);
   return aimed(r, o, target);
 }
 
 Ray uniform_ray(Rng& r, const Frame& f) {
-  const DVec o = f.c + DVec(r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5)) * f.size;
-  return make(o, random_unit(r) * std::ldexp(1.0, r.below(5) - 2));
+  const double z = r.uniform(-1.5, 1.5), y = r.uniform(-1.5, 1.5), x = r.uniform(-1.5, 1.5);
+  const DVec o = f.c + DVec(x, y, z) * f.size;
+  const double scale = std::ldexp(1.0, r.below(5) - 2);
+  return make(o, random_unit(r) * scale);
 }
 
 /// Side (0 = lo, 1 = hi) and the inward sign there (+1 at lo, −1 at hi).
@@ -189,7 +204,7 @@ Ray grazing_ray(Rng& r, const Frame& f) {
     const Side s = random_side(r);
     DVec target = inside_point(r, f);
     target[a] = s.hi ? f.hi[a] : f.lo[a];
-    DVec d(r.small_int(4), r.small_int(4), r.small_int(4));
+    DVec d = small_int_vec(r);
     d[a] = 0.0;
     if (r.one_in(4)) d[(a + 1 + r.below(2)) % 3] = 0.0;  // along an edge direction as well
     Ray ray = through(r, f, target, d);
@@ -205,7 +220,7 @@ Ray grazing_ray(Rng& r, const Frame& f) {
     side[a] = random_side(r);
     target[a] = a == free_axis ? coordinate_in(r, f, a) : (side[a].hi ? f.hi[a] : f.lo[a]);
   }
-  DVec d(r.small_int(4), r.small_int(4), r.small_int(4));
+  DVec d = small_int_vec(r);
   if (r.coin()) {
     // Touching only: leave the solid's local wedge/octant on both sides of the point — one fixed
     // axis moves outward for t > 0 and another moves outward for t < 0.
@@ -251,7 +266,8 @@ Ray axis_ray(Rng& r, const Frame& f) {
 }
 
 Ray far_ray(Rng& r, const Frame& f) {
-  const DVec o = f.c + random_unit(r) * (f.size * r.octaves(10, 24));
+  const double dist = f.size * r.octaves(10, 24);
+  const DVec o = f.c + random_unit(r) * dist;
   const DVec target = r.coin() ? inside_point(r, f) : outside_point(r, f, o);
   if (r.coin()) {
     DVec d = target - o;
@@ -272,14 +288,16 @@ Ray inside_ray(Rng& r, const Frame& f) {
       o[a] = r.coin() ? f.hi[a] : f.lo[a];
     }
   }
-  Ray ray = make(o, random_unit(r) * std::ldexp(1.0, r.below(5) - 2));
+  const double scale = std::ldexp(1.0, r.below(5) - 2);
+  Ray ray = make(o, random_unit(r) * scale);
   for (int a = 0; a < 3; ++a) ray.org[a] = std::clamp(ray.org[a], f.box.lo[a], f.box.hi[a]);
   return ray;
 }
 
 float subnormal(Rng& r) {
   // |x| in [2^-149, 2^-126): below kMinNormal, so read as a signed zero by every kernel.
-  const float x = static_cast<float>(std::ldexp(1.0 + r.unit(), -127 - r.below(23)));
+  const int e = -127 - r.below(23);
+  const float x = static_cast<float>(std::ldexp(1.0 + r.unit(), e));
   return r.coin() ? x : -x;
 }
 
@@ -700,7 +718,7 @@ Ray grid_ray(Dist d, std::uint64_t seed, std::uint64_t index, const Grid& g) {
       DVec target = inside_point(r, f);
       const int n = 2 + r.below(2), first = r.below(3);
       for (int k = 0; k < n; ++k) target[(first + k) % 3] = boundary((first + k) % 3);
-      ray = through(r, f, target, DVec(r.small_int(4), r.small_int(4), r.small_int(4)));
+      ray = through(r, f, target, small_int_vec(r));
     }
   }
   if (d == Dist::kInvalid) corrupt(r, ray);

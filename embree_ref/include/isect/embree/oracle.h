@@ -98,6 +98,11 @@ const CallbackTable& robust_kernel_callbacks();
 /// 1.844E18f" are dropped). Bounds (user geometry) or vertices (native triangles and quads) reaching
 /// it are reported unrepresentable.
 inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
+/// Smallest direction component magnitude Embree's BVH traversal handles as given: it clamps the
+/// magnitude of smaller nonzero components up to this value before taking reciprocals (docs/embree.md),
+/// so such a ray can miss nodes that hold primitives it reaches. Its results for such rays are not
+/// comparable with the library's; ±0 is fine.
+inline constexpr float kEmbreeMinDirection = 1e-18f;
 /// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
 /// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
 inline constexpr float kBoundsPadding = 0x1p-20f;

@@ -41,7 +41,9 @@ struct SphereNaiveKernel {
     const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - s.r * s.r;
     const F disc = b * b - F(4.0f) * a * c;
     SphereRoots<K> q;
-    q.real = (a >= F(kMinNormal)) & is_finite(a) & is_finite(b) & is_finite(c) & is_finite(disc) & (disc >= F(0.0f));
+    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
+    const B fa = is_finite(a), fb = is_finite(b), fc = is_finite(c), fd = is_finite(disc);
+    q.real = (a >= F(kMinNormal)) & fa & fb & fc & fd & (disc >= F(0.0f));
     const F root = sqrt(max(disc, F(0.0f)));
     const F two_a = F(2.0f) * a;
     q.t0 = (-b - root) / two_a;

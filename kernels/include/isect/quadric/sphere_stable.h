@@ -82,7 +82,9 @@ struct SphereStableKernel {
     const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
     const F zero(0.0f);
     SphereRoots<K> res;
-    res.real = (a >= F(kMinNormal)) & is_finite(b) & is_finite(c) & is_finite(k) & is_finite(disc) & (disc >= zero);
+    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
+    const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
+    res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
     const F root = sqrt(max(disc, zero));
     const F q = -(b + copysign(root, b));
     const F tq = q / a;

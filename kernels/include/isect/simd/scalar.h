@@ -4,18 +4,23 @@
 //   min(a, b) = a < b ? a : b   and   max(a, b) = a > b ? a : b
 // so when either operand is NaN the *second* operand is returned (the x86 minps/maxps rule).
 // Kernels rely on that: they put the value that must survive a NaN in the second position.
+// The float min/max are the minss/maxss instructions themselves, not the ternary the compiler may
+// turn into a compare and blend: under DAZ the instructions return a subnormal operand as zero,
+// the blend returns its bits, and the wider widths use minps/maxps.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
+#include <xmmintrin.h>
+
 #include "isect/platform.h"
 
 namespace isect {
 
-ISECT_INLINE float min(float a, float b) { return a < b ? a : b; }
-ISECT_INLINE float max(float a, float b) { return a > b ? a : b; }
+ISECT_INLINE float min(float a, float b) { return _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(a), _mm_set_ss(b))); }
+ISECT_INLINE float max(float a, float b) { return _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(a), _mm_set_ss(b))); }
 ISECT_INLINE std::int32_t min(std::int32_t a, std::int32_t b) { return a < b ? a : b; }
 ISECT_INLINE std::int32_t max(std::int32_t a, std::int32_t b) { return a > b ? a : b; }
 ISECT_INLINE float abs(float a) { return std::fabs(a); }
