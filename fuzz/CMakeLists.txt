@@ -16,7 +16,7 @@ target_link_libraries(isect_fuzz_common PUBLIC isect_dispatch isect_reference is
 # Tiny meshes that scene JSON inputs may name with a relative "file" path.
 set(ISECT_FUZZ_MESH_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-set(ISECT_FUZZ_TARGETS fuzz_box fuzz_triangle fuzz_watertight fuzz_rays_csv fuzz_scene_json fuzz_off fuzz_obj fuzz_ply)
+set(ISECT_FUZZ_TARGETS fuzz_box fuzz_triangle fuzz_quadric fuzz_watertight fuzz_rays_csv fuzz_scene_json fuzz_off fuzz_obj fuzz_ply)
 foreach(name IN LISTS ISECT_FUZZ_TARGETS)
   add_executable(${name} src/${name}.cpp)
   target_link_libraries(${name} PRIVATE isect_fuzz_common)

@@ -26,7 +26,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-TARGETS=(fuzz_box fuzz_triangle fuzz_watertight fuzz_rays_csv fuzz_scene_json fuzz_off fuzz_obj fuzz_ply)
+TARGETS=(fuzz_box fuzz_triangle fuzz_quadric fuzz_watertight fuzz_rays_csv fuzz_scene_json fuzz_off fuzz_obj fuzz_ply)
 
 die() {
   echo "fuzz-long.sh: $*" >&2

@@ -3,6 +3,7 @@
 // the fuzz build replays the whole committed corpus as well (ctest -R FuzzCorpus in that build).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -117,6 +118,35 @@ TEST(FuzzRegression, EmbreeClampsTinyDirectionComponents) {
     ASSERT_EQ(ref::box(r, far).status, kHit);
     const bool tiny = std::fabs(r.dir.x) < embree::kEmbreeMinDirection;
     EXPECT_EQ(embree_hits(r), !tiny) << "Embree's handling of direction components below 1e-18 changed";
+  }
+}
+
+// fuzz_box, Embree check (second case): a zero direction component counts as 1e-18 too. The ray
+// runs along the top edge (y = 1, z = 0) of a flat box, 1.5·2^20 ray lengths away: Embree's node
+// test on z sees the line leave the box's padded plane (2^-40) after t = 2^-40 / 1e-18 ≈ 9.1e5 and
+// culls it; from 2^10 away it finds the box. The fuzz targets require Embree to find such a box
+// only within t ≤ kBoundsPaddingAbs / (2·kEmbreeMinDirection).
+TEST(FuzzRegression, EmbreeTreatsZeroDirectionComponentsAsTiny) {
+  Scene s;
+  s.add(Box{{-1, -1, -1}, {1, 0, 0}});
+  s.add(Box{{0, 0, 0}, {0, 0, 0}});
+  s.add(Box{{0, 0, 0}, {0, 0, 0}});
+  const Box flat{{0, 0, 0}, {1, 1, 0}};
+  s.add(flat);
+  embree::Device device("threads=1,verbose=0");
+  const embree::EmbreeScene es(device, s, embree::reference_callbacks());
+  for (const float x : {-0x1.8p+20f, -0x1p+10f}) {
+    const Ray r{{x, 1, 0}, {1, 0, 0}, 0, 0x1.fffffep+127f};
+    SCOPED_TRACE(io::describe(r));
+    const ref::ExactHit exact = ref::box(r, flat);
+    ASSERT_EQ(exact.status, kHit);
+    RayBatch rays(1);
+    rays.set(0, r);
+    TraceResult out;
+    embree::trace(es, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, embree::EntryPoint::k1, out);
+    const bool found = std::any_of(out.all.begin(), out.all.end(), [](const HitRecord& h) { return h.id == 3; });
+    const bool trusted = exact.t <= embree::kBoundsPaddingAbs / (2.0f * embree::kEmbreeMinDirection);
+    EXPECT_EQ(found, trusted) << "Embree's handling of zero direction components changed";
   }
 }
 

@@ -34,6 +34,12 @@ PrimitiveType type_of(const AnyPrimitive& p) { return static_cast<PrimitiveType>
 AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
+  if (family == Family::kQuadric) {
+    Sphere sp;
+    sp.center = in.vec3(lattice);
+    sp.radius = in.real(lattice);
+    return sp;
+  }
   const int type = family == Family::kBox ? (kind & 0x7f) % 3 : (kind & 0x7f) % 2;
   if (family == Family::kBox) {
     if (type == 0) {
@@ -107,6 +113,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                           const ref::ExactTriHit h = ref::quad(r, q);
                           return RefAnswer{h.status, h.t, {}};
                         },
+                        [&](const Sphere& sp) {
+                          const ref::ExactSphereHit h = ref::sphere(r, sp);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
                     },
                     p);
 }
@@ -115,13 +125,13 @@ std::string_view suffix(std::string_view name) { return name.substr(name.find('.
 
 // The variant sets to run: each variant of the family, with its namesakes (same algorithm) for the
 // other primitive types present, or their defaults.
-std::vector<std::vector<const Variant*>> configurations(Family family, const bool present[5]) {
-  const std::string_view fam = family == Family::kBox ? "box" : "triangle";
+std::vector<std::vector<const Variant*>> configurations(Family family, const bool present[kTypeCount]) {
+  const std::string_view fam = family == Family::kBox ? "box" : family == Family::kTriangle ? "triangle" : "quadric";
   std::vector<std::vector<const Variant*>> out;
   for (const Variant& v : variants()) {
     if (v.family != fam || !present[static_cast<int>(v.primitive)]) continue;
     std::vector<const Variant*> cfg = {&v};
-    for (int t = 0; t < 5; ++t) {
+    for (int t = 0; t < kTypeCount; ++t) {
       const auto type = static_cast<PrimitiveType>(t);
       if (!present[t] || type == v.primitive) continue;
       const Variant* partner = &default_variant(type);
@@ -210,26 +220,36 @@ class Checker {
   }
 
  private:
-  // Embree where its semantics are the library's (embree/oracle.h, docs/embree.md): an entry point
-  // (4, 8, 16 or 1M, from the input) gives the same bits as rtcIntersect1 in the all and any queries; with the exact reference
+  // Embree where its semantics are the library's (embree/oracle.h, docs/embree.md): for scenes of
+  // user geometry only, an entry point (4, 8, 16 or 1M, from the input) gives the same bits as
+  // rtcIntersect1 in the all and any queries; with the exact reference
   // as the callback of boxes and OBBs (user geometry, padded bounds, tnear < 0 split at 0), Embree
   // finds exactly the boxes and OBBs the exact segment touches, each with the reference's t. Grid
   // cells are closed boxes to the oracle but half-open pieces to the DDA, and native triangles and
   // quads are Embree's own floating-point tests, so for those only the first check and the
-  // t-range and id checks apply. Rays or primitives Embree cannot represent are skipped, and so is
-  // the reference comparison for rays with a direction component Embree's traversal clamps
-  // (embree::kEmbreeMinDirection).
+  // t-range and id checks apply. Rays or primitives Embree cannot represent are skipped; for a ray
+  // with a direction component Embree's traversal clamps (embree::kEmbreeMinDirection, zero
+  // included) a box Embree misses counts only when the exact t is within what the padding absorbs.
   void check_embree() {
     const Ray& r = c_.ray;
-    bool comparable = true;  // Embree's traversal is the library's geometry for this ray
+    // Embree's traversal sees a direction component below kEmbreeMinDirection (zero included) as
+    // that value: its line drifts from the ray's by up to t·2·kEmbreeMinDirection on that axis, which
+    // the oracle's absolute bounds padding absorbs only up to trust_t.
+    bool drifts = false;
     for (int a = 0; a < 3; ++a) {
       if (!(std::fabs(r.org[a]) <= embree::kEmbreeMaxCoordinate && std::fabs(r.dir[a]) <= embree::kEmbreeMaxCoordinate))
         if (!ref_invalid_) return;
-      if (r.dir[a] != 0.0f && std::fabs(r.dir[a]) < embree::kEmbreeMinDirection) comparable = false;
+      if (std::fabs(r.dir[a]) < embree::kEmbreeMinDirection) drifts = true;
     }
+    const float trust_t = embree::kBoundsPaddingAbs / (2.0f * embree::kEmbreeMinDirection);
     static embree::Device device("threads=1,verbose=0");
     const embree::EmbreeScene es(device, scene_, embree::reference_callbacks());
     const bool complete = es.unrepresentable().empty();
+    // Embree's own triangle and quad tests are separate code per packet width, which Embree does not
+    // promise to round alike; the oracle's callbacks (user geometry) compute the same values at every
+    // width, so there the entry points must agree bit for bit.
+    bool native = false;
+    for (const AnyPrimitive& p : c_.prims) native = native || es.is_native(type_of(p));
     cfg_ = nullptr;
     isa_ = Isa::kScalar;
     std::vector<HitRecord> first_all;
@@ -256,7 +276,7 @@ class Checker {
       if (ep == embree::EntryPoint::k1) {
         first_all = all.all;
         first_any = any.hits.status[0];
-      } else if (!same_records(all.all, first_all) || any.hits.status[0] != first_any) {
+      } else if (!native && (!same_records(all.all, first_all) || any.hits.status[0] != first_any)) {
         fail_plain(where + ": differs from rtcIntersect1 (all or any query)");
       }
       if ((any.hits.status[0] == kHit) != !all.all.empty()) fail_plain(where + ": any and all disagree on hit or miss");
@@ -265,13 +285,14 @@ class Checker {
         if (!(std::isfinite(h.t) && h.t >= r.tnear && h.t <= r.tfar))
           fail_plain(where + ": record t = " + hex(h.t) + " outside [tnear, tfar]");
       }
-      if (!complete || !comparable) continue;
+      if (!complete) continue;
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb) continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
         const bool exact_hit = ref_[i].status == kHit;
+        if (exact_hit && rec == all.all.end() && drifts && !(std::fabs(ref_[i].t) <= trust_t)) continue;
         if (exact_hit != (rec != all.all.end()))
           fail_plain(where + (exact_hit ? ": misses #" : ": hits #") + std::to_string(i) +
                      (exact_hit ? " that the exact segment touches (t " + hex(ref_[i].t) + ")" : " that the exact segment misses") +
@@ -324,6 +345,8 @@ class Checker {
       const auto it = std::find_if(a.cells.begin(), a.cells.end(), [&](const ref::ExactCell& e) { return e.cell == sub; });
       exact_hit = it != a.cells.end();
       if (exact_hit) exact_t = it->t_enter;
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere) {
+      if (sub != 0 && sub != 1) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere root (0 or 1)");
     } else if (sub != -1) {
       fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a standalone primitive");
     }
@@ -437,7 +460,7 @@ class Checker {
   const char* target_;
   Scene scene_;
   RayBatch rays_;
-  bool present_[5] = {false, false, false, false, false};
+  bool present_[kTypeCount] = {};
   std::vector<RefAnswer> ref_;
   bool ref_invalid_ = false;
   std::vector<Request> requests_;
@@ -465,7 +488,7 @@ std::string encode_case(Family family, const FamilyCase& c) {
   put_ray(out, c.ray);
   for (const AnyPrimitive& p : c.prims) {
     const int index = static_cast<int>(p.index());
-    put_byte(out, static_cast<std::uint8_t>(family == Family::kBox ? index : index - 3));
+    put_byte(out, static_cast<std::uint8_t>(family == Family::kBox ? index : family == Family::kTriangle ? index - 3 : 0));
     std::visit(Overloaded{
                    [&](const Box& b) {
                      put_vec3(out, b.lo);
@@ -486,6 +509,10 @@ std::string encode_case(Family family, const FamilyCase& c) {
                    },
                    [&](const Quad& q) {
                      for (const glm::vec3& v : {q.v0, q.v1, q.v2, q.v3}) put_vec3(out, v);
+                   },
+                   [&](const Sphere& sp) {
+                     put_vec3(out, sp.center);
+                     put_raw_float(out, sp.radius);
                    },
                },
                p);

@@ -1,7 +1,7 @@
 // family_check.h — one ray against a few primitives of a family, through every registered variant of
 // the family at every supported ISA and in every query mode, checked against the exact reference.
 //
-// Input layout (fuzz_box, fuzz_triangle; make_seeds.cpp writes the same):
+// Input layout (fuzz_box, fuzz_triangle, fuzz_quadric; make_seeds.cpp writes the same):
 //   byte 0        flags: bit 0 = the ray uses the lattice encoding (fuzz_input.h); bits 1–4 = the
 //                 field set of one extra closest query (checked against the all-fields one)
 //   ray           read_ray(): 8 raw floats (32 bytes) or 8 lattice values (16 bytes)
@@ -10,6 +10,7 @@
 //                   box family:      kind % 3 → Box (lo, hi) | Obb (center, half, axes columns) |
 //                                    Grid (lo, hi, then 3 bytes: cells = 1 + b % kMaxGridCells)
 //                   triangle family: kind % 2 → Triangle (v0, v1, v2) | Quad (v0 … v3)
+//                   quadric family:  Sphere (center, then radius: one value of the same encoding)
 //                 There is always at least one record (a missing one reads as zeros).
 //
 // Invariants (a violation prints one line with every float in hex and aborts):
@@ -22,7 +23,14 @@
 //  * results are bit-identical to the scalar width at every ISA when every variant in use promises
 //    contract.isa_identical;
 //  * each variant's contract against the exact reference: never_false_miss, never_false_hit,
-//    max_ulp (only where the exact t is 0 or |t| ≥ 2^-100, as in campaign/src/fuzz.cpp).
+//    max_ulp (only where the exact t is 0 or |t| ≥ 2^-100, as in campaign/src/fuzz.cpp);
+//  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres, −1 otherwise;
+//  * Embree (embree/oracle.h) on the same scene: invalid rays kInvalid; records with ids in the
+//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family), the entry point
+//    the input picks (4, 8, 16, 1M) gives the bits of rtcIntersect1; with the exact reference as the
+//    callback, the boxes and OBBs Embree reports are exactly those the exact segment touches, each at
+//    the reference's t (rays Embree cannot represent, or with a direction component below
+//    embree::kEmbreeMinDirection, are not compared).
 // Mixed scenes (a Box and an Obb, a Triangle and a Quad) run each variant together with the
 // variant of the same algorithm for the other types (box.slab_robust with obb.slab_robust,
 // triangle.watertight with quad.watertight; the type's default where there is none), so the
@@ -45,7 +53,8 @@ namespace isect::fuzz {
 inline constexpr int kMaxPrimitives = 4;
 inline constexpr int kMaxGridCells = 8;
 
-using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad>;
+using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere>;
+inline constexpr int kTypeCount = 6;  ///< alternatives of AnyPrimitive, in PrimitiveType order
 
 /// A decoded input: one ray and its primitives, in id order.
 struct FamilyCase {
@@ -54,7 +63,7 @@ struct FamilyCase {
   Fields extra_fields = 0;
 };
 
-enum class Family { kBox, kTriangle };
+enum class Family { kBox, kTriangle, kQuadric };
 
 /// Decodes an input in the layout above.
 FamilyCase decode_case(Family family, const std::uint8_t* data, std::size_t size);

@@ -18,6 +18,7 @@
 #include "family_check.h"
 #include "fuzz_input.h"
 #include "isect/raygen.h"
+#include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 
 namespace {
@@ -45,7 +46,8 @@ void write_case(Family fam, const std::string& name, const Ray& r, std::vector<A
   c.ray = r;
   c.prims = std::move(prims);
   c.extra_fields = extra;
-  write(fam == Family::kBox ? "fuzz_box" : "fuzz_triangle", name, fuzz::encode_case(fam, c));
+  write(fam == Family::kBox ? "fuzz_box" : fam == Family::kTriangle ? "fuzz_triangle" : "fuzz_quadric", name,
+        fuzz::encode_case(fam, c));
 }
 
 constexpr std::uint64_t kSeed = 1;
@@ -95,6 +97,29 @@ void box_seeds() {
              Ray{{-0x1.019dfp-129f, -0x1.ed4p-133f, 0x1.05f508p-128f}, {0, 0, 0}, 0, kMaxFloat}, {tiny});
   write_case(Family::kBox, "frozen-grid-corners", Ray{{-1, -1, -1}, {1, 1, 1}, 0, kMaxFloat}, {Grid{{0, 0, 0}, {4, 4, 4}, {4, 4, 4}}});
   write_case(Family::kBox, "invalid-nan", Ray{{std::nanf(""), 0, 0}, {1, 0, 0}, 0, kMaxFloat}, {unit});
+}
+
+void quadric_seeds() {
+  for (gen::Dist d : gen::kAllDists) {
+    const std::string dn(gen::dist_name(d));
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const Sphere sp = gen::sphere_for(d, kSeed, b);
+      for (std::uint64_t k = 0; k < 3; ++k) {
+        const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 7 + k;
+        write_case(Family::kQuadric, "sphere-" + dn + "-" + std::to_string(b) + "-" + std::to_string(k),
+                   gen::sphere_ray(d, kSeed, i, sp), {sp}, k == 0 ? kFieldT : k == 1 ? kFieldNormal : kFieldUV);
+      }
+    }
+    const Sphere a = gen::sphere_for(d, kSeed, 5), c = gen::sphere_for(d, kSeed, 6);
+    write_case(Family::kQuadric, "mixed-" + dn, gen::sphere_ray(d, kSeed, 5 * gen::kRaysPerPrimitive, a), {a, c, a},
+               kFieldT | kFieldId);
+  }
+  // Known cases of tests/sphere_kernels_test.cpp: tangent, origin on the surface, inside.
+  const Sphere unit{{0, 0, 0}, 1};
+  write_case(Family::kQuadric, "frozen-tangent", Ray{{1, -4, 0}, {0, 1, 0}, 0, kMaxFloat}, {unit});
+  write_case(Family::kQuadric, "frozen-on-surface", Ray{{1, 0, 0}, {-1, 0, 0}, 0, kMaxFloat}, {unit});
+  write_case(Family::kQuadric, "frozen-inside", Ray{{0.25f, 0, 0}, {0, 0, 1}, 0, kMaxFloat}, {unit}, kFieldNormal);
+  write_case(Family::kQuadric, "frozen-far", Ray{{1e7f, 3, 0}, {-1, 0, 0}, 0, kMaxFloat}, {unit});
 }
 
 void triangle_seeds() {
@@ -236,6 +261,7 @@ int main(int argc, char** argv) {
   g_out = argv[1];
   box_seeds();
   triangle_seeds();
+  quadric_seeds();
   watertight_seeds();
   parser_seeds();
   return 0;

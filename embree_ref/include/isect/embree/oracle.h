@@ -98,10 +98,11 @@ const CallbackTable& robust_kernel_callbacks();
 /// 1.844E18f" are dropped). Bounds (user geometry) or vertices (native triangles and quads) reaching
 /// it are reported unrepresentable.
 inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
-/// Smallest direction component magnitude Embree's BVH traversal handles as given: it clamps the
-/// magnitude of smaller nonzero components up to this value before taking reciprocals (docs/embree.md),
-/// so such a ray can miss nodes that hold primitives it reaches. Its results for such rays are not
-/// comparable with the library's; ±0 is fine.
+/// Smallest direction component magnitude Embree's BVH traversal handles as given: it raises the
+/// magnitude of smaller components, ±0 included, to this value before taking reciprocals
+/// (docs/embree.md). Its node tests then follow a line that drifts from the ray by up to
+/// t·2·kEmbreeMinDirection on that axis, so beyond t ≈ kBoundsPaddingAbs / (2·kEmbreeMinDirection)
+/// it can cull a node holding a primitive the ray touches on a face plane or edge.
 inline constexpr float kEmbreeMinDirection = 1e-18f;
 /// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
 /// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
