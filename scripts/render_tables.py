@@ -6,7 +6,8 @@ usage: render_tables.py [--fuzz FUZZ.json] [--bench BENCH.json] [--leaks LEAKS.j
 At least one input is needed. The doc must contain the lines '<!-- BEGIN GENERATED -->' and
 '<!-- END GENERATED -->', or with --section NAME '<!-- BEGIN GENERATED NAME -->' and
 '<!-- END GENERATED NAME -->' (several generated sections can then share one doc).
-With --crossover (and a triangle-family --bench) a summary of the triangle targets comes first.
+With --crossover (and a triangle-family --bench) a summary of the triangle targets comes first; a
+--bench with sphere rows gets a summary of the sphere targets.
 """
 import argparse
 import datetime
@@ -76,6 +77,8 @@ BASELINES = {
     "plain_slab_rays": "the compiler-vectorized SoA slab loop (`-O3 -march=native`)",
     "plain_moller_rays": "the compiler-vectorized textbook Möller–Trumbore loop (`-O3 -march=native`, one division)",
     "plain_moller_quad_rays": "the same Möller–Trumbore loop on both halves of the quad",
+    "plain_sphere_rays": ("the compiler-vectorized textbook quadratic loop (the formula of `sphere.naive`, "
+                          "`-O3 -march=native`; closest-all: t and normal, no uv)"),
 }
 
 
@@ -202,6 +205,43 @@ def triangle_summary(bn, cx):
     return out
 
 
+def sphere_summary(bn):
+    """The sphere targets of docs/quadric.md, read off a sphere bench run."""
+    rows = [r for r in bn.get("rows", []) if r.get("baseline") == "plain_sphere_rays"]
+    if not rows:
+        return []
+
+    def find(variant, isa, rays, query):
+        for r in rows:
+            if (r["variant"], r["isa"], r["rays"], r["query"]) == (variant, isa, rays, query):
+                return r
+        return None
+
+    out = ["### Sphere targets", "",
+           "Read off the table below. The stable / naive cost is the ratio of their paired ratios to the "
+           "plain loop (the plain loop cancels).", "",
+           "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"]
+    order = ["scalar", "sse4", "avx2", "avx512"]
+    isas = sorted({r["isa"] for r in rows}, key=lambda i: order.index(i) if i in order else 9)
+    sizes = sorted({r["rays"] for r in rows})
+    for isa in isas:
+        for n in sizes:
+            st = find("sphere.stable", isa, n, "closest")
+            nv = find("sphere.naive", isa, n, "closest")
+            if st:
+                out.append(f"| `sphere.stable` closest / plain naive loop | {isa} | {n} | {ratio(st['ratio_plain'])} | ≥ 0.8× |")
+            if st and nv:
+                cost = med(nv["ratio_plain"]) / med(st["ratio_plain"])
+                out.append(f"| `sphere.stable` cost / `sphere.naive` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+    if isas and sizes:
+        best, n = isas[-1], sizes[0]
+        for r in rows:
+            if r["isa"] == best and r["rays"] == n and r["query"] == "closest" and r.get("ratio_embree") is not None:
+                out.append(f"| `{r['variant']}` closest / Embree ({r.get('embree_path')}) | {best} | {n} | "
+                           f"{ratio(r['ratio_embree'])} | ≥ 30× |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fuzz")
@@ -221,6 +261,8 @@ def main():
     cross = load(a.crossover) if a.crossover else None
     if cross:
         parts.append(triangle_summary(bench, cross))
+    if bench and sphere_summary(bench):
+        parts.append(sphere_summary(bench))
     if a.fuzz:
         parts.append(fuzz_tables(load(a.fuzz)))
     if a.leaks:

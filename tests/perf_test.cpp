@@ -733,14 +733,95 @@ TEST(PerfWorkload, TriangleAndQuadWorkloadsHitAboutHalfWithMargin) {
   }
 }
 
+// Distance from the sphere centre to the ray's line (closest approach over t >= 0), in double.
+double closest_approach(const Ray& r, const Sphere& sp) {
+  const glm::dvec3 o(r.org), d(r.dir), c(sp.center);
+  const double t = std::max(0.0, glm::dot(c - o, d) / glm::dot(d, d));
+  return glm::length(o + t * d - c);
+}
+
+TEST(PerfWorkload, SphereWorkloadHitsAboutHalfWithMargin) {
+  const std::uint64_t seed = 13;
+  const std::size_t n = 20000;
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Ray r = perf::workload_ray(seed, i, PrimitiveType::kSphere);
+    const bool built_hit = perf::workload_ray_hits(seed, i);
+    const Ray box = perf::workload_ray(seed, i, PrimitiveType::kBox);
+    ASSERT_EQ(r.org, box.org) << "seed " << seed << " ray " << i;
+    if (!built_hit) ASSERT_EQ(r.dir, box.dir) << "seed " << seed << " ray " << i;
+    const double dist = closest_approach(r, perf::kUnitSphere);
+    // Hits pass within 0.4 of the centre (radius 0.5), misses never come closer than about 2.
+    if (built_hit) ASSERT_LE(dist, 0.4 + 1e-6) << "seed " << seed << " ray " << i << ": " << io::describe(r);
+    else ASSERT_GE(dist, 1.99) << "seed " << seed << " ray " << i << ": " << io::describe(r);
+    hits += built_hit ? 1 : 0;
+  }
+  const double f = static_cast<double>(hits) / n;
+  EXPECT_GT(f, 0.45);
+  EXPECT_LT(f, 0.55);
+}
+
+TEST(PerfBaseline, PlainSphereAgreesWithSphereDouble) {
+  const std::uint64_t seed = 0x5e1;
+  const RayBatch rays = perf::make_rays(4000, seed, PrimitiveType::kSphere);
+  const std::size_t padded = rays.padded_size();
+  AlignedVector<float> t(padded), nx(padded), ny(padded), nz(padded), t_only(padded);
+  AlignedVector<std::int32_t> status(padded, -7), status_t(padded, -7), status_only(padded, -7);
+  perf::PlainSphereOut all;
+  all.status = status.data();
+  all.t = t.data();
+  all.ng[0] = nx.data(), all.ng[1] = ny.data(), all.ng[2] = nz.data();
+  perf::plain_sphere_rays(rays, perf::kUnitSphere, all);
+  perf::PlainSphereOut with_t;
+  with_t.status = status_t.data();
+  with_t.t = t_only.data();
+  perf::plain_sphere_rays(rays, perf::kUnitSphere, with_t);
+  perf::PlainSphereOut bare;
+  bare.status = status_only.data();
+  perf::plain_sphere_rays(rays, perf::kUnitSphere, bare);
+  Scene scene;
+  scene.add(perf::kUnitSphere);
+  const TraceResult ref = registry_trace("sphere.double", scene, rays, kAllFields);
+  ASSERT_GE(ref.hits.status.size(), rays.size());
+  int hits = 0;
+  for (std::size_t i = 0; i < padded; ++i) {
+    ASSERT_EQ(status[i], status_t[i]) << "seed " << seed << " lane " << i;
+    ASSERT_EQ(status[i], status_only[i]) << "seed " << seed << " lane " << i;
+    if (i >= rays.size()) {
+      ASSERT_EQ(status[i], 0) << "padding lane " << i;
+      continue;
+    }
+    const Ray r = rays.get(i);
+    // The workload keeps a margin of 0.1 radii from tangency, so every formula decides alike.
+    ASSERT_EQ(status[i] == 1, ref.hits.status[i] == kHit) << "seed " << seed << " ray " << i << ": " << io::describe(r);
+    if (status[i] != 1) {
+      ASSERT_EQ(t[i], std::numeric_limits<float>::infinity()) << "seed " << seed << " ray " << i;
+      ASSERT_EQ(nx[i], 0.0f) << "seed " << seed << " ray " << i;
+      continue;
+    }
+    ++hits;
+    ASSERT_EQ(t[i], t_only[i]) << "seed " << seed << " ray " << i;
+    ASSERT_NEAR(t[i], ref.hits.t[i], 1e-5f * std::max(1.0f, ref.hits.t[i])) << "seed " << seed << " ray " << i;
+    ASSERT_NEAR(nx[i], ref.hits.ng[0][i], 1e-4f) << "seed " << seed << " ray " << i;
+    ASSERT_NEAR(ny[i], ref.hits.ng[1][i], 1e-4f) << "seed " << seed << " ray " << i;
+    ASSERT_NEAR(nz[i], ref.hits.ng[2][i], 1e-4f) << "seed " << seed << " ray " << i;
+  }
+  EXPECT_GT(hits, 1700);
+}
+
 TEST(PerfWorkload, UnitScenesHoldOneProperPrimitiveInTheUnitBox) {
   for (PrimitiveType type : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
-                             PrimitiveType::kQuad}) {
+                             PrimitiveType::kQuad, PrimitiveType::kSphere}) {
     const Scene s = perf::unit_scene(type);
     EXPECT_EQ(s.primitive_count(), 1u) << primitive_name(type);
   }
   EXPECT_FALSE(is_degenerate(perf::kUnitTriangle));
   EXPECT_FALSE(is_degenerate(perf::kUnitQuad));
+  EXPECT_FALSE(is_degenerate(perf::kUnitSphere));
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GE(perf::kUnitSphere.center[a] - perf::kUnitSphere.radius, 0.0f);
+    EXPECT_LE(perf::kUnitSphere.center[a] + perf::kUnitSphere.radius, 1.0f);
+  }
   const Quad& q = perf::kUnitQuad;
   EXPECT_EQ(q.v2, q.v1 + q.v3 - q.v0) << "the unit quad is a parallelogram";
   for (const glm::vec3& p : {perf::kUnitTriangle.v0, perf::kUnitTriangle.v1, perf::kUnitTriangle.v2, q.v0, q.v1, q.v2, q.v3})
@@ -836,7 +917,7 @@ TEST(PerfKernels, SinglePrimitiveLoopMatchesTheGeneralLoop) {
 
 TEST(PerfBench, TriangleJsonHasDocumentedKeys) {
   perf::BenchOptions o;
-  o.variants = {"triangle.moller", "quad.watertight"};
+  o.variants = {"triangle.moller", "quad.watertight", "sphere.stable"};
   o.isas = {best_isa()};
   o.batches = {512};
   o.queries = {perf::BenchQuery::kClosest, perf::BenchQuery::kClosestAll, perf::BenchQuery::kAny};
@@ -844,14 +925,17 @@ TEST(PerfBench, TriangleJsonHasDocumentedKeys) {
   o.repetitions = 3;
   const perf::BenchResult r = perf::run_bench(o);
   const nlohmann::json j = perf::to_json(r);
-  ASSERT_EQ(j["rows"].size(), 6u) << j.dump();
+  ASSERT_EQ(j["rows"].size(), 9u) << j.dump();
   EXPECT_EQ(j["options"]["closest_fields"], "t,id");
   EXPECT_EQ(j["options"]["embree_path"], "direct");
   const bool embree = r.embree_status == "measured";
   for (const auto& row : j["rows"]) {
-    const bool quad = row["variant"] == "quad.watertight";
-    EXPECT_EQ(row["primitive"], quad ? "quad" : "triangle");
-    EXPECT_EQ(row["baseline"], quad ? "plain_moller_quad_rays" : "plain_moller_rays") << row.dump();
+    const bool quad = row["variant"] == "quad.watertight", sphere = row["variant"] == "sphere.stable";
+    EXPECT_EQ(row["primitive"], quad ? "quad" : sphere ? "sphere" : "triangle");
+    EXPECT_EQ(row["baseline"], quad     ? "plain_moller_quad_rays"
+                               : sphere ? "plain_sphere_rays"
+                                        : "plain_moller_rays")
+        << row.dump();
     const std::string q = row["query"];
     EXPECT_EQ(row["fields"], q == "closest" ? "t,id" : q == "closest-all" ? "t,id,normal,uv" : "") << row.dump();
     for (const char* rate : {"kernel_rays_per_s", "plain_rays_per_s", "ratio_plain"}) {
@@ -874,6 +958,7 @@ TEST(PerfBench, TriangleJsonHasDocumentedKeys) {
   }
   const std::string table = perf::format_table(r);
   EXPECT_NE(table.find("plain_moller_quad_rays"), std::string::npos) << table;
+  EXPECT_NE(table.find("plain_sphere_rays"), std::string::npos) << table;
   EXPECT_NE(table.find("closest-all"), std::string::npos) << table;
 }
 
@@ -974,6 +1059,35 @@ TEST(PerfEmbree, TriangleAndQuadColumnsAgreeWithPlainLoops) {
       // Every query the bench times runs.
       for (Query q : {Query::kClosest, Query::kAny, Query::kCount}) e.run(rays, q, q == Query::kClosest ? kAllFields : 0);
     }
+  }
+}
+
+TEST(PerfEmbree, SphereColumnAgreesWithPlainLoop) {
+  for (perf::EmbreePath path : {perf::EmbreePath::kDirect, perf::EmbreePath::kOracle}) {
+    const perf::EmbreeColumn e = perf::EmbreeColumn::create(PrimitiveType::kSphere, path);
+    if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
+    EXPECT_EQ(e.path(), path);
+    const std::uint64_t seed = 43;
+    const RayBatch rays = perf::make_rays(2000, seed, PrimitiveType::kSphere);
+    const std::size_t padded = rays.padded_size();
+    AlignedVector<float> t(padded);
+    AlignedVector<std::int32_t> s(padded);
+    perf::PlainSphereOut o;
+    o.status = s.data();
+    o.t = t.data();
+    perf::plain_sphere_rays(rays, perf::kUnitSphere, o);
+    perf::EmbreeHits h;
+    e.trace(rays, h);
+    ASSERT_EQ(h.status.size(), padded);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(s[i], h.status[i]) << "seed " << seed << " ray " << i << " " << perf::embree_path_name(path) << ": "
+                                   << io::describe(rays.get(i));
+      if (s[i] == 1) {
+        ASSERT_EQ(h.id[i], 0) << "seed " << seed << " ray " << i;
+        ASSERT_NEAR(t[i], h.t[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+      }
+    }
+    for (Query q : {Query::kClosest, Query::kAny, Query::kCount}) e.run(rays, q, q == Query::kClosest ? kAllFields : 0);
   }
 }
 

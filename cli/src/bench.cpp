@@ -26,7 +26,7 @@ namespace {
 
 constexpr OptionSpec kBenchOptions[] = {
     {"--kernel", "K[,K...]",
-     "variant names, family names (box, triangle), quad (the quad.* variants) or all (default: box; "
+     "variant names, family names (box, triangle, quadric), quad (the quad.* variants) or all (default: box; "
      "with --crossover: triangle.watertight)"},
     {"--isa", "ISA[,ISA...]", "scalar | sse4 | avx2 | avx512 | auto | all (default: all supported; with --crossover: auto)"},
     {"--batch", "N[,N...]", "rays per batch (default: 2048,16777216; with --crossover one N, default 2048)"},
@@ -221,7 +221,7 @@ const Command kBenchCommand = {
     "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
-    "quads) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
+    "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
     "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
     "triangles, and the M where Embree becomes faster. Rates are medians over --reps repetitions of at\n"
     "least --min-time seconds each. The method and the JSON keys are in docs/performance.md; options\n"

@@ -48,6 +48,7 @@ std::string_view baseline_name(Baseline b) {
     case Baseline::kSlab: return "plain_slab_rays";
     case Baseline::kMoller: return "plain_moller_rays";
     case Baseline::kMollerQuad: return "plain_moller_quad_rays";
+    case Baseline::kNaiveSphere: return "plain_sphere_rays";
   }
   return "?";
 }
@@ -56,6 +57,7 @@ Baseline baseline_for(PrimitiveType type) {
   switch (workload_family(type)) {
     case PrimitiveType::kTriangle: return Baseline::kMoller;
     case PrimitiveType::kQuad: return Baseline::kMollerQuad;
+    case PrimitiveType::kSphere: return Baseline::kNaiveSphere;
     default: return Baseline::kSlab;
   }
 }
@@ -88,7 +90,6 @@ std::vector<const Variant*> resolve_variants(const BenchOptions& o) {
   for (const std::string& name : o.variants) {
     const Variant* v = find_variant(name);
     if (v == nullptr) bad_option("variants", "unknown variant '" + name + "'");
-    if (v->primitive == PrimitiveType::kSphere) bad_option("variants", "'" + name + "': spheres are not supported by the benchmark yet");
     out.push_back(v);
   }
   return out;
@@ -117,6 +118,14 @@ class PlainLoop {
     const bool with_t = q == BenchQuery::kClosest || q == BenchQuery::kClosestAll;
     const bool all = q == BenchQuery::kClosestAll;
     if (baseline_ == Baseline::kSlab) return plain_slab_rays(rays, kUnitBox, with_t ? t_.data() : nullptr, status_.data());
+    if (baseline_ == Baseline::kNaiveSphere) {
+      PlainSphereOut o;
+      o.status = status_.data();
+      if (with_t) o.t = t_.data();
+      if (all)
+        for (int a = 0; a < 3; ++a) o.ng[a] = ng_[a].data();
+      return plain_sphere_rays(rays, kUnitSphere, o);
+    }
     PlainTriangleOut o;
     o.status = status_.data();
     if (with_t) o.t = t_.data();
@@ -351,10 +360,12 @@ std::string format_table(const BenchResult& r) {
   }
   s += "embree: " + r.embree_status + "\n";
   // The plain loop of each row is named by a letter; the legend lists the ones that occur.
-  auto tag = [](Baseline b) { return b == Baseline::kSlab ? 'S' : b == Baseline::kMoller ? 'M' : 'Q'; };
-  bool seen[3] = {};
+  auto tag = [](Baseline b) {
+    return b == Baseline::kSlab ? 'S' : b == Baseline::kMoller ? 'M' : b == Baseline::kMollerQuad ? 'Q' : 'N';
+  };
+  bool seen[4] = {};
   for (const BenchRow& row : r.rows) seen[static_cast<int>(row.baseline)] = true;
-  for (Baseline b : {Baseline::kSlab, Baseline::kMoller, Baseline::kMollerQuad})
+  for (Baseline b : {Baseline::kSlab, Baseline::kMoller, Baseline::kMollerQuad, Baseline::kNaiveSphere})
     if (seen[static_cast<int>(b)]) s += std::string("plain ") + tag(b) + " = perf::" + std::string(baseline_name(b)) + "\n";
   std::snprintf(line, sizeof line, "%-22s %-7s %9s %-11s %11s %13s %8s %11s %9s %7s %5s %9s\n", "variant", "isa",
                 "rays", "query", "kernel Mr/s", "plain Mr/s", "x plain", "embree Mr/s", "x embree", "bw %", "hit",

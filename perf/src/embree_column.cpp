@@ -100,6 +100,19 @@ struct DirectImpl final : EmbreeColumn::Impl {
     scene.commit();
   }
 
+  // One native sphere (RTC_GEOMETRY_TYPE_SPHERE_POINT, a vertex x, y, z, radius).
+  explicit DirectImpl(const Sphere& sp) {
+    embree::Geometry geom(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    auto* vb = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+    geom.check("rtcSetNewGeometryBuffer(vertex)");
+    for (int a = 0; a < 3; ++a) vb[a] = sp.center[a];
+    vb[3] = sp.radius;
+    geom.commit();
+    geom.attach(scene);
+    scene.commit();
+  }
+
   void size(std::size_t n, Fields f) const {
     status.resize(n);
     t.resize(n);
@@ -203,6 +216,7 @@ EmbreeColumn EmbreeColumn::create(PrimitiveType type, EmbreePath path) {
     if (box) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
     else if (c.path_ == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);
     else if (type == PrimitiveType::kTriangle) c.impl_ = std::make_shared<DirectImpl>(corners_of({kUnitTriangle}), 3);
+    else if (type == PrimitiveType::kSphere) c.impl_ = std::make_shared<DirectImpl>(kUnitSphere);
     else
       c.impl_ = std::make_shared<DirectImpl>(
           std::vector<glm::vec3>{kUnitQuad.v0, kUnitQuad.v1, kUnitQuad.v2, kUnitQuad.v3}, 4);

@@ -278,6 +278,54 @@ void plain_moller_block(const Ray& ray, const TriangleArray& tris, float* t, std
   }
 }
 
+namespace {
+
+enum SphereMode { kSphereStatus, kSphereT, kSphereNormal };
+
+template <SphereMode Mode>
+void sphere_rays_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                      const float* __restrict oz, const float* __restrict dx, const float* __restrict dy,
+                      const float* __restrict dz, const float* __restrict tn, const float* __restrict tf,
+                      const Sphere sp, std::int32_t* __restrict status, float* __restrict t, float* __restrict nx,
+                      float* __restrict ny, float* __restrict nz) {
+  const float cx = sp.center.x, cy = sp.center.y, cz = sp.center.z, r = sp.radius, r2 = r * r, inv_r = 1.0f / r;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float fx = ox[i] - cx, fy = oy[i] - cy, fz = oz[i] - cz;
+    const float a = dx[i] * dx[i] + dy[i] * dy[i] + dz[i] * dz[i];
+    const float b = 2.0f * (fx * dx[i] + fy * dy[i] + fz * dz[i]);
+    const float c = (fx * fx + fy * fy + fz * fz) - r2;
+    const float disc = b * b - 4.0f * a * c;
+    const float root = std::sqrt(std::max(disc, 0.0f));
+    const float t0 = (-b - root) / (2.0f * a), t1 = (-b + root) / (2.0f * a);
+    const float th = t0 >= tn[i] ? t0 : t1;
+    const bool hit = disc >= 0.0f && th >= tn[i] && th <= tf[i];
+    status[i] = hit ? 1 : 0;
+    if constexpr (Mode != kSphereStatus) t[i] = hit ? th : kInf;
+    if constexpr (Mode == kSphereNormal) {
+      nx[i] = hit ? (fx + th * dx[i]) * inv_r : 0.0f;
+      ny[i] = hit ? (fy + th * dy[i]) * inv_r : 0.0f;
+      nz[i] = hit ? (fz + th * dz[i]) * inv_r : 0.0f;
+    }
+  }
+}
+
+}  // namespace
+
+void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSphereOut& out) {
+  const std::size_t n = rays.padded_size();
+  const float *ox = rays.org(0), *oy = rays.org(1), *oz = rays.org(2);
+  const float *dx = rays.dir(0), *dy = rays.dir(1), *dz = rays.dir(2);
+  if (out.ng[0] != nullptr)
+    sphere_rays_loop<kSphereNormal>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), sphere, out.status, out.t,
+                                    out.ng[0], out.ng[1], out.ng[2]);
+  else if (out.t != nullptr)
+    sphere_rays_loop<kSphereT>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), sphere, out.status, out.t,
+                               nullptr, nullptr, nullptr);
+  else
+    sphere_rays_loop<kSphereStatus>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), sphere, out.status,
+                                    nullptr, nullptr, nullptr, nullptr);
+}
+
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i) {
   const std::size_t n = rays.padded_size();
   const float* __restrict ox = rays.org(0);

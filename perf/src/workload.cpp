@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace isect::perf {
 
@@ -44,7 +43,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kGrid: return PrimitiveType::kBox;
     case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
-    case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
+    case PrimitiveType::kSphere: return PrimitiveType::kSphere;
   }
   return PrimitiveType::kBox;
 }
@@ -73,6 +72,13 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
     }
     case PrimitiveType::kQuad:
       return lerp3(vec(kUnitQuad.v0), vec(kUnitQuad.v1), vec(kUnitQuad.v3), 0.05 + 0.9 * r3, 0.05 + 0.9 * r4);
+    case PrimitiveType::kSphere: {
+      // Uniform in the ball of radius 0.4 about the centre: a unit direction times 0.4 ∛r5.
+      const V3 u = unit_vector(r3, r4);
+      const double rho = 0.4 * std::cbrt(r5);
+      const glm::vec3& c = kUnitSphere.center;
+      return {c.x + rho * u.x, c.y + rho * u.y, c.z + rho * u.z};
+    }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
 }
@@ -117,7 +123,7 @@ Scene unit_scene(PrimitiveType type) {
       break;
     case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
-    case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
+    case PrimitiveType::kSphere: s.add(kUnitSphere); break;
   }
   return s;
 }

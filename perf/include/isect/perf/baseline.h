@@ -12,7 +12,11 @@
 //     t = (e2·q)·inv, hit when det ≠ 0, u ≥ 0, v ≥ 0, u + v ≤ 1 and tnear ≤ t ≤ tfar (no epsilon:
 //     the paper's ε only moves the parallel-ray cut-off). Edges are whatever the rounding makes of
 //     them; no NaN/inf care beyond det ≠ 0. Quads are the same test on both halves (Embree's split,
-//     primitives.h), the closer half kept.
+//     primitives.h), the closer half kept;
+//   * spheres: the textbook quadratic (the formula of sphere.naive): f = o − c, a = d·d,
+//     b = 2 f·d, c' = f·f − r², Δ = b² − 4ac', roots (−b ∓ √Δ)/(2a), the nearer root in
+//     [tnear, tfar] kept; hit when Δ ≥ 0 and a root lies in the interval. No care for a = 0 or
+//     overflow (a NaN root fails the interval test).
 //
 // Output convention of the many-rays loops: status 1 (hit) or 0 (miss) per ray or per primitive,
 // and t = the entry distance max(tnear, slab entries) or the triangle's t on a hit, +∞ on a miss.
@@ -95,6 +99,21 @@ void plain_moller_rays(const RayBatch& rays, const Triangle& tri, const PlainTri
 /// closer kept (ties: half 0); u, v are the half's own barycentrics and ng its normal (this loop
 /// does not map them to quad (u, v): it is a bar for speed, not an implementation of quad.h).
 void plain_moller_quad_rays(const RayBatch& rays, const Quad& quad, const PlainTriangleOut& out);
+
+/// Where plain_sphere_rays writes: status always (1/0 per padded lane); t and the unit normal
+/// (p − c)/r when non-null (+∞ and 0 on a miss). ng: all three or none. The loop computes no
+/// (u, v): longitude and polar angle need atan2/acos, which the auto-vectorizer does not give
+/// without -ffast-math, so the closest-all rows of spheres compare a kernel that writes (u, v) with
+/// a loop that does not (docs/performance.md).
+struct PlainSphereOut {
+  std::int32_t* status = nullptr;
+  float* t = nullptr;
+  float* ng[3] = {nullptr, nullptr, nullptr};
+};
+
+/// Many rays × one sphere: the textbook quadratic loop over every padded lane. Three compiled
+/// loops: status only (out.t == nullptr), t and status, and t, status and normal (out.ng[0] set).
+void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSphereOut& out);
 
 /// Triangles in structure-of-arrays form, v[vertex][axis][m], padded to a multiple of kMaxWidth with
 /// all-zero triangles (det = 0: every ray misses them).

@@ -54,10 +54,11 @@ std::optional<BenchQuery> parse_bench_query(std::string_view name);
 TraceRequest bench_request(BenchQuery q, Fields closest_fields);
 
 /// The plain compiler-vectorized loop a variant is compared with (perf/baseline.h).
-enum class Baseline { kSlab, kMoller, kMollerQuad };
-/// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays".
+enum class Baseline { kSlab, kMoller, kMollerQuad, kNaiveSphere };
+/// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays", "plain_sphere_rays".
 std::string_view baseline_name(Baseline b);
-/// kSlab for the box family's types, kMoller for triangles, kMollerQuad for quads.
+/// kSlab for the box family's types, kMoller for triangles, kMollerQuad for quads, kNaiveSphere
+/// for spheres.
 Baseline baseline_for(PrimitiveType type);
 
 struct BenchOptions {

@@ -6,7 +6,8 @@
 //     family's one-box scene is user geometry with the scalar box.slab test as callback; triangles
 //     and quads are Embree's native geometry behind the oracle's filter functions. The timing
 //     includes the oracle's own work per call (per-ray job tables, the filters, a TraceResult).
-//   * kDirect: perf's own lean integration for native triangles and quads: one geometry, no filter,
+//   * kDirect: perf's own lean integration for native triangles, quads and spheres
+//     (RTC_GEOMETRY_TYPE_SPHERE_POINT): one geometry, no filter,
 //     RTC_SCENE_FLAG_NONE, build quality medium; each packet of 16 SoA rays is copied into an
 //     RTCRayHit16 and the hits are copied out (t, primID, and u, v, Ng when asked). This is what a
 //     renderer calling Embree directly pays, and the column the triangle family is compared with.
@@ -47,7 +48,7 @@ class EmbreeColumn {
  public:
   /// The box family's column: the oracle's one-box scene (the unit box of perf/workload.h).
   static EmbreeColumn create();
-  /// The one-primitive scene unit_scene(type) (kTriangle, kQuad: native geometry; kBox, kObb, kGrid:
+  /// The one-primitive scene unit_scene(type) (kTriangle, kQuad, kSphere: native geometry; kBox, kObb, kGrid:
   /// the one-box column, whatever `path` says, since only the oracle has user geometry).
   static EmbreeColumn create(PrimitiveType type, EmbreePath path = EmbreePath::kDirect);
   /// A BVH over the given triangles (native triangle geometry; primitive index = position).

@@ -1,12 +1,14 @@
 // isect/perf/workload.h — the deterministic rays and one-primitive scenes every timing uses.
 //
 // The box family's target is the unit box [0, 1]^3 (as a Box, an Obb with identity axes, or a
-// Grid); the triangle family's is kUnitTriangle or kUnitQuad, both inside the unit box. Ray i of a
+// Grid); the triangle family's is kUnitTriangle or kUnitQuad, spheres' kUnitSphere, all inside the
+// unit box. Ray i of a
 // batch depends only on (seed, i) through a counter-based hash, so a batch of any size is the
 // prefix of every larger one. Origins lie on the sphere of radius 2 about the box centre; each ray
 // is, with probability 1/2, aimed at a point of the target with margin (box family: a point of the
 // inner box [0.1, 0.9]^3; triangle: barycentrics ≥ 0.05 from every edge; quad: a point of the
-// parallelogram 0.05 … 0.95 along both sides) or sent into the half-space facing away from the
+// parallelogram 0.05 … 0.95 along both sides; sphere: a point of the concentric ball of radius
+// 0.4, uniform in volume) or sent into the half-space facing away from the
 // centre (a miss with margin: its distance to the centre never drops below 2, more than the box's
 // circumradius √3/2, so it misses every target inside the box). So about half the rays hit, for
 // every primitive type (tests/perf_test.cpp checks it). The origin, the coin and the miss
@@ -44,14 +46,17 @@ Ray workload_ray(std::uint64_t seed, std::size_t i, PrimitiveType type = Primiti
 /// Whether workload_ray(seed, i, ·) was built as a hit (with margin) or as a miss (the same for
 /// every type).
 bool workload_ray_hits(std::uint64_t seed, std::size_t i);
+/// The sphere of the sphere workload: the ball inscribed in the unit box (centre 0.5, radius 0.5).
+inline constexpr Sphere kUnitSphere{{0.5f, 0.5f, 0.5f}, 0.5f};
+
 /// Rays 0 … n−1 of the workload as a batch.
 RayBatch make_rays(std::size_t n, std::uint64_t seed, PrimitiveType type = PrimitiveType::kBox);
 /// The types whose workloads are the same rays: kBox, kObb and kGrid share one (workload_family()
-/// gives kBox for all three); kTriangle and kQuad each have their own.
+/// gives kBox for all three); kTriangle, kQuad and kSphere each have their own.
 PrimitiveType workload_family(PrimitiveType type);
 
 /// The one primitive of a scene of the given type: the unit box (kBox, kObb, kGrid),
-/// kUnitTriangle (kTriangle) or kUnitQuad (kQuad).
+/// kUnitTriangle (kTriangle), kUnitQuad (kQuad) or kUnitSphere (kSphere).
 Scene unit_scene(PrimitiveType type);
 
 /// M triangles in the unit box for the brute-force / BVH crossover: with s = min(0.45, 1 / √M), triangle j
