@@ -12,6 +12,9 @@
 //   Δ' = a·(r² − l·l)               = b'² − a·c' (eq. 7.5: Δ/4), without the cancellation of b'² − a·c'
 //   q = −(b' + sign(b')·√Δ')        no cancellation: b' and sign(b')·√Δ' have the same sign
 //   roots c'/q and q/a              (eq. 7.7; the smaller is t0)
+// The two quotients by a are products with 1/a, computed once per ray in precompute() (a is in
+// [1, 48) after the direction scaling, so 1/a is exact to half an ulp and never overflows): one
+// division per ray and sphere (c'/q) instead of three, for one more rounding in b'/a and q/a.
 // A tangent ray (Δ' exactly 0) has the one root q/a = −b'/a. q = 0 only happens there (b' = 0
 // and Δ' = 0: an origin on the surface moving along it), so c'/q is never 0/0; an origin on the
 // surface (c' = 0) gives the root c'/q = 0 exactly.
@@ -52,6 +55,7 @@ struct SphereStableKernel {
     F dir[3];  ///< base.dir·sd: largest component in [1, 4)
     F sd;      ///< the power of two of inv_pow2_floor(max |d_i|)
     F a;       ///< dir·dir
+    F inv_a;   ///< 1/a, once per ray: b'/a and q/a are products with it
   };
 
   static ISECT_INLINE Ray precompute(const RayK<K>& rk) {
@@ -63,6 +67,7 @@ struct SphereStableKernel {
     // such components are read as zeros (canonical_dir), whatever the FTZ/DAZ mode.
     for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
     r.a = r.dir[0] * r.dir[0] + r.dir[1] * r.dir[1] + r.dir[2] * r.dir[2];
+    r.inv_a = F(1.0f) / r.a;
     return r;
   }
 
@@ -77,7 +82,7 @@ struct SphereStableKernel {
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.c[i]) * s.inv_scale);
     const F b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
     const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
-    const F k = b / a;
+    const F k = b * ray.inv_a;
     const F l[3] = {f[0] - k * d[0], f[1] - k * d[1], f[2] - k * d[2]};
     const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
     const F zero(0.0f);
@@ -87,7 +92,7 @@ struct SphereStableKernel {
     res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
     const F root = sqrt(max(disc, zero));
     const F q = -(b + copysign(root, b));
-    const F tq = q / a;
+    const F tq = q * ray.inv_a;
     const F tc = select(q != zero, c / q, tq);
     res.tangent = disc == zero;
     // Back to the ray's parameter: the scaled line is f + t''·dir with dir = d·sd and f in units

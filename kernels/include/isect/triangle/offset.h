@@ -45,6 +45,7 @@
 #include <cmath>
 #include <limits>
 
+#include "isect/offset_common.h"
 #include "isect/primitives.h"
 #include "isect/ray.h"
 #include "isect/triangle/baldwin_weber.h"
@@ -74,28 +75,6 @@ template <>
 inline constexpr OriginOffset kRecommendedOffset<TriangleBaldwinWeber>{64.0, 64.0};
 template <>
 inline constexpr OriginOffset kRecommendedOffset<TriangleMollerDouble>{0x1p-16, 0x1p-20};
-
-namespace offset_detail {
-
-struct Dvec {
-  double x, y, z;
-};
-inline Dvec d(const glm::vec3& v) { return {v.x, v.y, v.z}; }
-inline Dvec sub(Dvec a, Dvec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Dvec cross(Dvec a, Dvec b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-inline double dot(Dvec a, Dvec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline double norm(Dvec a) { return std::sqrt(dot(a, a)); }
-
-/// x rounded to float, then moved one float further when the rounding went against `towards`
-/// (> 0: not below x; < 0: not above x; 0: nearest).
-inline float round_away(double x, double towards) {
-  const float f = static_cast<float>(x);
-  if (towards > 0.0 && static_cast<double>(f) < x) return std::nextafter(f, std::numeric_limits<float>::infinity());
-  if (towards < 0.0 && static_cast<double>(f) > x) return std::nextafter(f, -std::numeric_limits<float>::infinity());
-  return f;
-}
-
-}  // namespace offset_detail
 
 /// δ for a triangle (in the units of its coordinates); 0 for a degenerate triangle.
 inline double offset_distance(const Triangle& tri, OriginOffset c) {
