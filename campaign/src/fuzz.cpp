@@ -17,6 +17,7 @@
 
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
+#include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
@@ -187,6 +188,8 @@ P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Quad>) return gen::quad_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Disk>) return gen::disk_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Plane>) return gen::plane_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
@@ -196,6 +199,8 @@ Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   else if constexpr (std::is_same_v<P, Triangle>) return gen::triangle_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Quad>) return gen::quad_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Disk>) return gen::disk_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Plane>) return gen::plane_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
 }
 
@@ -216,6 +221,12 @@ Exact exact_hit(const Ray& r, const P& p) {
   } else if constexpr (std::is_same_v<P, Sphere>) {
     // The reference has no (u, v) for spheres: the campaign does not compare them (uv_ulp stays empty).
     const ref::ExactSphereHit h = ref::sphere(r, p);
+    return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
+  } else if constexpr (std::is_same_v<P, Disk> || std::is_same_v<P, Plane>) {
+    // Nor for disks and planes (uv_ulp stays empty).
+    ref::ExactPlanarHit h;
+    if constexpr (std::is_same_v<P, Disk>) h = ref::disk(r, p);
+    else h = ref::plane(r, p);
     return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
   } else {
     ref::ExactHit h;
@@ -267,7 +278,7 @@ class Campaign {
     for (Isa i : isas_)
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
     for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
-                            PrimitiveType::kQuad, PrimitiveType::kSphere}) {
+                            PrimitiveType::kQuad, PrimitiveType::kSphere, PrimitiveType::kDisk, PrimitiveType::kPlane}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -304,6 +315,8 @@ class Campaign {
               case PrimitiveType::kTriangle: run_block<Triangle>(plan, d, b, cells); break;
               case PrimitiveType::kQuad: run_block<Quad>(plan, d, b, cells); break;
               case PrimitiveType::kSphere: run_block<Sphere>(plan, d, b, cells); break;
+              case PrimitiveType::kDisk: run_block<Disk>(plan, d, b, cells); break;
+              case PrimitiveType::kPlane: run_block<Plane>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -449,7 +462,7 @@ class Campaign {
               if (rt == 0.0f || std::fabs(rt) >= kUlpFloor) c.ulp.add(ref::ulp_diff(got.hits.t[i], rt));
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
-              if constexpr (!std::is_same_v<P, Sphere>)
+              if constexpr (!std::is_same_v<P, Sphere> && !std::is_same_v<P, Disk> && !std::is_same_v<P, Plane>)
                 c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
                                       std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }

@@ -3,6 +3,7 @@
 #include "isect/box.h"
 #include "isect/embree/oracle.h"
 #include "isect/obb.h"
+#include "isect/quadric/planar.h"
 #include "isect/reference.h"
 
 namespace isect::embree {
@@ -35,6 +36,26 @@ bool from_single(const SingleHit& s, UserHit& hit) {
   return true;
 }
 
+bool ref_plane(const Ray& ray, const void* p, UserHit& hit) {
+  const ref::ExactPlanarHit e = ref::plane(ray, *static_cast<const Plane*>(p));
+  if (e.status != kHit) return false;
+  hit.t = hit.t_exit = e.t;
+  hit.ng = e.ng;
+  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for planes
+  return true;
+}
+
+template <class Policy>
+bool kernel_plane(const Ray& ray, const void* p, UserHit& hit) {
+  const PlanarHit h = intersect_plane<Policy>(ray, *static_cast<const Plane*>(p));
+  if (!h.hit) return false;
+  hit.t = hit.t_exit = h.t;
+  hit.ng = h.ng;
+  hit.u = h.u;
+  hit.v = h.v;
+  return true;
+}
+
 template <class Policy>
 bool kernel_box(const Ray& ray, const void* p, UserHit& hit) {
   return from_single(intersect_single<Policy>(ray, *static_cast<const Box*>(p)), hit);
@@ -46,19 +67,22 @@ bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
 
 }  // namespace
 
+PrimitiveFn reference_plane_callback() { return ref_plane; }
+
 const CallbackTable& reference_callbacks() {
-  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box};
+  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane};
   return table;
 }
 
 const CallbackTable& kernel_callbacks() {
-  static const CallbackTable table{"box.slab", kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>};
+  static const CallbackTable table{"box.slab",           kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>,
+                                   nullptr,              nullptr,             kernel_plane<PlaneFast>};
   return table;
 }
 
 const CallbackTable& robust_kernel_callbacks() {
   static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
-                                   kernel_box<BoxRobust>};
+                                   kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>};
   return table;
 }
 

@@ -10,11 +10,15 @@
 
 namespace isect::embree {
 
-/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere).
-inline constexpr int kTypeCount = 6;
+/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane).
+inline constexpr int kTypeCount = 8;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
-                  static_cast<int>(PrimitiveType::kSphere) == 5,
+                  static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
+                  static_cast<int>(PrimitiveType::kPlane) == 7,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
+
+/// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
+PrimitiveFn reference_plane_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -54,6 +58,8 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kTriangle: return callbacks.triangle;
       case PrimitiveType::kQuad: return callbacks.quad;
       case PrimitiveType::kSphere: return nullptr;  // always Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT
+      case PrimitiveType::kDisk: return nullptr;    // always RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT
+      case PrimitiveType::kPlane: return callbacks.plane != nullptr ? callbacks.plane : reference_plane_callback();
     }
     return nullptr;
   }
@@ -62,12 +68,15 @@ struct EmbreeScene::Impl {
   unsigned add_native(const Device& device, RTCGeometryType type, std::size_t count, unsigned corners,
                       GeomData* data, const std::function<void(std::size_t, float*)>& fill);
   bool native(PrimitiveType type) const {
-    return type == PrimitiveType::kSphere ||
+    return type == PrimitiveType::kSphere || type == PrimitiveType::kDisk ||
            ((type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad) && fn(type) == nullptr);
   }
   /// Builds and attaches the native sphere geometry (one point + radius per sphere, NaN for those
   /// left out) with the native filters.
   unsigned add_spheres(const Device& device);
+  /// Builds and attaches the native oriented-disc geometry (point + radius and a normal per disk,
+  /// NaN for those left out) with the native filters.
+  unsigned add_disks(const Device& device);
 
   isect::Scene scene;
   CallbackTable callbacks;
@@ -81,6 +90,7 @@ struct EmbreeScene::Impl {
   std::vector<Unrepresentable> unrepresentable;
   std::vector<std::uint8_t> skip[kTypeCount];  ///< per type and index: left out of the Embree scene
   std::vector<RTCBounds> obb_bounds;           ///< exact bounds rounded outward
+  std::vector<RTCBounds> plane_bounds;         ///< the cube |x| ≤ kPlaneExtent, flat for axis-aligned normals
   std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
   std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };

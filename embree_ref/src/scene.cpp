@@ -1,6 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
-// and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT), the bounds
+// and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT, disks as
+// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes as user geometry), the bounds
 // Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
@@ -86,6 +87,28 @@ bool obb_bounds(const Obb& b, RTCBounds& out) {
   return true;
 }
 
+// A plane clipped to the cube |x| ≤ kPlaneExtent: flat (the exact coordinate rounded outward) on
+// the axis of an axis-aligned normal, the whole cube otherwise. False when the flat coordinate is
+// outside the cube.
+bool plane_bounds(const Plane& p, RTCBounds& out) {
+  const float e = kPlaneExtent;
+  float lo[3] = {-e, -e, -e}, hi[3] = {e, e, e};
+  int nonzero = 0, axis = 0;
+  for (int a = 0; a < 3; ++a)
+    if (p.normal[a] != 0.0f) {
+      ++nonzero;
+      axis = a;
+    }
+  if (nonzero == 1) {
+    const mpq_class x = ref::exact(p.offset) / ref::exact(p.normal[axis]);
+    lo[axis] = round_down(x);
+    hi[axis] = round_up(x);
+    if (!(lo[axis] >= -e && hi[axis] <= e)) return false;
+  }
+  out = padded(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+  return true;
+}
+
 // Bounds Embree ignores (lower > upper: RTC_GEOMETRY_TYPE_USER(3)), for primitives left out.
 constexpr RTCBounds kEmptyBounds{1.0f, 1.0f, 1.0f, 0.0f, -1.0f, -1.0f, -1.0f, 0.0f};
 
@@ -111,7 +134,9 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kQuad:
       *args->bounds_o = im.skip[4][prim] ? kEmptyBounds : quad_bounds(im.scene.quads.items[prim]);
       return;
-    case PrimitiveType::kSphere: return;  // native geometry: Embree bounds the points itself
+    case PrimitiveType::kSphere:
+    case PrimitiveType::kDisk: return;  // native geometry: Embree bounds the points itself
+    case PrimitiveType::kPlane: *args->bounds_o = im.skip[7][prim] ? kEmptyBounds : im.plane_bounds[prim]; return;
   }
 }
 
@@ -185,6 +210,18 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.ptr = &scene.spheres.items[prim];
       p.id = scene.spheres.ids[prim];
       p.skip = skip[5][prim] != 0;
+      break;
+    case PrimitiveType::kDisk:
+      p.ptr = &scene.disks.items[prim];
+      p.id = scene.disks.ids[prim];
+      p.sub = 0;
+      p.skip = skip[6][prim] != 0;
+      break;
+    case PrimitiveType::kPlane:
+      p.ptr = &scene.planes.items[prim];
+      p.id = scene.planes.ids[prim];
+      p.sub = 0;
+      p.skip = skip[7][prim] != 0;
       break;
   }
   return p;
@@ -300,18 +337,47 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kSphere, i, scene.spheres.ids[i], "centre ± radius exceeds Embree's 1.844e18 range");
     }
   }
+  // Disks: as spheres (Embree bounds a point-disc by centre ± radius), and a finite normal.
+  skip[6].assign(scene.disks.size(), 0);
+  for (std::size_t i = 0; i < scene.disks.size(); ++i) {
+    const Disk& dk = scene.disks.items[i];
+    if (is_degenerate(dk)) {
+      skip[6][i] = 1;
+    } else if (!representable(dk.center) || !representable(dk.radius) ||
+               !representable(glm::vec3(std::fabs(dk.center.x) + dk.radius, std::fabs(dk.center.y) + dk.radius,
+                                        std::fabs(dk.center.z) + dk.radius))) {
+      skip[6][i] = 1;
+      leave_out(PrimitiveType::kDisk, i, scene.disks.ids[i], "centre ± radius exceeds Embree's 1.844e18 range");
+    }
+  }
+  skip[7].assign(scene.planes.size(), 0);
+  plane_bounds.assign(scene.planes.size(), kEmptyBounds);
+  for (std::size_t i = 0; i < scene.planes.size(); ++i) {
+    const Plane& pl = scene.planes.items[i];
+    if (is_degenerate(pl)) {
+      skip[7][i] = 1;
+    } else if (!isect::embree::plane_bounds(pl, plane_bounds[i])) {
+      skip[7][i] = 1;
+      leave_out(PrimitiveType::kPlane, i, scene.planes.ids[i], "axis-aligned plane beyond Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
-                                         scene.quads.size(), scene.spheres.size()};
+                                         scene.quads.size(), scene.spheres.size(), scene.disks.size(),
+                                         scene.planes.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};
     if (counts[t] == 0) continue;
     if (type == PrimitiveType::kSphere) {
       geom_ids[t] = add_spheres(device);
+      continue;
+    }
+    if (type == PrimitiveType::kDisk) {
+      geom_ids[t] = add_disks(device);
       continue;
     }
     if (native(type)) {
@@ -403,6 +469,36 @@ unsigned EmbreeScene::Impl::add_spheres(const Device& device) {
     vb[4 * i + 3] = out ? kNaN : sp.radius;
   }
   rtcSetGeometryUserData(geom.get(), &geom_data[type_index(PrimitiveType::kSphere)]);
+  rtcSetGeometryIntersectFilterFunction(geom.get(), native_filter_fn);
+  rtcSetGeometryOccludedFilterFunction(geom.get(), native_occluded_filter_fn);
+  geom.check("rtcSetGeometry*");
+  geom.commit();
+  const unsigned id = geom.attach(rtc);
+  geometries.push_back(std::move(geom));
+  return id;
+}
+
+unsigned EmbreeScene::Impl::add_disks(const Device& device) {
+  const std::size_t count = scene.disks.size();
+  if (count > std::numeric_limits<unsigned>::max())
+    throw std::length_error("embree oracle: " + std::to_string(count) + " disks exceed Embree's 32-bit indices");
+  Geometry geom(device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                         4 * sizeof(float), count));
+  geom.check("rtcSetNewGeometryBuffer(vertex)");
+  auto* nb = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), count));
+  geom.check("rtcSetNewGeometryBuffer(normal)");
+  for (std::size_t i = 0; i < count; ++i) {
+    const Disk& dk = scene.disks.items[i];
+    const bool out = skip[6][i] != 0;
+    vb[4 * i + 0] = out ? kNaN : dk.center.x;
+    vb[4 * i + 1] = out ? kNaN : dk.center.y;
+    vb[4 * i + 2] = out ? kNaN : dk.center.z;
+    vb[4 * i + 3] = out ? kNaN : dk.radius;
+    put_vertex(nb, i, out ? glm::vec3(0.0f, 0.0f, 1.0f) : dk.normal);
+  }
+  rtcSetGeometryUserData(geom.get(), &geom_data[type_index(PrimitiveType::kDisk)]);
   rtcSetGeometryIntersectFilterFunction(geom.get(), native_filter_fn);
   rtcSetGeometryOccludedFilterFunction(geom.get(), native_occluded_filter_fn);
   geom.check("rtcSetGeometry*");

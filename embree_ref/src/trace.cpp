@@ -15,6 +15,7 @@
 #include <string>
 #include <tuple>
 
+#include "isect/quadric/planar_common.h"
 #include "oracle_impl.h"
 
 namespace isect::embree {
@@ -263,6 +264,13 @@ NativeHit native_hit(const GeomData& gd, const RTCFilterFunctionNArguments* args
   const PrimitiveRef p = im.primitive(gd.type, prim);
   c.id = p.id;
   c.sub = p.sub;
+  if (gd.type == PrimitiveType::kDisk) {
+    // Embree's oriented-disc Ng is the normal as given; the library reports n/|n| (computed as
+    // the kernels do, in double, rounded once) and no (u, v).
+    float un[3], b1[3], b2[3];
+    planar_detail::frame(static_cast<const Disk*>(p.ptr)->normal, un, b1, b2);
+    c.h.ng = glm::vec3(un[0], un[1], un[2]);
+  }
   return c;
 }
 

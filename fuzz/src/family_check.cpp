@@ -35,6 +35,20 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
+    const int type = (kind & 0x7f) % 3;
+    if (type == 1) {
+      Disk d;
+      d.center = in.vec3(lattice);
+      d.normal = in.vec3(lattice);
+      d.radius = in.real(lattice);
+      return d;
+    }
+    if (type == 2) {
+      Plane p;
+      p.normal = in.vec3(lattice);
+      p.offset = in.real(lattice);
+      return p;
+    }
     Sphere sp;
     sp.center = in.vec3(lattice);
     sp.radius = in.real(lattice);
@@ -115,6 +129,14 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Sphere& sp) {
                           const ref::ExactSphereHit h = ref::sphere(r, sp);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Disk& d) {
+                          const ref::ExactPlanarHit h = ref::disk(r, d);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Plane& pl) {
+                          const ref::ExactPlanarHit h = ref::plane(r, pl);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -288,10 +310,11 @@ class Checker {
       if (!complete) continue;
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
-        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb) continue;
+        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane) continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
         const bool exact_hit = ref_[i].status == kHit;
+        if (type == PrimitiveType::kPlane && exact_hit && !within_plane_extent(r, ref_[i].t)) continue;
         if (exact_hit && rec == all.all.end() && drifts && !(std::fabs(ref_[i].t) <= trust_t)) continue;
         if (exact_hit != (rec != all.all.end()))
           fail_plain(where + (exact_hit ? ": misses #" : ": hits #") + std::to_string(i) +
@@ -301,6 +324,14 @@ class Checker {
           fail_plain(where + ": t = " + hex(rec->t) + " on #" + std::to_string(i) + ", the reference callback gives " + hex(ref_[i].t));
       }
     }
+  }
+
+  // A plane's Embree primitive is bounded by the cube |x| ≤ kPlaneExtent: hits comfortably inside it.
+  static bool within_plane_extent(const Ray& r, float t) {
+    for (int a = 0; a < 3; ++a)
+      if (!(std::fabs(static_cast<double>(r.org[a]) + static_cast<double>(t) * r.dir[a]) <= 0.5 * embree::kPlaneExtent))
+        return false;
+    return true;
   }
 
   bool identical_promised() const {
@@ -347,6 +378,9 @@ class Checker {
       if (exact_hit) exact_t = it->t_enter;
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere) {
       if (sub != 0 && sub != 1) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere root (0 or 1)");
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
+      if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
     } else if (sub != -1) {
       fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a standalone primitive");
     }
@@ -488,7 +522,7 @@ std::string encode_case(Family family, const FamilyCase& c) {
   put_ray(out, c.ray);
   for (const AnyPrimitive& p : c.prims) {
     const int index = static_cast<int>(p.index());
-    put_byte(out, static_cast<std::uint8_t>(family == Family::kBox ? index : family == Family::kTriangle ? index - 3 : 0));
+    put_byte(out, static_cast<std::uint8_t>(family == Family::kBox ? index : family == Family::kTriangle ? index - 3 : index - 5));
     std::visit(Overloaded{
                    [&](const Box& b) {
                      put_vec3(out, b.lo);
@@ -513,6 +547,15 @@ std::string encode_case(Family family, const FamilyCase& c) {
                    [&](const Sphere& sp) {
                      put_vec3(out, sp.center);
                      put_raw_float(out, sp.radius);
+                   },
+                   [&](const Disk& d) {
+                     put_vec3(out, d.center);
+                     put_vec3(out, d.normal);
+                     put_raw_float(out, d.radius);
+                   },
+                   [&](const Plane& pl) {
+                     put_vec3(out, pl.normal);
+                     put_raw_float(out, pl.offset);
                    },
                },
                p);

@@ -18,6 +18,7 @@
 #include "family_check.h"
 #include "fuzz_input.h"
 #include "isect/raygen.h"
+#include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 
@@ -113,6 +114,18 @@ void quadric_seeds() {
     const Sphere a = gen::sphere_for(d, kSeed, 5), c = gen::sphere_for(d, kSeed, 6);
     write_case(Family::kQuadric, "mixed-" + dn, gen::sphere_ray(d, kSeed, 5 * gen::kRaysPerPrimitive, a), {a, c, a},
                kFieldT | kFieldId);
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 3;
+      const Disk dk = gen::disk_for(d, kSeed, b);
+      const Plane pl = gen::plane_for(d, kSeed, b);
+      write_case(Family::kQuadric, "disk-" + dn + "-" + std::to_string(b), gen::disk_ray(d, kSeed, i, dk), {dk},
+                 b % 2 == 0 ? kFieldNormal : kFieldUV);
+      write_case(Family::kQuadric, "plane-" + dn + "-" + std::to_string(b), gen::plane_ray(d, kSeed, i, pl), {pl},
+                 b % 2 == 0 ? kFieldT : kFieldUV);
+    }
+    const Disk dk = gen::disk_for(d, kSeed, 7);
+    write_case(Family::kQuadric, "mixed-planar-" + dn, gen::disk_ray(d, kSeed, 7 * gen::kRaysPerPrimitive, dk),
+               {dk, gen::plane_for(d, kSeed, 7), gen::sphere_for(d, kSeed, 7)}, kFieldT | kFieldId);
   }
   // Known cases of tests/sphere_kernels_test.cpp: tangent, origin on the surface, inside.
   const Sphere unit{{0, 0, 0}, 1};
@@ -120,6 +133,12 @@ void quadric_seeds() {
   write_case(Family::kQuadric, "frozen-on-surface", Ray{{1, 0, 0}, {-1, 0, 0}, 0, kMaxFloat}, {unit});
   write_case(Family::kQuadric, "frozen-inside", Ray{{0.25f, 0, 0}, {0, 0, 1}, 0, kMaxFloat}, {unit}, kFieldNormal);
   write_case(Family::kQuadric, "frozen-far", Ray{{1e7f, 3, 0}, {-1, 0, 0}, 0, kMaxFloat}, {unit});
+  // Known cases of tests/planar_kernels_test.cpp: through the rim, inside the plane, origin on it.
+  const Disk disk{{0, 0, 0}, {0, 0, 2}, 5};
+  write_case(Family::kQuadric, "frozen-disk-rim", Ray{{3, 4, 1}, {0, 0, -1}, 0, kMaxFloat}, {disk}, kFieldUV);
+  write_case(Family::kQuadric, "frozen-disk-in-plane", Ray{{-9, 0, 0}, {1, 0, 0}, 0, kMaxFloat}, {disk});
+  write_case(Family::kQuadric, "frozen-plane-on-surface", Ray{{1, 2, 3}, {0, 1, 0}, 0, kMaxFloat},
+             {Plane{{0, 1, 0}, 2}});
 }
 
 void triangle_seeds() {

@@ -34,5 +34,9 @@ std::string describe(const Quad& q) {
 }
 
 std::string describe(const Sphere& s) { return "sphere center=" + vec(s.center) + " radius=" + hex(s.radius); }
+std::string describe(const Disk& d) {
+  return "disk center=" + vec(d.center) + " normal=" + vec(d.normal) + " radius=" + hex(d.radius);
+}
+std::string describe(const Plane& p) { return "plane normal=" + vec(p.normal) + " offset=" + hex(p.offset); }
 
 }  // namespace isect::io

@@ -286,6 +286,33 @@ void parse_sphere(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(sp);
 }
 
+// A normal must be non-zero (its length is free); a radius ≥ 0 (0 is a point disk, missed by every ray).
+glm::vec3 nonzero_normal(const Json& obj, const Reader& r) {
+  const glm::vec3 n = r.vec3(obj, "normal");
+  if (is_zero(n)) r.fail("normal", "the normal is the zero vector");
+  return n;
+}
+float radius_at_least_zero(const Json& obj, const Reader& r) {
+  const float radius = r.to_float(r.member(obj, "radius"), r.field_path("radius"));
+  if (radius < 0.0f) r.fail("radius", "negative radius");
+  return radius;
+}
+
+void parse_disk(const Json& obj, const Reader& r, Scene& scene) {
+  Disk d;
+  d.center = r.vec3(obj, "center");
+  d.normal = nonzero_normal(obj, r);
+  d.radius = radius_at_least_zero(obj, r);
+  scene.add(d);
+}
+
+void parse_plane(const Json& obj, const Reader& r, Scene& scene) {
+  Plane p;
+  p.normal = nonzero_normal(obj, r);
+  p.offset = r.to_float(r.member(obj, "offset"), r.field_path("offset"));
+  scene.add(p);
+}
+
 // An affine map p ↦ A·p + t with A and t as read (floats), applied in double.
 struct Affine {
   double a[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -412,6 +439,8 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"triangle", {"v"}, parse_triangle},
       {"quad", {"v"}, parse_quad},
       {"sphere", {"center", "radius"}, parse_sphere},
+      {"disk", {"center", "normal", "radius"}, parse_disk},
+      {"plane", {"normal", "offset"}, parse_plane},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -568,6 +597,32 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     append_float(s, sp.radius, format);
     if (format == FloatFormat::kHex) s += '"';
     else if (sp.radius == 0.0f && std::signbit(sp.radius)) s += ".0";
+    s += "}";
+  }
+  auto append_scalar = [&](std::string& s, float x) {
+    if (format == FloatFormat::kHex) s += '"';
+    append_float(s, x, format);
+    if (format == FloatFormat::kHex) s += '"';
+    else if (x == 0.0f && std::signbit(x)) s += ".0";
+  };
+  for (std::size_t i = 0; i < scene.disks.size(); ++i) {
+    std::string& s = slot(scene.disks.ids[i]);
+    const Disk& d = scene.disks.items[i];
+    s = "{\"type\": \"disk\", \"center\": ";
+    append_vec3(s, d.center, format);
+    s += ", \"normal\": ";
+    append_vec3(s, d.normal, format);
+    s += ", \"radius\": ";
+    append_scalar(s, d.radius);
+    s += "}";
+  }
+  for (std::size_t i = 0; i < scene.planes.size(); ++i) {
+    std::string& s = slot(scene.planes.ids[i]);
+    const Plane& p = scene.planes.items[i];
+    s = "{\"type\": \"plane\", \"normal\": ";
+    append_vec3(s, p.normal, format);
+    s += ", \"offset\": ";
+    append_scalar(s, p.offset);
     s += "}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.

@@ -89,6 +89,8 @@ std::vector<const Variant*> resolve_variants(const BenchOptions& o) {
     const Variant* v = find_variant(name);
     if (v == nullptr) bad_option("variants", "unknown variant '" + name + "'");
     if (v->primitive == PrimitiveType::kSphere) bad_option("variants", "'" + name + "': spheres are not supported by the benchmark yet");
+    if (v->primitive == PrimitiveType::kDisk || v->primitive == PrimitiveType::kPlane)
+      bad_option("variants", "'" + name + "': disks and planes are not supported by the benchmark yet");
     out.push_back(v);
   }
   return out;

@@ -45,6 +45,8 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
     case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes are not supported by the benchmark workloads yet");
   }
   return PrimitiveType::kBox;
 }
@@ -118,6 +120,8 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
     case PrimitiveType::kSphere: throw std::invalid_argument("spheres are not supported by the benchmark workloads yet");
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes are not supported by the benchmark workloads yet");
   }
   return s;
 }

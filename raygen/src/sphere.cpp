@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "counter_rng.h"
+#include "surface_cases.h"
 
 namespace isect::gen {
 namespace {
@@ -21,7 +22,10 @@ using detail::DVec;
 using detail::dot;
 using detail::length;
 using detail::random_unit;
+using detail::bad_float;
+using detail::corrupt;
 using detail::Rng;
+using detail::subnormal;
 using detail::to_double;
 using detail::to_float;
 
@@ -69,19 +73,6 @@ Sphere scale_sphere(Rng& r) {
   const double radius = r.octaves(-100, 100), offset = r.octaves(-100, 100);
   const DVec u = random_unit(r);
   return make_sphere(u * offset, radius);
-}
-
-float bad_float(Rng& r) {
-  const float bad[3] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
-                        -std::numeric_limits<float>::infinity()};
-  return bad[r.below(3)];
-}
-
-float subnormal(Rng& r) {
-  // |x| in [2^-149, 2^-126): below kMinNormal.
-  const double m = 1.0 + r.unit();
-  const float x = detail::round_float(std::ldexp(m, -127 - r.below(23)));
-  return r.coin() ? x : -x;
 }
 
 Sphere degenerate_sphere(Rng& r) {
@@ -420,37 +411,6 @@ void maybe_end_near(Rng& r, Ray& ray, const Shape& s) {
   tf = std::clamp(tf, ray.tnear, kMaxFloat);
   ray.tfar = tf;
   if (r.one_in(4)) ray.tnear = tf;
-}
-
-/// Makes a ray invalid in one of the ways is_valid() rejects (as the other families do).
-void corrupt(Rng& r, Ray& ray) {
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float inf = std::numeric_limits<float>::infinity();
-  auto component = [&]() -> float& {
-    const int k = r.below(6);
-    return k < 3 ? ray.org[k] : ray.dir[k - 3];
-  };
-  switch (r.below(8)) {
-    case 0: component() = nan; break;
-    case 1: component() = inf; break;
-    case 2: component() = -inf; break;
-    case 3: ray.tfar = inf; break;
-    case 4: {
-      ray.tnear = detail::round_float(r.uniform(0, 4));
-      ray.tfar = r.coin() ? std::nextafter(ray.tnear, -kMaxFloat) : ray.tnear - 1.0f;
-      break;
-    }
-    case 5: ray.tnear = -inf; break;
-    case 6:
-      if (r.coin()) ray.tnear = nan;
-      else ray.tfar = nan;
-      break;
-    default:
-      component() = nan;
-      component() = r.coin() ? inf : nan;
-      ray.tfar = inf;
-      break;
-  }
 }
 
 }  // namespace

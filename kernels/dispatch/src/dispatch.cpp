@@ -109,6 +109,8 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kTriangle: return "triangle";
     case PrimitiveType::kQuad: return "quad";
     case PrimitiveType::kSphere: return "sphere";
+    case PrimitiveType::kDisk: return "disk";
+    case PrimitiveType::kPlane: return "plane";
   }
   return "?";
 }
@@ -369,6 +371,16 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.spheres, quadric_table(IsaIdx).sphere[k], rays, req, out);
       break;
     }
+    case 18: case 19: {
+      constexpr int k = Which >= 18 && Which <= 19 ? Which - 18 : 0;  // detail::PlanarVariant
+      run_variant(s.disks, quadric_table(IsaIdx).disk[k], rays, req, out);
+      break;
+    }
+    case 20: case 21: {
+      constexpr int k = Which >= 20 && Which <= 21 ? Which - 20 : 0;
+      run_variant(s.planes, quadric_table(IsaIdx).plane[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -461,6 +473,26 @@ const std::vector<Variant>& registry() {
                 "the stable formulation in double on float inputs, segment test in double, t rounded once; no "
                 "general ulp bound (near-tangent roots), no boundary promise"},
        entries<17>()},
+      // Disks and planes (quadric/planar.h); entries 18 + detail::PlanarVariant, 20 + … for planes.
+      {"disk.fast", "quadric", PrimitiveType::kDisk, false,
+       Contract{false, false, -1.0, true,
+                "t = n.(c-o)/(n.d) and the rim test |p-c|^2 <= r^2 in float; no boundary or ulp promise, degrades "
+                "with origin distance"},
+       entries<18>()},
+      {"disk.stable", "quadric", PrimitiveType::kDisk, true,
+       Contract{false, false, -1.0, true,
+                "the same in double on float inputs, segment and rim test in double, t rounded once; within 1 ulp "
+                "of the exact t when both dot products have condition <= 2^24 (tests), no general bound"},
+       entries<19>()},
+      {"plane.fast", "quadric", PrimitiveType::kPlane, false,
+       Contract{false, false, -1.0, true,
+                "t = (offset-n.o)/(n.d) in float; no boundary or ulp promise, degrades with origin distance"},
+       entries<20>()},
+      {"plane.stable", "quadric", PrimitiveType::kPlane, true,
+       Contract{false, false, -1.0, true,
+                "the same in double on float inputs (exact products), segment test in double, t rounded once; "
+                "within 1 ulp of the exact t when both dot products have condition <= 2^24 (tests)"},
+       entries<21>()},
   };
   return v;
 }
@@ -520,7 +552,9 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kGrid, !scene.grids.empty()},
                                                     {PrimitiveType::kTriangle, !scene.triangles.empty()},
                                                     {PrimitiveType::kQuad, !scene.quads.empty()},
-                                                    {PrimitiveType::kSphere, !scene.spheres.empty()}};
+                                                    {PrimitiveType::kSphere, !scene.spheres.empty()},
+                                                    {PrimitiveType::kDisk, !scene.disks.empty()},
+                                                    {PrimitiveType::kPlane, !scene.planes.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

@@ -1,4 +1,5 @@
-// The quadric family (sphere.naive, sphere.stable, sphere.double) at one ISA. Compiled once per
+// The quadric family (sphere.naive, sphere.stable, sphere.double, disk.fast, disk.stable, plane.fast,
+// plane.stable) at one ISA. Compiled once per
 // ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include <cstring>
 #include <new>
@@ -50,9 +51,10 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
   if (p) store<kK>(p + i, v);
 }
 
-/// One record per lane of `mask`, root `sub` of sphere m.
+/// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal or PlanarFinal).
+template <class Final>
 ISECT_INLINE void emit(RecordBuffer& records, B mask, std::size_t first, std::int32_t id, std::int32_t sub, F t,
-                       const SphereFinal<kK>& fin, Fields f) {
+                       const Final& fin, Fields f) {
   std::uint32_t bits = movemask(mask);
   while (bits) {
     const int lane = __builtin_ctz(bits);
@@ -165,9 +167,92 @@ void trace_spheres(const Job<Sphere>& j) {
   }
 }
 
-// In SphereVariant order (quadric_jobs.h).
+/// Many rays × M disks or planes for one query mode: one root per primitive (sub 0), primitives
+/// in id order (the first of equal t is kept for closest hits).
+template <class Policy, class P, Query Q, bool kWantFields>
+void trace_planar_mode(const Job<P>& j) {
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> rk = load_rays<kK>(rays, i);
+    const typename Kernel::Ray p = Kernel::precompute(rk);
+    F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
+    I best_id(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < j.count; ++m) {
+      const PlanarK<kK> s = broadcast_planar<kK>(j.prims[m]);
+      const PlanarTestResult<kK> h = Kernel::test(p, s);
+      if constexpr (Q == Query::kClosest) {
+        const B upd = h.hit & (h.t < best_t);
+        if (none(upd)) continue;
+        best_t = select(upd, h.t, best_t);
+        best_id = select(upd, I(j.ids[m]), best_id);
+        if constexpr (kWantFields) {
+          const PlanarFinal<kK> fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
+          for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+          u = select(upd, fin.u, u);
+          v = select(upd, fin.v, v);
+        }
+        hit = hit | upd;
+      } else if constexpr (Q == Query::kAny) {
+        hit = hit | h.hit;
+        if (all(hit | !rk.valid)) break;
+      } else if constexpr (Q == Query::kCount) {
+        hit = hit | h.hit;
+        count = select(h.hit, count + I(1), count);
+      } else {
+        if (none(h.hit)) continue;
+        hit = hit | h.hit;
+        PlanarFinal<kK> fin{};
+        if constexpr (kWantFields) fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
+        emit(*records, h.hit, i, j.ids[m], 0, h.t, fin, f);
+      }
+    }
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(hit, best_t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, best_id);
+      store_i(out.sub, i, select(hit, I(0), I(-1)));
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
+        store_f(out.u, i, u);
+        store_f(out.v, i, v);
+      }
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+template <class Policy, class P>
+void trace_planar(const Job<P>& j) {
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_planar_mode<Policy, P, Query::kClosest, true>(j)
+                    : trace_planar_mode<Policy, P, Query::kClosest, false>(j);
+    case Query::kAny: return trace_planar_mode<Policy, P, Query::kAny, false>(j);
+    case Query::kCount: return trace_planar_mode<Policy, P, Query::kCount, false>(j);
+    case Query::kAll:
+      return fields ? trace_planar_mode<Policy, P, Query::kAll, true>(j)
+                    : trace_planar_mode<Policy, P, Query::kAll, false>(j);
+  }
+}
+
+// In SphereVariant and PlanarVariant order (quadric_jobs.h).
 constexpr QuadricKernelTable kTable{
     {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
+    {trace_planar<DiskFast, Disk>, trace_planar<DiskStable, Disk>},
+    {trace_planar<PlaneFast, Plane>, trace_planar<PlaneStable, Plane>},
 };
 
 }  // namespace

@@ -9,9 +9,14 @@ namespace isect::detail {
 /// The sphere variants, in the order of QuadricKernelTable::sphere.
 enum SphereVariant : int { kSphereNaive, kSphereStable, kSphereDouble, kSphereVariantCount };
 
-/// sphere.* variants, one table per ISA index (defined in quadric_isa.cpp).
+/// The disk and plane variants, in the order of QuadricKernelTable::disk and ::plane.
+enum PlanarVariant : int { kPlanarFast, kPlanarStable, kPlanarVariantCount };
+
+/// sphere.*, disk.* and plane.* variants, one table per ISA index (defined in quadric_isa.cpp).
 struct QuadricKernelTable {
   void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
+  void (*disk[kPlanarVariantCount])(const Job<Disk>&);
+  void (*plane[kPlanarVariantCount])(const Job<Plane>&);
 };
 template <int IsaIndex>
 const QuadricKernelTable& quadric_kernel_table();

@@ -78,6 +78,29 @@ struct Sphere {
   float radius = 1.0f;
 };
 
+/// Disk { p : n·(p − center) = 0, |p − center| ≤ radius } with n = normal (any non-zero length): a
+/// closed, two-sided flat surface; its rim belongs to it. A ray meets it at the one root
+/// t = n·(center − o) / (n·d) (sub-index 0); a ray parallel to its plane (n·d exactly 0), including
+/// one inside the plane, misses it, like a triangle. The reported normal is the unit normal
+/// n/|n| whichever side the ray comes from; (u, v) are the angle about n and the distance from the
+/// centre over the radius (docs/quadric.md, "Disks and planes"). Degenerate (missed by every ray)
+/// when a value is non-finite, the normal is zero or radius ≤ 0.
+struct Disk {
+  glm::vec3 center{0.0f};
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};
+  float radius = 1.0f;
+};
+
+/// Plane { p : n·p = offset } with n = normal (any non-zero length): an unbounded two-sided
+/// surface. A ray meets it at t = (offset − n·o) / (n·d) (sub-index 0); n·d exactly 0 misses. The
+/// reported normal is n/|n|; (u, v) are the hit point's coordinates along the plane's tangent
+/// frame (docs/quadric.md, "Disks and planes"). Degenerate when a value is non-finite or the normal
+/// is zero.
+struct Plane {
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};
+  float offset = 0.0f;
+};
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -128,6 +151,12 @@ inline bool is_degenerate(const Triangle& t) {
   return !all_finite(t.v0) || !all_finite(t.v1) || !all_finite(t.v2) || is_collinear(t);
 }
 inline bool is_degenerate(const Sphere& s) { return !all_finite(s.center) || !std::isfinite(s.radius) || !(s.radius > 0.0f); }
+inline bool is_zero(const glm::vec3& v) { return v.x == 0.0f && v.y == 0.0f && v.z == 0.0f; }
+inline bool is_degenerate(const Disk& d) {
+  return !all_finite(d.center) || !all_finite(d.normal) || is_zero(d.normal) || !std::isfinite(d.radius) ||
+         !(d.radius > 0.0f);
+}
+inline bool is_degenerate(const Plane& p) { return !all_finite(p.normal) || is_zero(p.normal) || !std::isfinite(p.offset); }
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||
          (is_collinear(quad_half(q, 0)) && is_collinear(quad_half(q, 1)));

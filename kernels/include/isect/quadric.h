@@ -1,5 +1,8 @@
-// isect/quadric.h — the ray–quadric family. Spheres so far: `sphere.naive`, `sphere.stable`
-// (default), `sphere.double` (quadric/sphere.h). Conventions and formulations: docs/quadric.md.
+// isect/quadric.h — the ray–quadric family: spheres (`sphere.naive`, `sphere.stable` (default),
+// `sphere.double`; quadric/sphere.h), disks and planes (`disk.fast`, `disk.stable` (default),
+// `plane.fast`, `plane.stable` (default); quadric/planar.h). Conventions and formulations:
+// docs/quadric.md.
 #pragma once
 
+#include "isect/quadric/planar.h"
 #include "isect/quadric/sphere.h"

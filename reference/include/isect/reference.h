@@ -1,5 +1,5 @@
 // isect/reference.h — exact ground truth for the box family (Box, Obb, Grid), for triangles and
-// quads and for spheres, from float inputs.
+// quads, for spheres and for disks and planes, from float inputs.
 //
 // Every input float is taken as the exact rational it denotes; decisions (hit or miss, which slab
 // is entered, which grid cell comes next) are made on exact rationals (GMP) and only the reported
@@ -117,6 +117,31 @@ struct ExactSphereHit {
 /// Exact hit of the closed segment with the sphere surface; the reported root is the smallest in
 /// [tnear, tfar] (a ray starting inside reports the exiting root, sub 1).
 ExactSphereHit sphere(const Ray& ray, const Sphere& s);
+
+/// The exact answer for one ray against one disk or plane (primitives.h: a two-sided surface met at
+/// one root). With the direction read as the kernels read it (canonical_dir), den = n·d and
+/// num = n·(c − o) (disk) or offset − n·o (plane) are exact rationals, and so is t = num/den: the
+/// hit is decided exactly (den = 0 misses; t ∈ [tnear, tfar]; for a disk |o + t·d − c|² ≤ r²,
+/// the rim included) and t is rounded once. The normal is RN of each component of n/|n|, exact
+/// through rationals when |n|² is a rational square, else from MPFR at 256 bits or more
+/// (docs/quadric.md, "Exact reference for disks and planes"). On kInvalid every field keeps its
+/// default; on kMiss `parallel`, and when it is false `t_line`, still describe the line's root.
+struct ExactPlanarHit {
+  HitStatus status = kMiss;
+  float t = 0.0f;        ///< RN of the exact root, on a hit
+  float t_line = 0.0f;   ///< RN of the exact root of the line (also on a miss), 0 when parallel
+  glm::vec3 ng{0.0f};    ///< RN of each component of n/|n|, on a hit
+  bool parallel = false; ///< n·d = 0 exactly (a zero direction included): no root
+  bool on_rim = false;   ///< disks: the exact hit point is exactly on the rim (|p − c| = r)
+  int sub = -1;          ///< 0 on a hit, −1 on a miss
+};
+
+/// Exact hit of the closed segment with the closed disk; is_degenerate(disk) misses.
+ExactPlanarHit disk(const Ray& ray, const Disk& d);
+/// Exact hit of the closed segment with the plane; is_degenerate(plane) misses.
+ExactPlanarHit plane(const Ray& ray, const Plane& p);
+/// RN of each component of n/|n| for a finite non-zero n (the reference's normal of disks and planes).
+glm::vec3 unit_normal(const glm::vec3& n);
 
 /// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
 /// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.

@@ -24,6 +24,12 @@
 //   * spheres are Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT (one point + radius each); Embree
 //     shows both roots to the filters, which apply the segment and report the root as sub (0
 //     entering, 1 exiting, from the sign of Ng·dir) and Ng normalized (Embree gives p − c);
+//   * disks are Embree's native RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT (point + radius, normal
+//     buffer); the filters apply the segment, report sub 0 and Ng = n/|n| (docs/embree.md lists
+//     where Embree's point-disc semantics differ from the library's disk);
+//   * planes are user geometry (CallbackTable::plane, the exact reference when it is nullptr)
+//     bounded by the cube |x| ≤ kPlaneExtent (flat on the normal's axis when the normal is
+//     axis-aligned): hits beyond it are not seen;
 //   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds or vertices,
 //     unbounded OBBs, grids with too many cells) are left out and listed in
 //     EmbreeScene::unrepresentable(); degenerate ones (is_degenerate) are left out silently;
@@ -66,8 +72,8 @@ struct UserHit {
 };
 
 /// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
-/// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle or an isect::Quad
-/// (spheres have no callback: they are always native).
+/// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle, an isect::Quad or an
+/// isect::Plane (spheres and disks have no callback: they are always native).
 using PrimitiveFn = bool (*)(const Ray& ray, const void* primitive, UserHit& hit);
 
 /// The per-primitive-type tests the Embree callbacks run.
@@ -82,16 +88,18 @@ struct CallbackTable {
   PrimitiveFn triangle = nullptr;
   /// Quads: nullptr for Embree's native quad geometry, else user geometry like `triangle`.
   PrimitiveFn quad = nullptr;
+  /// Planes (always user geometry): nullptr uses the exact reference (isect::ref::plane).
+  PrimitiveFn plane = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb (exact; cells through ref::box on the cell box); native
-/// triangles and quads.
+/// isect::ref::box / isect::ref::obb / isect::ref::plane (exact; cells through ref::box on the cell
+/// box); native triangles and quads.
 const CallbackTable& reference_callbacks();
-/// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`);
-/// native triangles and quads.
+/// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`),
+/// isect::intersect_plane<isect::PlaneFast> for planes; native triangles and quads.
 const CallbackTable& kernel_callbacks();
-/// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`); native
-/// triangles and quads.
+/// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`),
+/// isect::intersect_plane<isect::PlaneStable>; native triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 
 /// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than
@@ -108,6 +116,8 @@ inline constexpr float kEmbreeMinDirection = 1e-18f;
 /// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
 inline constexpr float kBoundsPadding = 0x1p-20f;
 inline constexpr float kBoundsPaddingAbs = 0x1p-40f;
+/// Half the side of the cube that bounds a plane's user primitive (2^60 ≈ 1.15e18, inside Embree's range).
+inline constexpr float kPlaneExtent = 0x1p60f;
 /// Most grid cells the oracle turns into user primitives (one BVH leaf each).
 inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 
@@ -168,7 +178,7 @@ class EmbreeScene {
   /// (docs/embree.md); RTC_INVALID_GEOMETRY_ID when there is none or quads are user geometry.
   unsigned quad_half_geom_id() const;
   /// True when the primitive type is Embree's native geometry (triangles and quads without a
-  /// callback, spheres always), false for user geometry.
+  /// callback, spheres and disks always), false for user geometry.
   bool is_native(PrimitiveType type) const;
   const isect::Scene& scene() const;
   const CallbackTable& callbacks() const;

@@ -23,5 +23,9 @@ std::string describe(const Triangle& t);
 std::string describe(const Quad& q);
 /// "sphere center=(…) radius=…"
 std::string describe(const Sphere& s);
+/// "disk center=(…) normal=(…) radius=…"
+std::string describe(const Disk& d);
+/// "plane normal=(…) offset=…"
+std::string describe(const Plane& p);
 
 }  // namespace isect::io
