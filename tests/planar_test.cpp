@@ -238,11 +238,11 @@ void stable_bound(const char* stable, const char* fast, Gen prim_for, RayGen ray
         else k = conditioning(r, prim.normal, nullptr, prim.offset);
         if (!(k.num <= 0x1p24 && k.den <= 0x1p24) || std::fabs(e.t) < 0x1p-100f) continue;
         ++checked;
-        const std::int64_t ds = std::llabs(ref::ulp_diff(s.hits.t[i], e.t));
+        const std::int64_t ds = std::abs(ref::ulp_diff(s.hits.t[i], e.t));
         worst_stable = std::max(worst_stable, ds);
         ASSERT_LE(ds, 1) << stable << " " << gen::dist_name(d) << " seed " << kSeed << ": " << io::describe(r) << " vs "
                          << io::describe(prim) << " t " << s.hits.t[i] << " exact " << e.t;
-        if (f.hits.status[i] == kHit) worst_fast = std::max(worst_fast, std::llabs(ref::ulp_diff(f.hits.t[i], e.t)));
+        if (f.hits.status[i] == kHit) worst_fast = std::max(worst_fast, std::abs(ref::ulp_diff(f.hits.t[i], e.t)));
       }
     }
   }
@@ -281,7 +281,7 @@ TEST(PlanarReference, ExactDecisionsAndRounding) {
   EXPECT_EQ(ref::disk(Ray{{kNaN, 0, 0}, {1, 0, 0}}, kDisk).status, kInvalid);
   // t = 1/3 rounds once; the unit normal (1, 2, 2)/3 is rational and rounded exactly; (1, 1, 0)/√2 via MPFR.
   h = ref::plane(Ray{{0, 0, 0}, {3, 0, 0}}, Plane{{1, 2, 2}, 1});
-  EXPECT_EQ(h.t, static_cast<float>(1.0 / 9.0));
+  EXPECT_EQ(h.t, 0x1.555556p-2f);
   EXPECT_EQ(h.ng, glm::vec3(1.0f / 3.0f, 2.0f / 3.0f, 2.0f / 3.0f));
   const glm::vec3 n = ref::unit_normal(glm::vec3(1, 1, 0));
   EXPECT_EQ(n.x, static_cast<float>(std::sqrt(0.5)));
@@ -449,10 +449,11 @@ TEST(PlanarEmbree, EveryEntryPointMatchesTheLibrary) {
 }
 
 
-// What Embree's oriented disc does near its own surface (docs/embree.md, "Disks and planes"):
-// Embree 3.13.5 is built with EMBREE_DISC_POINT_SELF_INTERSECTION_AVOIDANCE and a curve
-// self-intersection factor of 2, so a disc hit closer to the origin than about 2·r (in units of
-// |dir|) is dropped. Measured through the oracle (exact segment, reference filters) at rtcIntersect1.
+// What Embree's oriented disc does near its own surface (docs/embree.md, "Disks and planes"). Its
+// build (embree-config.cmake) sets EMBREE_DISC_POINT_SELF_INTERSECTION_AVOIDANCE and a curve
+// self-intersection factor of 2; measured through the oracle at rtcIntersect1, an oriented disc is
+// nevertheless hit from either side at any distance, an origin on the disc included (t = 0), as the
+// library's disk is.
 TEST(PlanarEmbree, DiscSelfIntersectionAvoidanceMeasured) {
   embree::Device device("threads=1,verbose=0");
   const float ks[] = {0.0f, 0.25f, 1.0f, 1.9f, 2.1f, 3.0f, 8.0f};
@@ -468,12 +469,75 @@ TEST(PlanarEmbree, DiscSelfIntersectionAvoidanceMeasured) {
       embree::trace(es, rays, {Query::kAny, 0}, embree::EntryPoint::k1, got);
       const bool hit = got.hits.status[0] == kHit;
       line += (side > 0 ? " +" : " -") + std::to_string(k).substr(0, 4) + (hit ? ":hit" : ":miss");
-      // The library hits in every case (t = k ≥ 0); Embree from 2.1 radii on, from either side.
-      if (k >= 2.1f) EXPECT_TRUE(hit) << "k " << k << " side " << side;
-      if (k <= 1.0f) EXPECT_FALSE(hit) << "k " << k << " side " << side;
+      // The library hits in every case (t = k ≥ 0), and so does Embree.
+      EXPECT_TRUE(hit) << "k " << k << " side " << side;
     }
   }
   std::printf("Embree oriented disc, r = 1, origin k radii away along the normal:%s\n", line.c_str());
+}
+
+// Embree's oriented-disc test against the exact reference on every disk distribution: they agree
+// wherever the case is clearly away from the rim (|ρ²/r² − 1| ≥ 2^-8 at the exact root), from the
+// segment's ends and from grazing incidence (|n̂·d̂| ≥ 2^-8), with origins within 64 radii. The counts
+// of boundary disagreements and the worst t error on agreeing hits are printed (docs/embree.md). As
+// Embree computes in float, centres more than 2^12 radii from the world origin and normals shorter
+// than 2^-30 do not count as clear cases.
+TEST(PlanarEmbree, DiscsAgreeWithTheExactReferenceAwayFromBoundaries) {
+  embree::Device device("threads=1,verbose=0");
+  for (gen::Dist d : gen::kAllDists) {
+    int compared = 0, disagree = 0;
+    std::int64_t worst_ulp = 0;
+    for (std::uint64_t p = 0; p < 16; ++p) {
+      const Disk dk = gen::disk_for(d, kSeed, p);
+      const Scene scene = scene_of(dk);
+      const embree::EmbreeScene es(device, scene, embree::reference_callbacks());
+      if (!es.unrepresentable().empty()) continue;
+      const std::size_t n = 128;
+      RayBatch rays(n);
+      for (std::size_t k = 0; k < n; ++k) rays.set(k, gen::disk_ray(d, kSeed, p * gen::kRaysPerPrimitive + k, dk));
+      TraceResult got;
+      embree::trace(es, rays, {Query::kClosest, kFieldT | kFieldId}, embree::kAllEntryPoints[p % 5], got);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Ray r = rays.get(i);
+        const ref::ExactPlanarHit x = ref::disk(r, dk);
+        if (x.status == kInvalid) {
+          EXPECT_EQ(got.hits.status[i], kInvalid);
+          continue;
+        }
+        bool large = false;
+        for (int a = 0; a < 3; ++a) large |= !(std::fabs(r.org[a]) <= 1.844e18f && std::fabs(r.dir[a]) <= 1.844e18f);
+        if (large || is_degenerate(dk)) continue;
+        ++compared;
+        double dist = 0, rho2 = 0, dd = 0, nn = 0, nd = 0;
+        for (int a = 0; a < 3; ++a) {
+          dist = std::max(dist, std::fabs(static_cast<double>(r.org[a]) - dk.center[a]));
+          const double w = r.org[a] + static_cast<double>(x.t_line) * canonical_dir(r.dir[a]) - dk.center[a];
+          rho2 += w * w;
+          dd += static_cast<double>(canonical_dir(r.dir[a])) * canonical_dir(r.dir[a]);
+          nn += static_cast<double>(dk.normal[a]) * dk.normal[a];
+          nd += static_cast<double>(dk.normal[a]) * canonical_dir(r.dir[a]);
+        }
+        const double rr = static_cast<double>(dk.radius) * dk.radius;
+        double cmax = 0;
+        for (int a = 0; a < 3; ++a) cmax = std::max(cmax, std::fabs(static_cast<double>(dk.center[a])));
+        // Embree works in float: c − o and c − o − t·d keep 12 bits of the radius only when the
+        // centre is within 2^12 radii of the world origin; normals of tiny length underflow.
+        const bool benign = cmax < 0x1p12 * dk.radius && nn > 0x1p-60 && !x.parallel && std::fabs(rho2 / rr - 1.0) >= 0x1p-8 && dist < 64.0 * dk.radius &&
+                            dk.radius > 0x1p-60f && dk.radius < 0x1p60f && r.tnear == 0.0f && r.tfar == kMaxFloat &&
+                            x.t_line * std::sqrt(dd) > 0x1p-8 * dk.radius && std::fabs(nd) >= 0x1p-8 * std::sqrt(nn * dd);
+        const bool eh = got.hits.status[i] == kHit, rh = x.status == kHit;
+        if (eh != rh) {
+          ++disagree;
+          EXPECT_FALSE(benign) << gen::dist_name(d) << " seed " << kSeed << " disk " << p << " ray " << i << ": Embree "
+                               << (eh ? "hit" : "missed") << ": " << io::describe(r) << " vs " << io::describe(dk);
+        } else if (eh && benign) {
+          worst_ulp = std::max(worst_ulp, std::abs(ref::ulp_diff(got.hits.t[i], x.t)));
+        }
+      }
+    }
+    std::printf("%-10s compared %4d, status differs %3d (all at boundaries), worst benign t error %lld ulp\n",
+                std::string(gen::dist_name(d)).c_str(), compared, disagree, static_cast<long long>(worst_ulp));
+  }
 }
 
 }  // namespace
