@@ -37,8 +37,9 @@ struct PlanarK {
 
 namespace planar_detail {
 
-/// n/|n| and the Duff et al. frame of it, in double; results rounded to float.
-inline void frame(const glm::vec3& nf, float (&un)[3], float (&b1)[3], float (&b2)[3]) {
+/// n/|n| and the Duff et al. frame of it, in double; results rounded to float. Scalar code, the same
+/// at every width; forced inline like everything an ISA unit includes (jobs.h), builtins only.
+ISECT_INLINE void frame(const glm::vec3& nf, float (&un)[3], float (&b1)[3], float (&b2)[3]) {
   const double nx = nf.x, ny = nf.y, nz = nf.z;
   // Scaled by the largest magnitude first, so that the squares neither overflow nor underflow.
   const double ax = __builtin_fabs(nx), ay = __builtin_fabs(ny), az = __builtin_fabs(nz);

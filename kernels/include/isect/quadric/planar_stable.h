@@ -23,10 +23,13 @@
 // only miss besides the segment and rim tests, and no NaN or inf t is reported.
 // Error (tested against the exact reference in tests/planar_kernels_test.cpp): with u = 2^-53,
 // κ_num = Σ|n_i·(c_i − o_i)| / |n·(c − o)| (plane: (|offset| + Σ|n_i·o_i|) / |offset − n·o|) and
-// κ_den = Σ|n_i·d_i| / |n·d| the condition numbers of the two dot products, the double t satisfies
-//   |t_d − t| ≤ (4·κ_num + 2·κ_den + 1)·u·|t|·(1 + 2^-50)     (plane: 3·κ_num in place of 4·κ_num)
-// and the reported float is RN(t_d). Hence whenever κ_num, κ_den ≤ 2^24 the reported t is the
-// correctly rounded t or one of its two neighbours (|t_reported − RN(t)| ≤ 1 ulp). Origins on or
+// κ_den = Σ|n_i·d_i| / |n·d| the condition numbers of the two dot products, num and den carry
+// relative errors α, β with |α| ≤ γ4·κ_num (plane: γ3·κ_num) and |β| ≤ γ2·κ_den (γ_k = k·u/(1 − k·u)),
+// so the double t satisfies
+//   |t_d − t| ≤ ((|α| + |β|) / (1 − |β|) + u)·|t| ≈ (4·κ_num + 2·κ_den + 1)·u·|t|
+// and the reported float is RN(t_d). Whenever κ_num, κ_den ≤ 2^24 that is below 2^-26·|t|, less
+// than half an ulp of t, so the reported t is the correctly rounded t or one of its two
+// neighbours (|t_reported − RN(t)| ≤ 1 ulp). Origins on or
 // very near the plane (κ_num → ∞: t near 0 with an absolute error of about u·|c − o|/|n·d|·|n|)
 // and rays nearly parallel to it (κ_den → ∞) have no relative bound, so Contract::max_ulp stays < 0.
 // Identical bits at every width.
