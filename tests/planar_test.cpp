@@ -436,9 +436,18 @@ TEST(PlanarEmbree, EveryEntryPointMatchesTheLibrary) {
       EXPECT_NEAR(got.all[k].t, want.all[k].t, 1e-5f * std::fabs(want.all[k].t)) << embree::entry_point_name(ep);
       EXPECT_NEAR(glm::length(got.all[k].ng), 1.0f, 1e-6f);
     }
+    // The plane's user-geometry callback really sees packets of the entry point's width.
+    if (ep == embree::EntryPoint::k4) EXPECT_GT(stats.calls_by_width[4], 0u);
+    if (ep == embree::EntryPoint::k8) EXPECT_GT(stats.calls_by_width[8], 0u);
+    if (ep == embree::EntryPoint::k16) EXPECT_GT(stats.calls_by_width[16], 0u);
+    if (ep == embree::EntryPoint::k1) EXPECT_GT(stats.calls_by_width[1], 0u);
     TraceResult c;
     embree::trace(es, rays, {Query::kClosest, kFieldT | kFieldId}, ep, c);
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(c.hits.status[i], want.hits.status[i]) << i;
+    // rtcOccluded* through the same entry point.
+    TraceResult any;
+    embree::trace(es, rays, {Query::kAny, 0}, ep, any);
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(any.hits.status[i], want.hits.status[i]) << i;
   }
   // A plane whose axis-aligned position is beyond Embree's range is listed.
   Scene far;
