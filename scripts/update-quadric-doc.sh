@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the generated sphere sections of docs/quadric.md: the agreement campaign of the sphere
-# variants (exact reference, every ISA, Embree) and the error sweeps against origin distance, sphere
+# variants (exact reference, every ISA, Embree; disks and planes: update-planar-doc.sh) and the error sweeps against origin distance, sphere
 # size and centre offset (isect-sphere-sweep).
 # usage: scripts/update-quadric-doc.sh [--rays N] [--sweep-rays N] [--build-dir DIR]
 #   --rays        cases per variant and distribution in the campaign (default 100000)
@@ -26,7 +26,7 @@ if [ -z "$build" ]; then
 fi
 cmake --build "$build" --target isect isect-sphere-sweep -j2
 mkdir -p out
-"$build/cli/isect" fuzz --kernel quadric --rays "$rays" --json out/fuzz-quadric.json >/dev/null || true
+"$build/cli/isect" fuzz --kernel sphere.naive,sphere.stable,sphere.double --rays "$rays" --json out/fuzz-quadric.json >/dev/null || true
 "$build/campaign/isect-sphere-sweep" --rays "$sweep_rays" --json out/sphere-sweep.json >/dev/null
 command="scripts/update-quadric-doc.sh --rays $rays --sweep-rays $sweep_rays"
 python3 scripts/render_tables.py --fuzz out/fuzz-quadric.json --doc docs/quadric.md --section "SPHERE ACCURACY" \
