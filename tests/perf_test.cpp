@@ -412,6 +412,24 @@ TEST(PerfBench, RejectsBadOptions) {
   EXPECT_THROW(perf::run_bench(f), std::invalid_argument);
 }
 
+TEST(PerfBench, TypesWithoutWorkloadAreListedAsSkipped) {
+  perf::BenchOptions o;
+  o.variants = {"disk.stable", "plane.fast", "sphere.stable"};
+  o.isas = {Isa::kScalar};
+  o.batches = {64};
+  o.min_time = 0.001;
+  o.repetitions = 1;
+  o.embree = false;
+  const perf::BenchResult r = perf::run_bench(o);
+  ASSERT_EQ(r.rows.size(), 1u);
+  EXPECT_EQ(r.rows[0].variant, "sphere.stable");
+  ASSERT_EQ(r.skipped.size(), 2u);
+  EXPECT_EQ(r.skipped[0].variant, "disk.stable");
+  EXPECT_EQ(r.skipped[0].reason, "no benchmark workload for disks yet");
+  EXPECT_EQ(r.skipped[1].variant, "plane.fast");
+  EXPECT_NE(perf::format_table(r).find("skipped plane.fast"), std::string::npos);
+}
+
 TEST(PerfBench, QueryNamesRoundTrip) {
   for (perf::BenchQuery q : perf::kAllBenchQueries) {
     const auto back = perf::parse_bench_query(perf::bench_query_name(q));

@@ -174,7 +174,12 @@ BenchResult run_bench(const BenchOptions& options) {
   if (options.closest_fields == 0 || (options.closest_fields & ~kAllFields) != 0)
     bad_option("closest_fields", "must name at least one of t, id, normal, uv");
 
-  const std::vector<const Variant*> chosen = resolve_variants(options);
+  std::vector<const Variant*> chosen;
+  for (const Variant* v : resolve_variants(options)) {
+    if (has_workload(v->primitive)) chosen.push_back(v);
+    else result.skipped.push_back({std::string(v->name), "*", "no benchmark workload for " +
+                                                                   std::string(primitive_name(v->primitive)) + "s yet"});
+  }
   std::vector<Isa> isas;
   if (options.isas.empty()) {
     for (Isa isa : kAllIsas)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace isect::perf {
 
@@ -36,6 +37,8 @@ V3 unit_vector(double u, double v) {
 
 bool workload_ray_hits(std::uint64_t seed, std::size_t i) { return uniform(seed, i, 0) < 0.5; }
 
+bool has_workload(PrimitiveType type) { return type != PrimitiveType::kDisk && type != PrimitiveType::kPlane; }
+
 PrimitiveType workload_family(PrimitiveType type) {
   switch (type) {
     case PrimitiveType::kBox:
@@ -44,6 +47,8 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
     case PrimitiveType::kSphere: return PrimitiveType::kSphere;
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
   }
   return PrimitiveType::kBox;
 }
@@ -124,6 +129,8 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
     case PrimitiveType::kSphere: s.add(kUnitSphere); break;
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
   }
   return s;
 }
