@@ -37,6 +37,7 @@ if(ISECT_BUILD_TOOLS)
   add_subdirectory(embree_ref)
   add_subdirectory(campaign)
   add_subdirectory(perf)
+  add_subdirectory(report)
   add_subdirectory(cli)
 endif()
 

@@ -28,5 +28,7 @@ extern const Command kFuzzCommand;
 extern const Command kLeaksCommand;
 extern const Command kMergeCommand;
 extern const Command kBenchCommand;
+extern const Command kReportCommand;
+extern const Command kTradeoffCommand;
 
 }  // namespace isect::cli

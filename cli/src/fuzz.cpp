@@ -83,14 +83,6 @@ std::uint64_t shard_rays(std::uint64_t rays, int shard, int shards) {
   return std::min(b1 * gen::kRaysPerPrimitive, rays) - std::min(b0 * gen::kRaysPerPrimitive, rays);
 }
 
-std::string clock_text(double seconds) {
-  const long s = static_cast<long>(seconds + 0.5);
-  char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
-
 std::string rate_text(double per_s) {
   char buf[32];
   if (per_s >= 1e6) std::snprintf(buf, sizeof buf, "%.2fM", per_s * 1e-6);

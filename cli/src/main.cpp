@@ -20,6 +20,8 @@ const Command* const kCommands[] = {
     &kLeaksCommand,
     &kMergeCommand,
     &kBenchCommand,
+    &kReportCommand,
+    &kTradeoffCommand,
 };
 
 std::string main_help() {

@@ -26,4 +26,7 @@ class Progress {
   bool shown_ = false;
 };
 
+/// "1:05" or "1:02:03": a duration for progress lines.
+std::string clock_text(double seconds);
+
 }  // namespace isect::cli

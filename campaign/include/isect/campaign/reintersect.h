@@ -1,0 +1,47 @@
+// isect/campaign/reintersect.h — self-hits after reintersection: rays that hit a closed mesh are
+// continued from the hit point (reflected and transmitted), and a continued ray that hits the face
+// it leaves is a self-hit. Per triangle variant × ISA × mesh, for two origins of the continued ray:
+//   plain   the hit point p = v0 + u·e1 + v·e2 from the kernel's (u, v), rounded to float, tnear 0;
+//   offset  offset_origin<Policy>() with the variant's recommended offset (isect/triangle/offset.h),
+//           which tests/triangle_reintersect_test.cpp asserts has no self-hits.
+// The incoming rays alternate between gen::leak_ray from inside the mesh and rays from outside
+// aimed at the same targets; everything is traced through the registry (closest hit with u, v,
+// then the all-hits query for the continued rays). Ray i depends only on (mesh, seed, i).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "isect/campaign/leaks.h"
+#include "isect/dispatch.h"
+
+namespace isect::campaign {
+
+struct ReintersectOptions {
+  std::vector<const Variant*> kernels;  ///< triangle.* variants; empty: all of them
+  std::vector<Isa> isas;                ///< empty: every supported ISA
+  std::uint64_t rays = 4096;            ///< incoming rays per mesh
+  std::uint64_t seed = 1;
+};
+
+struct ReintersectCell {
+  std::string kernel, isa, mesh;
+  std::uint64_t incoming = 0;       ///< incoming rays
+  std::uint64_t leaving = 0;        ///< continued rays (two per incoming hit)
+  std::uint64_t self_plain = 0;     ///< continued rays from the rounded hit point that hit their own face
+  std::uint64_t self_offset = 0;    ///< … from the recommended offset origin
+};
+
+/// Runs every variant × ISA over the triangle meshes among `meshes` (quad meshes are skipped),
+/// cells in parallel; the counts do not depend on the thread count. Cells come ordered by kernel,
+/// ISA, mesh. Throws std::invalid_argument for a non-triangle variant or an unsupported ISA.
+std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes, const ReintersectOptions& options);
+
+/// {"format": "isect-reintersect-1", "seed", "rays_per_mesh", "cells": [{kernel, isa, mesh,
+/// incoming, leaving, self_plain, self_offset}]}.
+nlohmann::json reintersect_to_json(const std::vector<ReintersectCell>& cells, const ReintersectOptions& options);
+
+}  // namespace isect::campaign

@@ -1,0 +1,201 @@
+// The report's campaign: runs the parts (see isect/report/report.h) and stores them.
+#include <thread>
+#include <fstream>
+#include <stdexcept>
+
+#include "isect/campaign/checkpoint.h"
+#include "isect/campaign/extremes.h"
+#include "isect/campaign/fuzz.h"
+#include "isect/campaign/leaks.h"
+#include "isect/campaign/reintersect.h"
+#include "isect/campaign/sphere_sweep.h"
+#include "isect/perf/bench.h"
+#include "isect/report/report.h"
+
+#include <tbb/global_control.h>
+
+namespace isect::report {
+namespace {
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const auto p = line.find(':');
+      if (p != std::string::npos) return line.substr(line.find_first_not_of(' ', p + 1));
+    }
+  return "unknown CPU";
+}
+
+std::vector<const Variant*> kernels_of(const ReportOptions& o, bool (*keep)(const Variant&)) {
+  std::vector<const Variant*> out;
+  if (o.kernels.empty()) {
+    for (const Variant& v : variants())
+      if (keep(v)) out.push_back(&v);
+  } else {
+    for (const Variant* v : o.kernels)
+      if (keep(*v)) out.push_back(v);
+  }
+  return out;
+}
+
+bool is_mesh(const Variant& v) { return v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad; }
+bool is_triangle(const Variant& v) { return v.primitive == PrimitiveType::kTriangle; }
+bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere; }
+bool is_swept(const Variant& v) { return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb; }
+bool is_benched(const Variant& v) { return !is_sphere(v); }
+
+// A part computed directly, or through the checkpoint directory when there is one.
+nlohmann::json unit(const std::optional<std::string>& dir, const std::string& name,
+                    const std::function<nlohmann::json()>& compute) {
+  return dir ? campaign::cached_unit(*dir, name, compute) : compute();
+}
+
+}  // namespace
+
+nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::string>& dir) {
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<std::size_t>(o.threads));
+  std::vector<Isa> isas = o.isas;
+  if (isas.empty())
+    for (Isa isa : kAllIsas)
+      if (isa_supported(isa)) isas.push_back(isa);
+  Isa widest = isas.front();
+  for (Isa isa : isas) widest = static_cast<int>(isa) > static_cast<int>(widest) ? isa : widest;
+  auto progress = [&](int stage, const char* name) {
+    return [&o, stage, name](std::uint64_t done, std::uint64_t total) {
+      if (o.progress) o.progress(stage, name, done, total);
+    };
+  };
+  // The sizes of the other parts follow the agreement campaign's.
+  const std::uint64_t leak_rays = std::max<std::uint64_t>(64, o.rays / 2);
+  const std::uint64_t reint_rays = std::clamp<std::uint64_t>(o.rays / 4, 256, 8192);
+  const std::uint64_t sweep_rays = std::max<std::uint64_t>(64, o.rays / 16);
+  const std::string tag = "-seed" + std::to_string(o.seed) + "-rays" + std::to_string(o.rays);
+
+  nlohmann::json header = {{"format", "isect-report-1"},
+                           {"command", o.command},
+                           {"seed", o.seed},
+                           {"rays", o.rays},
+                           {"quick", o.quick},
+                           {"machine",
+                            {{"cpu", cpu_model()},
+                             {"cores", std::thread::hardware_concurrency()},
+                             {"best_isa", std::string(isa_name(best_isa()))}}},
+                           {"isas", nlohmann::json::array()},
+                           {"sizes",
+                            {{"agreement_cases_per_variant_and_distribution", o.rays},
+                             {"leak_rays_per_mesh", leak_rays},
+                             {"reintersect_incoming_rays_per_mesh", reint_rays},
+                             {"sweep_cases_per_row", sweep_rays}}}};
+  for (Isa isa : isas) header["isas"].push_back(std::string(isa_name(isa)));
+  nlohmann::json parts;
+
+  // 1. Agreement against the exact reference and Embree, every distribution.
+  {
+    campaign::FuzzOptions f;
+    f.kernels = o.kernels;
+    f.isas = isas;
+    f.rays = o.rays;
+    f.seed = o.seed;
+    f.threads = o.threads;
+    f.progress = progress(1, "agreement");
+    const campaign::FuzzReport r = dir ? campaign::run_fuzz_checkpointed(f, *dir) : campaign::run_fuzz(f);
+    parts["fuzz"] = campaign::to_json(r);
+  }
+
+  // 2. Leaks on closed meshes (generated, and the CGAL demo meshes when cached).
+  std::vector<campaign::LeakMesh> meshes = campaign::generated_leak_meshes();
+  std::vector<std::string> skipped;
+  if (o.mesh_dir)
+    for (auto& m : campaign::real_leak_meshes(*o.mesh_dir, skipped)) meshes.push_back(std::move(m));
+  header["meshes"] = o.mesh_dir ? "generated and the closed CGAL demo meshes of " + *o.mesh_dir
+                                : std::string("generated only (no cached CGAL demo meshes; scripts/fetch-meshes.sh)");
+  header["meshes_skipped"] = skipped;
+  header["mesh_names"] = nlohmann::json::array();
+  for (const auto& m : meshes) header["mesh_names"].push_back(m.name);
+  const std::string mesh_tag = tag + (o.mesh_dir ? "-real" : "-generated");
+  const auto mesh_kernels = kernels_of(o, is_mesh);
+  if (!mesh_kernels.empty())
+    parts["leaks"] = unit(dir, "leaks" + mesh_tag + ".json", [&] {
+      campaign::LeakOptions l;
+      l.kernels = mesh_kernels;
+      l.isas = isas;
+      l.rays = leak_rays;
+      l.seed = o.seed;
+      l.threads = o.threads;
+      l.progress = progress(2, "leaks");
+      return campaign::to_json(campaign::run_leaks(meshes, l));
+    });
+
+  // 3. Self-hits after reintersection.
+  const auto tri_kernels = kernels_of(o, is_triangle);
+  if (!tri_kernels.empty())
+    parts["reintersect"] = unit(dir, "reintersect" + mesh_tag + ".json", [&] {
+      campaign::ReintersectOptions r;
+      r.kernels = tri_kernels;
+      r.isas = isas;
+      r.rays = reint_rays;
+      r.seed = o.seed;
+      if (o.progress) o.progress(3, "self-hits", 0, 1);
+      return campaign::reintersect_to_json(campaign::run_reintersect(meshes, r), r);
+    });
+
+  // 4. Extremes: error versus distance and scale at the widest ISA.
+  parts["sweeps"] = unit(dir, "sweeps" + tag + "-" + std::string(isa_name(widest)) + ".json", [&] {
+    campaign::SweepOptions s;
+    s.rays = sweep_rays;
+    s.seed = o.seed;
+    s.isa = widest;
+    std::vector<campaign::SweepRow> sweep_rows;
+    if (o.progress) o.progress(4, "extremes", 0, 2);
+    s.kernels = kernels_of(o, is_swept);
+    if (!s.kernels.empty())
+      for (const campaign::SweepRow& r : campaign::extremes_sweep(s)) sweep_rows.push_back(r);
+    if (o.progress) o.progress(4, "extremes", 1, 2);
+    s.kernels = kernels_of(o, is_sphere);
+    if (!s.kernels.empty())
+      for (const campaign::SweepRow& r : campaign::sphere_sweep(s)) sweep_rows.push_back(r);
+    nlohmann::json j = campaign::sweep_to_json(sweep_rows, s);
+    j["format"] = "isect-sweeps-1";
+    return j;
+  });
+
+  // 5. Throughput (not deterministic: cached like the rest, so a resumed report keeps its timings).
+  const auto bench_kernels = kernels_of(o, is_benched);
+  if (o.bench && !bench_kernels.empty())
+    parts["bench"] = unit(dir, std::string("bench") + (o.quick ? "-quick" : "") + ".json", [&] {
+      if (o.progress) o.progress(5, "throughput", 0, 1);
+      perf::BenchOptions b;
+      for (const Variant* v : bench_kernels) b.variants.emplace_back(v->name);
+      b.isas = isas;
+      b.repetitions = o.quick ? 1 : 3;
+      b.min_time = o.quick ? 0.005 : 0.04;
+      b.seed = o.seed;
+      // An L1-sized batch, then one past kDramBatchBytes (4 Mi rays, 160 MiB of ray input); --quick
+      // times the DRAM batch at the widest ISA only.
+      b.batches = {2048};
+      nlohmann::json j = perf::to_json(perf::run_bench(b));
+      if (o.progress) o.progress(5, "throughput", 1, 3);
+      b.batches = {std::size_t{1} << 22};
+      if (o.quick) b.isas = {widest};
+      const nlohmann::json dram = perf::to_json(perf::run_bench(b));
+      for (const auto& r : dram["rows"]) j["rows"].push_back(r);
+      for (const auto& r : dram["bandwidth"]) j["bandwidth"].push_back(r);
+      j["options"]["batches"] = {2048, std::size_t{1} << 22};
+      j["options"]["dram_isas"] = dram["options"]["isas"];
+      return j;
+    });
+  if (o.progress) o.progress(kStages, "done", 1, 1);
+
+  nlohmann::json report = header;
+  report["parts"] = parts;
+  const nlohmann::json d = derive(parts, header);
+  for (auto it = d.begin(); it != d.end(); ++it) report[it.key()] = it.value();
+  return report;
+}
+
+}  // namespace isect::report
