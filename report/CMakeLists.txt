@@ -8,5 +8,5 @@ configure_file(src/render_script.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/render_scrip
 
 add_library(isect_report STATIC src/campaign.cpp src/derive.cpp src/analysis.cpp src/markdown.cpp src/plots.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/render_script.cpp)
-target_include_directories(isect_report PUBLIC include PRIVATE src)
+target_include_directories(isect_report PUBLIC include)
 target_link_libraries(isect_report PUBLIC isect_campaign isect_perf nlohmann_json::nlohmann_json TBB::tbb)

@@ -65,6 +65,7 @@ def frontier_plot(plt, g, plotdir):
         ax.set_xlabel("cost (× the fastest)")
         ax.set_ylabel(label + (" (%)" if frac else ""), fontsize=8)
         ax.set_yscale("symlog", linthresh=1e-4 if frac else 1.0)
+        ax.set_ylim(bottom=0)
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(shown):]:
         ax.axis("off")
@@ -92,8 +93,10 @@ def extremes_plot(plt, g, plotdir):
             axes[1][col].plot(e, [100.0 * r["false_miss_rate"] for r in rs], marker="o", markersize=3, label=short(k))
         axes[0][col].set_ylabel("t error p99 (ulps)")
         axes[0][col].set_yscale("symlog", linthresh=1.0)
+        axes[0][col].set_ylim(bottom=0)
         axes[1][col].set_ylabel("false misses (%)")
         axes[1][col].set_yscale("symlog", linthresh=1e-2)
+        axes[1][col].set_ylim(bottom=0)
         for row in range(2):
             axes[row][col].set_xlabel(f"{axis}: 10^e, e =")
             axes[row][col].grid(True, alpha=0.3)

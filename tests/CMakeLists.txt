@@ -6,7 +6,7 @@ foreach(src IN LISTS ISECT_TEST_SOURCES)
   add_executable(${name} ${src})
   # GoogleTest macros inside if/else trip GCC 12's -Wdangling-else.
   target_compile_options(${name} PRIVATE -Wno-dangling-else)
-  target_link_libraries(${name} PRIVATE isect_perf isect_campaign isect_io isect_embree_ref isect_reference isect_raygen
+  target_link_libraries(${name} PRIVATE isect_report isect_perf isect_campaign isect_io isect_embree_ref isect_reference isect_raygen
                         isect_dispatch GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ISECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              ISECT_CLI_PATH="$<TARGET_FILE:isect>")

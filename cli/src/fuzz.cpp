@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "fuzz_report.h"
+#include "isect/campaign/checkpoint.h"
 #include "isect/campaign/fuzz.h"
 #include "isect/dispatch.h"
 #include "isect/raygen.h"
@@ -34,6 +35,7 @@ constexpr OptionSpec kFuzzOptions[] = {
     {"--no-embree", "", "do not compare with the Embree oracle"},
     {"--embree-scene", "robust|default", "Embree scene flags: RTC_SCENE_FLAG_ROBUST or Embree's default (default: robust)"},
     {"--json", "FILE", "write the JSON report here (replaced only on success)"},
+    {"--checkpoint", "DIR", "keep each finished (kernel, distribution) in DIR; the same command again resumes"},
 };
 
 std::string dist_names() {
@@ -150,7 +152,12 @@ int run_fuzz_command(const Args& args) {
   if (::isatty(STDERR_FILENO) == 1) opt.progress = [&](std::uint64_t done, std::uint64_t total) { progress(done, total); };
   campaign::FuzzReport report;
   try {
-    report = campaign::run_fuzz(opt);
+    if (const auto dir = args.value("--checkpoint")) {
+      if (dir->empty()) throw UsageError("--checkpoint: empty directory name");
+      report = campaign::run_fuzz_checkpointed(opt, std::string(*dir));
+    } else {
+      report = campaign::run_fuzz(opt);
+    }
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -165,7 +172,7 @@ const Command kFuzzCommand = {
     "agreement campaign: kernels vs the exact reference vs Embree, contracts checked",
     "isect fuzz [--kernel K[,K...]] [--dist D[,D...]] [--rays N] [--seed S] [--isa ISA]\n"
     "                  [--threads T] [--shard i/n] [--no-embree] [--embree-scene robust|default]\n"
-    "                  [--json FILE]",
+    "                  [--json FILE] [--checkpoint DIR]",
     "Runs the same reproducible cases through every chosen kernel at every chosen ISA, the exact\n"
     "reference and the Embree oracle, and checks each kernel's contract per (kernel, ISA,\n"
     "distribution) cell. Prints the summary table and, for a broken contract, its first failing\n"

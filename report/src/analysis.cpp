@@ -1,11 +1,11 @@
-// Pareto frontiers and recommendations (see measures.h).
+// Pareto frontiers and recommendations (see isect/report/analysis.h).
 #include <algorithm>
 #include <functional>
 #include <limits>
 #include <optional>
 #include <string>
 
-#include "measures.h"
+#include "isect/report/analysis.h"
 
 namespace isect::report {
 namespace {

@@ -2,12 +2,13 @@
 // per group (family and primitive), the extremes per group (see isect/report/report.h).
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
 #include <string>
 
-#include "measures.h"
+#include "isect/report/analysis.h"
 #include "isect/report/report.h"
 
 namespace isect::report {
@@ -29,6 +30,13 @@ json throughput(const json& bench, const std::string& kernel, const std::string&
               {"ratio_embree", r["ratio_embree"]},
               {"bandwidth_fraction", r["bandwidth_fraction"]}};
   return nullptr;
+}
+
+/// Position in kAllIsas (scalar first), for ordering rows.
+int isa_rank(const json& name) {
+  for (std::size_t i = 0; i < std::size(kAllIsas); ++i)
+    if (name == isa_name(kAllIsas[i])) return static_cast<int>(i);
+  return static_cast<int>(std::size(kAllIsas));
 }
 
 std::string group_of(const Variant& v) { return std::string(primitive_name(v.primitive)); }
@@ -159,12 +167,13 @@ json derive(const json& parts, const json& header) {
   std::stable_sort(variant_rows.begin(), variant_rows.end(), [](const json& a, const json& b) {
     const auto ia = find_variant(a["kernel"].get<std::string>()) - variants().data();
     const auto ib = find_variant(b["kernel"].get<std::string>()) - variants().data();
-    return ia != ib ? ia < ib : a["isa"].get<std::string>() < b["isa"].get<std::string>();
+    return ia != ib ? ia < ib : isa_rank(a["isa"]) < isa_rank(b["isa"]);
   });
 
   // Groups: one primitive type each, at the widest ISA of the campaign.
   std::string widest;
-  for (const json& isa : header["isas"]) widest = isa;  // kAllIsas order: the last is the widest
+  for (const json& isa : header["isas"])
+    if (widest.empty() || isa_rank(isa) > isa_rank(widest)) widest = isa;
   json groups = json::array();
   std::vector<std::string> group_names;
   for (const Variant& v : variants()) {

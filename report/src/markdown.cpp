@@ -4,7 +4,7 @@
 #include <string>
 
 #include "isect/report/report.h"
-#include "measures.h"
+#include "isect/report/analysis.h"
 
 namespace isect::report {
 namespace {
@@ -53,7 +53,7 @@ std::string throughput_table(const json& report, const json& g) {
          " | " + ratio(l1, "ratio_embree") + " | " + mrays(dram) + " | " + ratio(dram, "ratio_plain") + " | " +
          ratio(dram, "ratio_embree") + " | " + pct(m["false_miss_rate"]) + " | " + pct(m["false_hit_rate"]) + " | " +
          ulps(m["ulp_p50"]) + " / " + ulps(m["ulp_p99"]) + " / " + ulps(m["ulp_max"]) + " | " +
-         (agree.is_null() ? "–" : fmt("%.4f%%", 100.0 * agree.get<double>())) + " | " + pct(m["leak_rate"]) + " | " +
+         (agree.is_null() ? "–" : fmt("%.2f%%", 100.0 * agree.get<double>())) + " | " + pct(m["leak_rate"]) + " | " +
          pct(m["self_hit_plain"]) + " | " + (r["contract_held"].get<bool>() ? "held" : "**broken**") + " |\n";
   }
   return s;
@@ -69,7 +69,7 @@ std::string distribution_table(const json& report, const json& g) {
       s += "| " + code(r["kernel"]) + " | " + d["dist"].get<std::string>() + " | " + std::to_string(d["rays"].get<std::uint64_t>()) +
            " | " + pct(d["false_miss_rate"]) + " | " + pct(d["false_hit_rate"]) + " | " +
            (t ? ulps(d["ulp_p50"]) + " / " + ulps(d["ulp_p99"]) + " / " + ulps(d["ulp_max"]) : std::string("–")) + " | " +
-           (d["embree_agreement"].is_null() ? "–" : fmt("%.4f%%", 100.0 * d["embree_agreement"].get<double>())) + " |\n";
+           (d["embree_agreement"].is_null() ? "–" : fmt("%.2f%%", 100.0 * d["embree_agreement"].get<double>())) + " |\n";
     }
   }
   return s;
@@ -100,14 +100,15 @@ std::string frontier_table(const json& g) {
   return s;
 }
 
-/// Exponents (10^e) where a kernel breaks on an axis: false misses above 0.1% or t p99 above 16 ulps.
+/// Exponents (10^e) where a kernel's hit decisions break on an axis: false misses or false hits
+/// above kBreakRate of the row's cases.
+constexpr double kBreakRate = 1e-3;
 std::string breaks(const json& g, const std::string& kernel, const std::string& axis) {
   std::string out;
   for (const json& r : g["extremes"]) {
     if (r["kernel"] != kernel || r["axis"] != axis) continue;
-    const bool bad = r["false_miss_rate"].get<double>() > 1e-3 ||
-                     (r["ulp_samples"].get<std::uint64_t>() > 0 && r["ulp_p99"].get<double>() > 16.0);
-    if (bad) out += (out.empty() ? "" : ", ") + std::to_string(r["exponent"].get<int>());
+    if (r["false_miss_rate"].get<double>() > kBreakRate || r["false_hit_rate"].get<double>() > kBreakRate)
+      out += (out.empty() ? "" : ", ") + std::to_string(r["exponent"].get<int>());
   }
   return out.empty() ? "none" : out;
 }
@@ -124,7 +125,7 @@ std::string extremes_table(const json& g, const std::string& axis) {
   }
   if (kernels.empty()) return "";
   std::string s = "| 10^e |";
-  for (const auto& k : kernels) s += " `" + k + "` p99 ulp / false miss |";
+  for (const auto& k : kernels) s += " `" + k + "` p99 ulp / f. miss / f. hit |";
   s += "\n|---:|";
   for (std::size_t i = 0; i < kernels.size(); ++i) s += "---:|";
   s += "\n";
@@ -134,10 +135,10 @@ std::string extremes_table(const json& g, const std::string& axis) {
       for (const json& r : g["extremes"])
         if (r["axis"] == axis && r["kernel"] == k && r["exponent"] == e)
           s += " " + (r["ulp_samples"].get<std::uint64_t>() > 0 ? ulps(r["ulp_p99"]) : std::string("–")) + " / " +
-               pct(r["false_miss_rate"]) + " |";
+               pct(r["false_miss_rate"]) + " / " + pct(r["false_hit_rate"]) + " |";
     s += "\n";
   }
-  s += "\nBreaks (false misses above 0.1% or p99 above 16 ulps) at 10^e for e in: ";
+  s += "\nHit decisions break (false misses or false hits in more than 0.1% of the cases) at 10^e for e in: ";
   for (std::size_t i = 0; i < kernels.size(); ++i) s += (i ? "; " : "") + std::string("`") + kernels[i] + "` " + breaks(g, kernels[i], axis);
   return s + ".\n";
 }

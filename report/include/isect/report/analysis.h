@@ -1,4 +1,4 @@
-// report/src/measures.h — the error measures of the report and the two analyses over them: the
+// isect/report/analysis.h — the error measures of the report and the two analyses over them: the
 // Pareto frontier of cost against one measure, and the recommendation table.
 #pragma once
 
