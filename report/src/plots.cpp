@@ -69,10 +69,7 @@ int run_python(const std::string& python, const std::vector<std::string>& args, 
 
 constexpr const char* kProbe = "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot";
 
-/// The interpreter to plot with: $ISECT_PYTHON when set, else the first of python3 (on PATH) and
-/// /usr/bin/python3 (Debian's, which python3-matplotlib installs for) that imports matplotlib.
-/// Empty when none does; `tried` then names what was tried.
-std::string find_python(std::string& tried) {
+std::string probe_python(std::string& tried) {
   std::vector<std::string> candidates;
   const char* p = std::getenv("ISECT_PYTHON");
   if (p != nullptr && *p != '\0') candidates = {p};
@@ -83,6 +80,22 @@ std::string find_python(std::string& tried) {
     if (run_python(c, {"-c", kProbe}, "", err) == 0) return c;
   }
   return "";
+}
+
+/// The interpreter to plot with: $ISECT_PYTHON when set, else the first of python3 (on PATH) and
+/// /usr/bin/python3 (Debian's, which python3-matplotlib installs for) that imports matplotlib.
+/// Empty when none does; `tried` then names what was tried.
+std::string find_python(std::string& tried) {
+  static std::string found, found_tried;  // probed once per process
+  static bool probed = false;
+  if (probed) {
+    tried = found_tried;
+    return found;
+  }
+  probed = true;
+  found = probe_python(found_tried);
+  tried = found_tried;
+  return found;
 }
 
 /// The last non-empty line of a message.
