@@ -1,25 +1,23 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds Release, then runs the default agreement campaign
-# (every box-, triangle- and quadric-family variant × every ISA × every ray distribution, against the exact
-# reference and Embree), the watertightness campaign on closed meshes, and the throughput comparison
-# (kernels vs a plain compiler-vectorized loop vs Embree), printing the summary tables. Results
-# (JSON) go to out/.
+# The main job: installs what is missing, builds Release, then runs the speed–accuracy report
+# (`isect report`: every variant × ISA through the agreement campaign on every ray distribution
+# against the exact reference and Embree, the watertightness campaign on closed meshes, self-hits
+# after reintersection, the extremes sweeps and the throughput comparison against the plain
+# compiler-vectorized loop and Embree), printing the recommendation and frontier tables. The
+# report (Markdown, JSON, PNG/SVG plots) goes to out/report/. Exits 1 if any contract is broken.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target isect
-mkdir -p out
 bin=build/release/cli/isect
-echo "== agreement campaign (isect fuzz --kernel box,triangle,quadric) =="
+out=out/report
+# A finished earlier report's checkpoint would otherwise be refused (or, with --resume, reused).
+rm -rf "$out"
+mkdir -p out
+echo "== speed-accuracy report (isect report --out $out) =="
 status=0
-"$bin" fuzz --kernel box,triangle,quadric --json out/fuzz.json || status=$?
+"$bin" report --out "$out" || status=$?
 echo
-echo "== watertightness (isect leaks) =="
-"$bin" leaks --json out/leaks.json || status=$?
-echo
-echo "== throughput (isect bench --kernel all) =="
-"$bin" bench --json out/bench-box.json
-echo
-echo "JSON written to out/fuzz.json, out/leaks.json and out/bench-box.json"
+echo "Report: $out/report.md (JSON $out/report.json, plots $out/plots/)"
 exit "$status"

@@ -127,7 +127,9 @@ json derive(const json& parts, const json& header) {
 
   json variant_rows = json::array();
   std::set<std::string> isas_present;
-  for (auto& [key, row] : rows) {
+  for (auto& entry : rows) {
+    const std::pair<std::string, std::string> key = entry.first;  // a lambda below captures it
+    json& row = entry.second;
     const Variant* v = find_variant(key.first);
     if (v == nullptr) continue;
     isas_present.insert(key.second);
