@@ -61,7 +61,7 @@ json recommend(const json& points) {
       {"no false hits on any distribution", "false_hit_rate", 0.0},
       {"t within 1 ulp for 99% of hits on every distribution", "ulp_p99", 1.0},
       {"the smallest worst-case t error", "ulp_max", -1.0},
-      {"the closest agreement with Embree", "embree_disagreement", -1.0},
+      {"the fewest hit/miss disagreements with Embree", "embree_disagreement", -1.0},
       {"no leaks from inside closed meshes", "leak_rate", 0.0},
       {"no self-hits without an origin offset", "self_hit_plain", 0.0},
       {"no false misses at extreme distance or scale", "extremes_false_miss_rate", 0.0},
