@@ -22,7 +22,7 @@ src, seconds, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 rep = json.load(open(os.path.join(src, "report.json")))
 md = open(os.path.join(src, "report.md")).read()
 # The report's own title becomes a section; plots move to docs/results/.
-md = md.replace("# isect speed–accuracy report\n", "", 1).replace("](plots/", "](results/")
+md = md.replace("# isect speed–accuracy report\n", "", 1).replace("](plots/", "](results/").replace(src, "DIR")
 md = md.replace("\n## ", "\n### ").replace("\n#### ", "\n##### ")
 os.makedirs("docs/results", exist_ok=True)
 for f in os.listdir("docs/results"):

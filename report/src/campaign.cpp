@@ -28,6 +28,14 @@ std::string cpu_model() {
   return "unknown CPU";
 }
 
+/// The 1-minute load average when the campaign starts (timings on a busy machine are slower and noisier).
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double x = -1.0;
+  in >> x;
+  return in ? x : -1.0;
+}
+
 std::vector<const Variant*> kernels_of(const ReportOptions& o, bool (*keep)(const Variant&)) {
   std::vector<const Variant*> out;
   if (o.kernels.empty()) {
@@ -84,7 +92,8 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
                            {"machine",
                             {{"cpu", cpu_model()},
                              {"cores", std::thread::hardware_concurrency()},
-                             {"best_isa", std::string(isa_name(best_isa()))}}},
+                             {"best_isa", std::string(isa_name(best_isa()))},
+                             {"load_average", load_average()}}},
                            {"isas", nlohmann::json::array()},
                            {"sizes",
                             {{"agreement_cases_per_variant_and_distribution", o.rays},

@@ -161,7 +161,10 @@ std::string markdown(const json& report) {
   std::string s = "# isect speed–accuracy report\n\n";
   s += "Command: `" + report["command"].get<std::string>() + "`  \n";
   s += "Machine: " + mc["cpu"].get<std::string>() + ", " + std::to_string(mc["cores"].get<unsigned>()) +
-       " hardware threads, best ISA " + mc["best_isa"].get<std::string>() + "  \n";
+       " hardware threads, best ISA " + mc["best_isa"].get<std::string>();
+  if (mc.contains("load_average") && mc["load_average"].get<double>() >= 0)
+    s += ", load average " + fmt("%.1f", mc["load_average"].get<double>()) + " when the run started";
+  s += "  \n";
   if (report.contains("elapsed_s")) s += "Run time: " + fmt("%.0f", report["elapsed_s"].get<double>()) + " s  \n";
   s += "Seed " + std::to_string(report["seed"].get<std::uint64_t>()) + "; ISAs:";
   for (const json& i : report["isas"]) s += " " + i.get<std::string>();
