@@ -36,10 +36,11 @@ bool matplotlib_available() { return !matplotlib_python().empty(); }
 
 class CliReport : public testing::CliTest {
  protected:
-  // A tiny report: two box variants, small campaign, timings at --quick length unless `bench` is off.
+  // A tiny report: two box variants, small campaign, timings at --quick length at the widest ISA
+  // only (the DRAM batch dominates) unless `bench` is off.
   CliRun report(const std::string& out, std::vector<std::string> extra = {}, bool bench = true) const {
     std::vector<std::string> args = {"report", "--out", path(out), "--rays", "256", "--kernel", "box.slab,box.slab_robust"};
-    if (bench) args.push_back("--quick");
+    if (bench) args.insert(args.end(), {"--quick", "--isa", "auto"});
     else args.push_back("--no-bench");
     args.insert(args.end(), extra.begin(), extra.end());
     return run(args, matplotlib_available() ? "ISECT_PYTHON=" + matplotlib_python() : "");
