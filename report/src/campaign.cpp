@@ -1,6 +1,7 @@
 // The report's campaign: runs the parts (see isect/report/report.h) and stores them.
-#include <thread>
+#include <cstdio>
 #include <fstream>
+#include <thread>
 #include <stdexcept>
 
 #include "isect/campaign/checkpoint.h"
@@ -26,6 +27,16 @@ std::string cpu_model() {
       if (p != std::string::npos) return line.substr(line.find_first_not_of(' ', p + 1));
     }
   return "unknown CPU";
+}
+
+/// FNV-1a of the text, as 16 hex digits: names the selection (kernels, ISAs) in unit file names, so
+/// a resumed report never reuses a unit computed for another selection.
+std::string fingerprint(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 /// The 1-minute load average when the campaign starts (timings on a busy machine are slower and noisier).
@@ -82,7 +93,11 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
   const std::uint64_t leak_rays = std::max<std::uint64_t>(64, o.rays / 2);
   const std::uint64_t reint_rays = std::clamp<std::uint64_t>(o.rays / 4, 256, 8192);
   const std::uint64_t sweep_rays = std::max<std::uint64_t>(64, o.rays / 16);
-  const std::string tag = "-seed" + std::to_string(o.seed) + "-rays" + std::to_string(o.rays);
+  std::string selection;
+  for (const Variant* v : o.kernels) selection += std::string(v->name) + ",";
+  selection += "/";
+  for (Isa isa : isas) selection += std::string(isa_name(isa)) + ",";
+  const std::string tag = "-seed" + std::to_string(o.seed) + "-rays" + std::to_string(o.rays) + "-" + fingerprint(selection);
 
   nlohmann::json header = {{"format", "isect-report-1"},
                            {"command", o.command},
@@ -176,7 +191,7 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
   // 5. Throughput (not deterministic: cached like the rest, so a resumed report keeps its timings).
   const auto bench_kernels = kernels_of(o, is_benched);
   if (o.bench && !bench_kernels.empty())
-    parts["bench"] = unit(dir, std::string("bench") + (o.quick ? "-quick" : "") + ".json", [&] {
+    parts["bench"] = unit(dir, "bench" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
       if (o.progress) o.progress(5, "throughput", 0, 1);
       perf::BenchOptions b;
       for (const Variant* v : bench_kernels) b.variants.emplace_back(v->name);
