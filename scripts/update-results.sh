@@ -17,13 +17,12 @@ status=0
 end=$(date +%s)
 [ "$status" -le 1 ] || { cat "$out/summary.txt" >&2; exit "$status"; }
 python3 - "$out/report" "$((end - start))" "$*" <<'PY'
-import json, os, re, shutil, sys
+import json, os, shutil, sys
 src, seconds, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 rep = json.load(open(os.path.join(src, "report.json")))
 md = open(os.path.join(src, "report.md")).read()
-# The report's own title becomes a section; plots move to docs/results/.
+# The report's title gives way to the doc's (its sections stay level 2); plots move to docs/results/.
 md = md.replace("# isect speed–accuracy report\n", "", 1).replace("](plots/", "](results/").replace(src, "DIR")
-md = re.sub(r"(?m)^(#+) ", r"#\1 ", md)  # one level down: the report becomes a section of the doc
 os.makedirs("docs/results", exist_ok=True)
 for f in os.listdir("docs/results"):
     if f.endswith(".png"):
