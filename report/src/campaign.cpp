@@ -11,6 +11,8 @@
 #include "isect/campaign/reintersect.h"
 #include "isect/campaign/sphere_sweep.h"
 #include "isect/perf/bench.h"
+#include "isect/perf/timer.h"
+#include "isect/raygen_sphere.h"
 #include "isect/report/report.h"
 
 #include <tbb/global_control.h>
@@ -69,6 +71,42 @@ bool is_benched(const Variant& v) { return !is_sphere(v); }
 nlohmann::json unit(const std::optional<std::string>& dir, const std::string& name,
                     const std::function<nlohmann::json()>& compute) {
   return dir ? campaign::cached_unit(*dir, name, compute) : compute();
+}
+
+/// Spheres have no `isect bench` workload yet, so their kernels alone are timed here with
+/// perf::measure (no plain loop, no Embree column) on one `targeted` sphere and its rays, with the
+/// same query, batches and repetitions as the benchmark; rows in the benchmark's row format.
+nlohmann::json time_spheres(const std::vector<const Variant*>& kernels, const std::vector<Isa>& isas, Isa widest,
+                            const ReportOptions& o, int reps, double min_time) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const std::size_t n : {std::size_t{2048}, std::size_t{1} << 22}) {
+    const bool dram = n > 2048;
+    const Sphere sphere = gen::sphere_for(gen::Dist::kTargeted, o.seed, 0);
+    RayBatch batch(n);
+    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::sphere_ray(gen::Dist::kTargeted, o.seed, i, sphere));
+    Scene scene;
+    scene.add(sphere);
+    for (const Variant* v : kernels)
+      for (Isa isa : isas) {
+        if ((dram && o.quick && isa != widest) || v->trace[static_cast<int>(isa)] == nullptr) continue;
+        const Variant* chosen[] = {v};
+        TraceResult out;
+        const perf::Measurement m = perf::measure(
+            [&] { trace_scene(scene, batch, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, out); }, min_time,
+            reps);
+        const perf::Rate r = m.scaled(static_cast<double>(n));
+        rows.push_back({{"variant", std::string(v->name)},
+                        {"isa", std::string(isa_name(isa))},
+                        {"rays", n},
+                        {"query", "closest"},
+                        {"dram", dram},
+                        {"kernel_rays_per_s", {{"median", r.median}, {"p10", r.p10}, {"p90", r.p90}}},
+                        {"ratio_plain", nullptr},
+                        {"ratio_embree", nullptr},
+                        {"bandwidth_fraction", nullptr}});
+      }
+  }
+  return {{"format", "isect-kernel-timing-1"}, {"repetitions", reps}, {"min_time", min_time}, {"rows", rows}};
 }
 
 }  // namespace
@@ -190,14 +228,16 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
 
   // 5. Throughput (not deterministic: cached like the rest, so a resumed report keeps its timings).
   const auto bench_kernels = kernels_of(o, is_benched);
+  const int reps = o.quick ? 1 : 3;
+  const double min_time = o.quick ? 0.005 : 0.04;
   if (o.bench && !bench_kernels.empty())
     parts["bench"] = unit(dir, "bench" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
       if (o.progress) o.progress(5, "throughput", 0, 1);
       perf::BenchOptions b;
       for (const Variant* v : bench_kernels) b.variants.emplace_back(v->name);
       b.isas = isas;
-      b.repetitions = o.quick ? 1 : 3;
-      b.min_time = o.quick ? 0.005 : 0.04;
+      b.repetitions = reps;
+      b.min_time = min_time;
       b.seed = o.seed;
       // An L1-sized batch, then one past kDramBatchBytes (4 Mi rays, 160 MiB of ray input); --quick
       // times the DRAM batch at the widest ISA only.
@@ -212,6 +252,12 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       j["options"]["batches"] = {2048, std::size_t{1} << 22};
       j["options"]["dram_isas"] = dram["options"]["isas"];
       return j;
+    });
+  const auto sphere_kernels = kernels_of(o, is_sphere);
+  if (o.bench && !sphere_kernels.empty())
+    parts["sphere_timing"] = unit(dir, "sphere-timing" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
+      if (o.progress) o.progress(5, "throughput", 2, 3);
+      return time_spheres(sphere_kernels, isas, widest, o, reps, min_time);
     });
   if (o.progress) o.progress(kStages, "done", 1, 1);
 

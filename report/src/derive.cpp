@@ -19,14 +19,15 @@ using nlohmann::json;
 double rate(std::uint64_t n, std::uint64_t d) { return d == 0 ? 0.0 : static_cast<double>(n) / static_cast<double>(d); }
 json null_if_missing(const json& j, const char* key) { return j.contains(key) ? j[key] : json(nullptr); }
 
-/// The bench rows of (kernel, isa): the closest-hit rows, L1 (not DRAM) and DRAM.
+/// The closest-hit row of (kernel, isa) and batch kind (L1 or DRAM) in a benchmark document
+/// (`isect.bench/2`, or the report's own kernel timings in the same row format); null when absent.
 json throughput(const json& bench, const std::string& kernel, const std::string& isa, bool dram) {
   if (bench.is_null()) return nullptr;
   for (const json& r : bench["rows"])
     if (r["variant"] == kernel && r["isa"] == isa && r["query"] == "closest" && r["dram"].get<bool>() == dram)
       return {{"rays", r["rays"]},
               {"rays_per_s", r["kernel_rays_per_s"]["median"]},
-              {"ratio_plain", r["ratio_plain"]["median"]},
+              {"ratio_plain", r["ratio_plain"].is_null() ? json(nullptr) : r["ratio_plain"]["median"]},
               {"ratio_embree", r["ratio_embree"]},
               {"bandwidth_fraction", r["bandwidth_fraction"]}};
   return nullptr;
@@ -66,7 +67,7 @@ const std::vector<Measure>& measures() {
 }
 
 json derive(const json& parts, const json& header) {
-  const json bench = null_if_missing(parts, "bench");
+  const json bench = null_if_missing(parts, "bench"), own_timing = null_if_missing(parts, "sphere_timing");
   // Per (kernel, isa): accuracy from the fuzz cells.
   std::map<std::pair<std::string, std::string>, json> rows;
   for (const json& c : parts["fuzz"]["cells"]) {
@@ -137,8 +138,11 @@ json derive(const json& parts, const json& header) {
     row["isa"] = key.second;
     row["family"] = std::string(v->family);
     row["group"] = group_of(*v);
-    row["l1"] = throughput(bench, key.first, key.second, false);
-    row["dram"] = throughput(bench, key.first, key.second, true);
+    for (const bool dram : {false, true}) {
+      json t = throughput(bench, key.first, key.second, dram);
+      if (t.is_null()) t = throughput(own_timing, key.first, key.second, dram);
+      row[dram ? "dram" : "l1"] = t;
+    }
     Worst fm, fh, p50, p99, umax, dis;
     for (const json& d : row["dists"]) {
       fm.add(d["false_miss_rate"]);
