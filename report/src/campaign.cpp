@@ -12,6 +12,8 @@
 #include "isect/campaign/sphere_sweep.h"
 #include "isect/perf/bench.h"
 #include "isect/perf/timer.h"
+#include "isect/perf/workload.h"
+#include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/report/report.h"
 
@@ -65,7 +67,8 @@ bool is_mesh(const Variant& v) { return v.primitive == PrimitiveType::kTriangle 
 bool is_triangle(const Variant& v) { return v.primitive == PrimitiveType::kTriangle; }
 bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere; }
 bool is_swept(const Variant& v) { return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb; }
-bool is_benched(const Variant& v) { return !is_sphere(v); }
+bool is_benched(const Variant& v) { return perf::has_workload(v.primitive); }
+bool is_timed_alone(const Variant& v) { return !is_benched(v); }
 
 // A part computed directly, or through the checkpoint directory when there is one.
 nlohmann::json unit(const std::optional<std::string>& dir, const std::string& name,
@@ -73,20 +76,32 @@ nlohmann::json unit(const std::optional<std::string>& dir, const std::string& na
   return dir ? campaign::cached_unit(*dir, name, compute) : compute();
 }
 
-/// Spheres have no `isect bench` workload yet, so their kernels alone are timed here with
-/// perf::measure (no plain loop, no Embree column) on one `targeted` sphere and its rays, with the
+/// One `targeted` disk or plane (raygen_planar.h) in a scene, and the first n of its rays in batch.
+Scene targeted_case(PrimitiveType type, std::uint64_t seed, std::size_t n, RayBatch& batch) {
+  Scene scene;
+  if (type == PrimitiveType::kDisk) {
+    const Disk disk = gen::disk_for(gen::Dist::kTargeted, seed, 0);
+    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::disk_ray(gen::Dist::kTargeted, seed, i, disk));
+    scene.add(disk);
+  } else {
+    const Plane plane = gen::plane_for(gen::Dist::kTargeted, seed, 0);
+    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::plane_ray(gen::Dist::kTargeted, seed, i, plane));
+    scene.add(plane);
+  }
+  return scene;
+}
+
+/// Disks and planes have no `isect bench` workload yet (perf::has_workload), so their kernels alone
+/// are timed here with perf::measure (no plain loop, no Embree column) on targeted_case(), with the
 /// same query, batches and repetitions as the benchmark; rows in the benchmark's row format.
-nlohmann::json time_spheres(const std::vector<const Variant*>& kernels, const std::vector<Isa>& isas, Isa widest,
-                            const ReportOptions& o, int reps, double min_time) {
+nlohmann::json time_alone(const std::vector<const Variant*>& kernels, const std::vector<Isa>& isas, Isa widest,
+                          const ReportOptions& o, int reps, double min_time) {
   nlohmann::json rows = nlohmann::json::array();
   for (const std::size_t n : {std::size_t{2048}, std::size_t{1} << 22}) {
     const bool dram = n > 2048;
-    const Sphere sphere = gen::sphere_for(gen::Dist::kTargeted, o.seed, 0);
     RayBatch batch(n);
-    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::sphere_ray(gen::Dist::kTargeted, o.seed, i, sphere));
-    Scene scene;
-    scene.add(sphere);
-    for (const Variant* v : kernels)
+    for (const Variant* v : kernels) {
+      const Scene scene = targeted_case(v->primitive, o.seed, n, batch);
       for (Isa isa : isas) {
         if ((dram && o.quick && isa != widest) || v->trace[static_cast<int>(isa)] == nullptr) continue;
         const Variant* chosen[] = {v};
@@ -105,6 +120,7 @@ nlohmann::json time_spheres(const std::vector<const Variant*>& kernels, const st
                         {"ratio_embree", nullptr},
                         {"bandwidth_fraction", nullptr}});
       }
+    }
   }
   return {{"format", "isect-kernel-timing-1"}, {"repetitions", reps}, {"min_time", min_time}, {"rows", rows}};
 }
@@ -253,11 +269,11 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       j["options"]["dram_isas"] = dram["options"]["isas"];
       return j;
     });
-  const auto sphere_kernels = kernels_of(o, is_sphere);
-  if (o.bench && !sphere_kernels.empty())
-    parts["sphere_timing"] = unit(dir, "sphere-timing" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
+  const auto alone_kernels = kernels_of(o, is_timed_alone);
+  if (o.bench && !alone_kernels.empty())
+    parts["own_timing"] = unit(dir, "own-timing" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
       if (o.progress) o.progress(5, "throughput", 2, 3);
-      return time_spheres(sphere_kernels, isas, widest, o, reps, min_time);
+      return time_alone(alone_kernels, isas, widest, o, reps, min_time);
     });
   if (o.progress) o.progress(kStages, "done", 1, 1);
 

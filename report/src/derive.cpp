@@ -67,7 +67,7 @@ const std::vector<Measure>& measures() {
 }
 
 json derive(const json& parts, const json& header) {
-  const json bench = null_if_missing(parts, "bench"), own_timing = null_if_missing(parts, "sphere_timing");
+  const json bench = null_if_missing(parts, "bench"), own_timing = null_if_missing(parts, "own_timing");
   // Per (kernel, isa): accuracy from the fuzz cells.
   std::map<std::pair<std::string, std::string>, json> rows;
   for (const json& c : parts["fuzz"]["cells"]) {
