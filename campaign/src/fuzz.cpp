@@ -284,7 +284,10 @@ class Campaign {
         if (v->primitive == t) p.variants.push_back(v);
       if (!p.variants.empty()) plans_.push_back(p);
     }
-    if (o_.embree) device_ = std::make_unique<embree::Device>("threads=1,verbose=0");
+    // Not "threads=1": with TBB, Embree turns a thread count into a process-wide
+    // tbb::global_control, which would run this campaign's own parallel_for on one core. The
+    // scenes are one primitive each, so what Embree reports does not depend on its BVH's shape.
+    if (o_.embree) device_ = std::make_unique<embree::Device>("threads=0,verbose=0");
   }
 
   FuzzReport run() {
