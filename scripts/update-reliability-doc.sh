@@ -16,7 +16,7 @@ if [ "$status" -gt 1 ]; then
   echo "update-reliability-doc.sh: scripts/fuzz-long.sh failed (status $status)" >&2
   exit "$status"
 fi
-table=$(sed -n '/^| target |/,/^$/p' "$out" | sed '/^$/d')
+table=$(sed -n '/^| target |/,/^$/p' "$out" | grep '^|')
 [ -n "$table" ] || { echo "update-reliability-doc.sh: no table in the campaign output" >&2; exit 1; }
 {
   echo "Generated $(date -u +%Y-%m-%d) on \`$(hostname)\` ($(nproc) cores, $(uname -m)) at commit $(git rev-parse --short HEAD) by \`scripts/fuzz-long.sh ${args[*]} --markdown\`. Do not edit by hand."
