@@ -18,8 +18,11 @@
 // hit bits), BM_BoxBlock<variant,isa>/boxes:M and BM_PlainBoxBlock/boxes:M, and the nearest hit
 // over the boxes, BM_BoxRow<Fast|Robust,K>/boxes:M and BM_PlainBoxRow/boxes:M; one ray × M
 // triangles (M = 4, 8, 16): BM_TriangleBlock<variant,isa>/triangles:M (dispatch.h
-// triangle_block_function) and BM_PlainMollerBlock/triangles:M.
-// Rates are items (rays, boxes or triangles) per second via SetItemsProcessed. The counters
+// triangle_block_function) and BM_PlainMollerBlock/triangles:M; one ray × M spheres (M = 4, 8,
+// 16, 64): BM_SphereBlock<variant,isa>/spheres:M (dispatch.h sphere_block_function) and
+// BM_PlainSphereBlock/spheres:M (the textbook quadratic, perf::plain_sphere_block). The sphere
+// variants' many-rays rows are `isect bench --kernel sphere.naive,…` (perf/bench.h).
+// Rates are items (rays, boxes, triangles or spheres) per second via SetItemsProcessed. The counters
 // x_plain, x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process
 // right after the benchmark's own loop: median per-repetition ratios, side by side
 // (docs/performance.md); x_plain pairs the kernel with its family's plain loop, bw_frac with the
@@ -472,6 +475,58 @@ void register_plain_triangle_block(std::size_t m) {
   })->UseRealTime();
 }
 
+// The registry's sphere block kernel (dispatch.h sphere_block_function) against the plain loop
+// with the same output (perf::plain_sphere_block): t per sphere and hit bits.
+void register_sphere_block(const char* variant, Isa isa, std::size_t m) {
+  const std::string name = std::string("BM_SphereBlock<") + variant + "," + std::string(isa_name(isa)) +
+                           ">/spheres:" + std::to_string(m);
+  const SphereBlockFn fn = sphere_block_function(variant, isa);
+  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
+    const std::vector<Sphere> spheres = perf::sphere_row(m);
+    const perf::SphereArray arr(spheres);
+    const SphereBlock block(spheres);
+    const SphereBlockView view = block.view();
+    AlignedVector<float> t(std::max(block.padded_size(), arr.padded_size()));
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    auto kernel = [&] {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      fn(r, view, t.data(), words.data());
+      benchmark::ClobberMemory();
+    };
+    for (auto _ : state) kernel();
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+    const perf::PairedMeasurement p = perf::measure_paired(
+        kernel,
+        [&] {
+          Ray r = ray;
+          benchmark::DoNotOptimize(r);
+          perf::plain_sphere_block(r, arr, t.data(), words.data());
+          benchmark::ClobberMemory();
+        },
+        kRatioMinTime, kRatioRepetitions);
+    state.counters["x_plain"] = p.ratio.median;
+  })->UseRealTime();
+}
+
+void register_plain_sphere_block(std::size_t m) {
+  const std::string name = "BM_PlainSphereBlock/spheres:" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
+    const perf::SphereArray arr(perf::sphere_row(m));
+    AlignedVector<float> t(arr.padded_size());
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    for (auto _ : state) {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      perf::plain_sphere_block(r, arr, t.data(), words.data());
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+  })->UseRealTime();
+}
+
 std::optional<TriangleKernels> triangle_kernels_for(Isa isa) {
   if (!isa_supported(isa)) return std::nullopt;
   switch (isa) {
@@ -600,6 +655,12 @@ int main(int argc, char** argv) {
     if (!isa_supported(isa)) continue;
     for (const char* variant : kTriangleVariantNames)
       for (std::size_t m : {4, 8, 16}) register_triangle_block(variant, isa, m);
+  }
+  for (std::size_t m : {4, 8, 16, 64}) register_plain_sphere_block(m);
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    for (const char* variant : {"sphere.naive", "sphere.stable", "sphere.double"})
+      for (std::size_t m : {4, 8, 16, 64}) register_sphere_block(variant, isa, m);
   }
   std::fflush(stdout);
   benchmark::RunSpecifiedBenchmarks();

@@ -18,7 +18,7 @@ set(ISECT_ISA_FLAGS_3 -march=x86-64-v4 -mprefer-vector-width=512 -Wno-uninitiali
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND ISECT_ISA_FLAGS_3 -Wno-maybe-uninitialized)
 endif()
-set(ISECT_FAMILIES box triangle quadric)
+set(ISECT_FAMILIES box triangle quadric sphere_block)
 set(isa_objects)
 foreach(isa RANGE 0 3)
   foreach(family IN LISTS ISECT_FAMILIES)

@@ -717,6 +717,42 @@ TEST(PerfBaseline, TriangleRowIsHitAtEvenTriangles) {
   }
 }
 
+// The plain sphere block loop against sphere.double's block kernel on rays through the row: the
+// hit bits agree and t agrees to the plain loop's accuracy (the row's hits are far from tangent).
+TEST(PerfBaseline, SphereRowIsHitAtEvenSpheresByBothBlockLoops) {
+  const Ray r = perf::box_row_ray();
+  for (std::size_t m : {4u, 8u, 16u, 64u}) {
+    const std::vector<Sphere> row = perf::sphere_row(m);
+    ASSERT_EQ(row.size(), m);
+    const perf::SphereArray arr(row);
+    AlignedVector<float> t(arr.padded_size());
+    std::vector<std::uint32_t> w(arr.padded_size() / 32 + 1, 0xdeadbeefu);
+    perf::plain_sphere_block(r, arr, t.data(), w.data());
+    const SphereBlock block(row);
+    AlignedVector<float> tk(block.padded_size());
+    std::vector<std::uint32_t> wk(block.padded_size() / 32 + 1);
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      sphere_block_function("sphere.double", isa)(r, block.view(), tk.data(), wk.data());
+      for (std::size_t j = 0; j < arr.padded_size(); ++j) {
+        const bool even = j < m && j % 2 == 0;
+        EXPECT_EQ(((w[j / 32] >> (j % 32)) & 1u) != 0, even) << "m " << m << " sphere " << j;
+        EXPECT_EQ(((wk[j / 32] >> (j % 32)) & 1u) != 0, even) << "m " << m << " sphere " << j << " " << isa_name(isa);
+        if (!even) {
+          EXPECT_EQ(t[j], 0.0f) << "m " << m << " sphere " << j;
+          continue;
+        }
+        // Entry near x = 2j, t ≈ 1 + 2j; the ray's slight tilt moves it off the centre line by up to
+        // 2^-10 per unit of x, which moves the entry by less than 0.05 over 64 spheres.
+        EXPECT_NEAR(t[j], 1.0f + 2.0f * static_cast<float>(j), 0.05f) << "m " << m << " sphere " << j;
+        // The textbook quadratic loses digits as the origin recedes (up to 250 radii here: c' ≈ |f|²
+        // rounds to ulp(|f|²)); sphere.double does not.
+        EXPECT_NEAR(t[j], tk[j], 1e-4f * tk[j]) << "m " << m << " sphere " << j << " " << isa_name(isa);
+      }
+    }
+  }
+}
+
 TEST(PerfWorkload, TriangleAndQuadWorkloadsHitAboutHalfWithMargin) {
   const std::uint64_t seed = 12;
   const std::size_t n = 20000;

@@ -641,5 +641,52 @@ TEST(SphereKernels, FarOriginsStableStaysCloseNaiveDegrades) {
   }
 }
 
+// --- One ray × M spheres ----------------------------------------------------------------------------
+
+template <class Policy>
+void expect_sphere_block_matches_single(const char* name) {
+  const std::uint64_t seed = kSeed + 11;
+  const Batch b = random_batch(seed, 66, 400, true);
+  std::vector<Sphere> spheres = b.scene.spheres.items;
+  // Degenerate spheres sit in the block as misses, between valid ones and across a word boundary.
+  for (const Sphere& d : {Sphere{{0, 0, 0}, 0.0f}, Sphere{{kNaN, 0, 0}, 1.0f}, Sphere{{0, 0, 0}, -1.0f},
+                          Sphere{{0, 0, 0}, kInfF}, Sphere{{0, kInfF, 0}, 1.0f}})
+    spheres.insert(spheres.begin() + 30, d);
+  const SphereBlock block(spheres);
+  const SphereBlockView view = block.view();
+  ASSERT_EQ(view.count % kMaxWidth, 0u);
+  std::vector<float, AlignedAllocator<float>> t(view.count);
+  std::vector<std::uint32_t> words(view.count / 32 + 1);
+  std::size_t hits = 0;
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    const SphereBlockFn fn = sphere_block_function(name, isa);
+    for (std::size_t i = 0; i < b.rays.size(); ++i) {
+      const Ray ray = b.rays.get(i);
+      fn(ray, view, t.data(), words.data());
+      for (std::size_t m = 0; m < view.count; ++m) {
+        const bool bit = (words[m / 32] >> (m % 32)) & 1u;
+        const SphereHitPair h = m < spheres.size() ? intersect_sphere<Policy>(ray, spheres[m]) : SphereHitPair{};
+        const bool hit = h.hit[0] || h.hit[1];
+        const float want = h.hit[0] ? h.t[0] : h.hit[1] ? h.t[1] : 0.0f;
+        hits += hit;
+        if (bit == hit && std::memcmp(&t[m], &want, sizeof want) == 0) continue;
+        FAIL() << name << " " << isa_name(isa) << " seed " << seed << " slot " << m << " " << io::describe(ray)
+               << (m < spheres.size() ? " " + io::describe(spheres[m]) : std::string(" padding")) << ": block bit "
+               << bit << " t " << std::hexfloat << t[m] << ", single hit " << hit << " t " << want;
+      }
+    }
+  }
+  EXPECT_GT(hits, 0u) << name << " seed " << seed;
+}
+
+TEST(SphereBlock, MatchesTheSingleRayKernelAtEveryIsa) {
+  expect_sphere_block_matches_single<SphereNaive>("sphere.naive");
+  expect_sphere_block_matches_single<SphereStable>("sphere.stable");
+  expect_sphere_block_matches_single<SphereDouble>("sphere.double");
+  EXPECT_THROW(sphere_block_function("disk.stable", Isa::kScalar), std::invalid_argument);
+  EXPECT_THROW(sphere_block_function("sphere", Isa::kScalar), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace isect

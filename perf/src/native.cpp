@@ -326,6 +326,47 @@ void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSp
                                     nullptr, nullptr, nullptr, nullptr);
 }
 
+namespace {
+
+// One chunk of the sphere block loop; every array a __restrict parameter (see moller_rays_loop).
+[[gnu::noinline]] void sphere_block_chunk(std::size_t m, const float* __restrict cx, const float* __restrict cy,
+                                          const float* __restrict cz, const float* __restrict rad, const Ray ray,
+                                          float* __restrict out, std::uint32_t* __restrict hit) {
+  const float ox = ray.org.x, oy = ray.org.y, oz = ray.org.z;
+  const float dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+  const float tn = ray.tnear, tf = ray.tfar;
+  const float a = dx * dx + dy * dy + dz * dz;
+  for (std::size_t k = 0; k < m; ++k) {
+    const float fx = ox - cx[k], fy = oy - cy[k], fz = oz - cz[k];
+    const float b = 2.0f * (fx * dx + fy * dy + fz * dz);
+    const float c = (fx * fx + fy * fy + fz * fz) - rad[k] * rad[k];
+    const float disc = b * b - 4.0f * a * c;
+    const float root = std::sqrt(std::max(disc, 0.0f));
+    const float t0 = (-b - root) / (2.0f * a), t1 = (-b + root) / (2.0f * a);
+    const float th = t0 >= tn ? t0 : t1;
+    const bool h = disc >= 0.0f && th >= tn && th <= tf;
+    out[k] = h ? th : 0.0f;
+    hit[k] = h ? 1 : 0;
+  }
+}
+
+}  // namespace
+
+void plain_sphere_block(const Ray& ray, const SphereArray& spheres, float* t, std::uint32_t* hit_words) {
+  const std::size_t n = spheres.padded_size();
+  // As in plain_slab_block: 32-bit hit flags through a buffer so the test loop vectorizes.
+  constexpr std::size_t kChunk = 256;
+  alignas(64) std::uint32_t hit[kChunk];
+  for (std::size_t w = 0; w < (n + 31) / 32; ++w) hit_words[w] = 0;
+  for (std::size_t base = 0; base < n; base += kChunk) {
+    const std::size_t m = std::min(kChunk, n - base);
+    sphere_block_chunk(m, spheres.c[0].data() + base, spheres.c[1].data() + base, spheres.c[2].data() + base,
+                       spheres.r.data() + base, ray, t + base, hit);
+    for (std::size_t j = 0; j < m; ++j)
+      hit_words[(base + j) / 32] |= hit[j] << ((base + j) % 32);
+  }
+}
+
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i) {
   const std::size_t n = rays.padded_size();
   const float* __restrict ox = rays.org(0);

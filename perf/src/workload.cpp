@@ -167,6 +167,16 @@ std::vector<Triangle> triangle_row(std::size_t m) {
   return out;
 }
 
+std::vector<Sphere> sphere_row(std::size_t m) {
+  std::vector<Sphere> out(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const float x = 0.5f + 2.0f * static_cast<float>(j);
+    const float y = j % 2 == 1 ? 2.5f : 0.5f;
+    out[j] = Sphere{{x, y, 0.5f}, 0.5f};
+  }
+  return out;
+}
+
 BoxArray box_row(std::size_t m) {
   BoxArray a(m);
   for (std::size_t j = 0; j < m; ++j) {

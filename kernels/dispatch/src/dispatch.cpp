@@ -11,6 +11,7 @@
 
 #include "jobs.h"
 #include "quadric_jobs.h"
+#include "sphere_block_jobs.h"
 
 namespace isect {
 
@@ -144,6 +145,15 @@ const detail::QuadricKernelTable& quadric_table(int isa) {
     case 1: return detail::quadric_kernel_table<1>();
     case 2: return detail::quadric_kernel_table<2>();
     default: return detail::quadric_kernel_table<3>();
+  }
+}
+
+const detail::SphereBlockTable& sphere_block_table(int isa) {
+  switch (isa) {
+    case 0: return detail::sphere_block_table<0>();
+    case 1: return detail::sphere_block_table<1>();
+    case 2: return detail::sphere_block_table<2>();
+    default: return detail::sphere_block_table<3>();
   }
 }
 
@@ -529,6 +539,17 @@ TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa) {
   if (k < 0) throw std::invalid_argument("'" + std::string(variant) + "' is not a triangle kernel (see 'isect list')");
   if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
   return triangle_table(static_cast<int>(isa)).block[k];
+}
+
+SphereBlockFn sphere_block_function(std::string_view variant, Isa isa) {
+  // In detail::SphereVariant order.
+  constexpr std::string_view kNames[detail::kSphereVariantCount] = {"sphere.naive", "sphere.stable", "sphere.double"};
+  int k = -1;
+  for (int i = 0; i < detail::kSphereVariantCount; ++i)
+    if (kNames[i] == variant) k = i;
+  if (k < 0) throw std::invalid_argument("'" + std::string(variant) + "' is not a sphere kernel (see 'isect list')");
+  if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
+  return sphere_block_table(static_cast<int>(isa)).block[k];
 }
 
 void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,

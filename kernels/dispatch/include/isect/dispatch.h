@@ -16,6 +16,7 @@
 #include "isect/hit.h"
 #include "isect/ray.h"
 #include "isect/scene.h"
+#include "isect/quadric/sphere_block.h"
 #include "isect/triangle_block.h"
 
 namespace isect {
@@ -94,5 +95,13 @@ BlockFn box_block_function(bool robust, Isa isa);
 /// std::invalid_argument for a name that is not a triangle variant or an unsupported ISA.
 using TriangleBlockFn = void (*)(const Ray&, const TriangleBlockView&, float* t, std::uint32_t* hit_words);
 TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa);
+
+/// One ray × M spheres (a SphereBlock), SIMD across spheres at the given ISA, with the kernel of a
+/// sphere variant ("sphere.stable", …): per padded slot the sphere's nearer root in [tnear, tfar]
+/// (0 where missed) and hit bits (bit m of words[m / 32]), bit-identical to that variant's
+/// intersect_sphere(). Throws std::invalid_argument for a name that is not a sphere variant or an
+/// unsupported ISA.
+using SphereBlockFn = void (*)(const Ray&, const SphereBlockView&, float* t, std::uint32_t* hit_words);
+SphereBlockFn sphere_block_function(std::string_view variant, Isa isa);
 
 }  // namespace isect

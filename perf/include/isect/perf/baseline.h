@@ -141,6 +141,31 @@ struct TriangleArray {
 /// hit_words[m / 32] set for each triangle hit; hit_words holds (padded_size() + 31) / 32 words.
 void plain_moller_block(const Ray& ray, const TriangleArray& tris, float* t, std::uint32_t* hit_words);
 
+/// Spheres in structure-of-arrays form (centre per axis, radius), padded to a multiple of
+/// kMaxWidth with radius-0 spheres at +∞ (the loop's c' is NaN there: no hit).
+struct SphereArray {
+  std::size_t count = 0;
+  AlignedVector<float> c[3], r;
+
+  SphereArray() = default;
+  explicit SphereArray(const std::vector<Sphere>& spheres) {
+    count = spheres.size();
+    for (auto& a : c) a.assign(padded_count(count), std::numeric_limits<float>::infinity());
+    r.assign(padded_count(count), 0.0f);
+    for (std::size_t i = 0; i < count; ++i) {
+      for (int a = 0; a < 3; ++a) c[a][i] = spheres[i].center[a];
+      r[i] = spheres[i].radius;
+    }
+  }
+  std::size_t padded_size() const { return r.size(); }
+};
+
+/// One ray × M spheres with the output of the registry's sphere block kernels (dispatch.h
+/// SphereBlockFn): t[m] for every padded slot (the nearer root in [tnear, tfar] on a hit, 0 on a
+/// miss) and bit m of hit_words[m / 32] set for each sphere hit; the textbook quadratic of
+/// plain_sphere_rays, one sphere per loop iteration.
+void plain_sphere_block(const Ray& ray, const SphereArray& spheres, float* t, std::uint32_t* hit_words);
+
 /// Streaming-bandwidth probe: reads the 8 SoA arrays of the batch and writes one float and one
 /// int per lane, kBytesPerRay per lane in all, doing a trivial sum so that no load is elided.
 /// `out_f` and `out_i` hold padded_size() entries.

@@ -74,6 +74,11 @@ std::vector<Triangle> crossover_triangles(std::size_t m, std::uint64_t seed);
 /// the plane x = 0.5 + 2j, odd ones shifted by 2 along y, so box_row_ray() hits the even ones,
 /// misses the odd ones, and the nearest hit is triangle 0 at t ≈ 1.5.
 std::vector<Triangle> triangle_row(std::size_t m);
+/// M spheres for the one-ray × M-spheres timing, laid out like box_row(): sphere j is the ball
+/// inscribed in box j of box_row() (centre (0.5 + 2j, 0.5, 0.5), odd ones shifted by 2 along y,
+/// radius 0.5), so box_row_ray() hits the even ones, misses the odd ones, and the nearest hit is
+/// sphere 0 at t ≈ 1.
+std::vector<Sphere> sphere_row(std::size_t m);
 /// M boxes for the one-ray × M-boxes timing: box j is the unit box shifted by 2j along x (the
 /// direction of box_row_ray()), odd ones also by 2 along y, so the ray hits the even boxes, misses
 /// the odd ones, and the nearest hit is box 0.
