@@ -412,22 +412,28 @@ TEST(PerfBench, RejectsBadOptions) {
   EXPECT_THROW(perf::run_bench(f), std::invalid_argument);
 }
 
-TEST(PerfBench, TypesWithoutWorkloadAreListedAsSkipped) {
+TEST(PerfBench, DisksAndPlanesHaveTheirOwnWorkloadsAndPlainLoops) {
   perf::BenchOptions o;
   o.variants = {"disk.stable", "plane.fast", "sphere.stable"};
   o.isas = {Isa::kScalar};
-  o.batches = {64};
+  o.batches = {256};
   o.min_time = 0.001;
   o.repetitions = 1;
   o.embree = false;
   const perf::BenchResult r = perf::run_bench(o);
-  ASSERT_EQ(r.rows.size(), 1u);
-  EXPECT_EQ(r.rows[0].variant, "sphere.stable");
-  ASSERT_EQ(r.skipped.size(), 2u);
-  EXPECT_EQ(r.skipped[0].variant, "disk.stable");
-  EXPECT_EQ(r.skipped[0].reason, "no benchmark workload for disks yet");
-  EXPECT_EQ(r.skipped[1].variant, "plane.fast");
-  EXPECT_NE(perf::format_table(r).find("skipped plane.fast"), std::string::npos);
+  ASSERT_EQ(r.rows.size(), 3u * o.queries.size());
+  EXPECT_TRUE(r.skipped.empty());
+  for (const perf::BenchRow& row : r.rows) {
+    const perf::Baseline want = row.variant == "disk.stable"  ? perf::Baseline::kDisk
+                                : row.variant == "plane.fast" ? perf::Baseline::kPlane
+                                                              : perf::Baseline::kNaiveSphere;
+    EXPECT_EQ(row.baseline, want) << row.variant;
+    EXPECT_GT(row.hit_fraction, 0.35) << row.variant << " " << perf::bench_query_name(row.query);
+    EXPECT_LT(row.hit_fraction, 0.65) << row.variant << " " << perf::bench_query_name(row.query);
+  }
+  const std::string table = perf::format_table(r);
+  EXPECT_NE(table.find("plain D = perf::plain_disk_rays"), std::string::npos) << table;
+  EXPECT_NE(table.find("plain P = perf::plain_plane_rays"), std::string::npos) << table;
 }
 
 TEST(PerfBench, QueryNamesRoundTrip) {
@@ -815,6 +821,100 @@ TEST(PerfWorkload, SphereWorkloadHitsAboutHalfWithMargin) {
   EXPECT_LT(f, 0.55);
 }
 
+// Where the ray built from the workload meets the disk's plane, in double (the plane is the
+// disk's, so this serves both): t of the crossing (NaN when parallel) and its distance from the
+// centre.
+struct PlaneCrossing {
+  double t, dist;
+};
+PlaneCrossing plane_crossing(const Ray& r) {
+  const glm::dvec3 o(r.org), d(r.dir), c(perf::kUnitDisk.center), n(perf::kUnitDisk.normal);
+  const double t = glm::dot(n, c - o) / glm::dot(n, d);
+  return {t, glm::length(o + t * d - c)};
+}
+
+TEST(PerfWorkload, DiskAndPlaneWorkloadsHitAboutHalfWithMargin) {
+  const std::uint64_t seed = 17;
+  const std::size_t n = 20000;
+  EXPECT_FLOAT_EQ(glm::dot(perf::kUnitPlane.normal, perf::kUnitDisk.center), perf::kUnitPlane.offset);
+  for (PrimitiveType type : {PrimitiveType::kDisk, PrimitiveType::kPlane}) {
+    std::size_t hits = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Ray r = perf::workload_ray(seed, i, type);
+      const bool built_hit = perf::workload_ray_hits(seed, i);
+      ASSERT_EQ(r.org, perf::workload_ray(seed, i, PrimitiveType::kBox).org) << "seed " << seed << " ray " << i;
+      const PlaneCrossing x = plane_crossing(r);
+      SCOPED_TRACE(std::string(primitive_name(type)) + " seed " + std::to_string(seed) + " ray " + std::to_string(i) +
+                   ": " + io::describe(r));
+      if (built_hit) {
+        // Through the disk of radius 0.4 (the target's radius is 0.5), well inside the segment.
+        ASSERT_LE(x.dist, 0.4 + 1e-5);
+        ASSERT_GT(x.t, 0.5);
+        ASSERT_LT(x.t, 4.0);
+      } else if (type == PrimitiveType::kDisk) {
+        // The miss directions of every type: the line never comes within about 2 of the centre.
+        ASSERT_EQ(r.dir, perf::workload_ray(seed, i, PrimitiveType::kBox).dir);
+        ASSERT_TRUE(!(x.t >= 0.0) || x.dist >= 1.99);
+      } else {
+        ASSERT_FALSE(x.t >= 0.0) << "a plane miss ray heads towards the plane";
+      }
+      hits += built_hit ? 1 : 0;
+    }
+    const double f = static_cast<double>(hits) / n;
+    EXPECT_GT(f, 0.45) << primitive_name(type);
+    EXPECT_LT(f, 0.55) << primitive_name(type);
+  }
+}
+
+TEST(PerfBaseline, PlainDiskAndPlaneLoopsAgreeWithTheStableKernels) {
+  const std::uint64_t seed = 0xd15c;
+  for (PrimitiveType type : {PrimitiveType::kDisk, PrimitiveType::kPlane}) {
+    const bool disk = type == PrimitiveType::kDisk;
+    const RayBatch rays = perf::make_rays(4000, seed, type);
+    const std::size_t padded = rays.padded_size();
+    AlignedVector<float> t(padded), nx(padded), ny(padded), nz(padded), t_only(padded);
+    AlignedVector<std::int32_t> status(padded, -7), status_t(padded, -7), status_only(padded, -7);
+    perf::PlainSphereOut all, with_t, bare;
+    all.status = status.data();
+    all.t = t.data();
+    all.ng[0] = nx.data(), all.ng[1] = ny.data(), all.ng[2] = nz.data();
+    with_t.status = status_t.data();
+    with_t.t = t_only.data();
+    bare.status = status_only.data();
+    for (const perf::PlainSphereOut* o : {&all, &with_t, &bare}) {
+      if (disk) perf::plain_disk_rays(rays, perf::kUnitDisk, *o);
+      else perf::plain_plane_rays(rays, perf::kUnitPlane, *o);
+    }
+    const Scene scene = perf::unit_scene(type);
+    const TraceResult ref = registry_trace(disk ? "disk.stable" : "plane.stable", scene, rays, kAllFields);
+    int hits = 0;
+    for (std::size_t i = 0; i < padded; ++i) {
+      SCOPED_TRACE(std::string(primitive_name(type)) + " seed " + std::to_string(seed) + " lane " + std::to_string(i));
+      ASSERT_EQ(status[i], status_t[i]);
+      ASSERT_EQ(status[i], status_only[i]);
+      if (i >= rays.size()) {
+        ASSERT_EQ(status[i], 0) << "padding lane";
+        continue;
+      }
+      // The workload keeps a margin from the rim and from the plane's horizon: every formula decides alike.
+      ASSERT_EQ(status[i] == 1, ref.hits.status[i] == kHit) << io::describe(rays.get(i));
+      if (status[i] != 1) {
+        ASSERT_EQ(t[i], std::numeric_limits<float>::infinity());
+        ASSERT_EQ(nx[i], 0.0f);
+        continue;
+      }
+      ++hits;
+      ASSERT_EQ(t[i], t_only[i]);
+      // n·o − offset cancels in float (|n·o| up to about 14 against 3.5): a few 1e-5 relative.
+      ASSERT_NEAR(t[i], ref.hits.t[i], 1e-4f * std::max(1.0f, ref.hits.t[i]));
+      ASSERT_NEAR(nx[i], ref.hits.ng[0][i], 1e-6f);
+      ASSERT_NEAR(ny[i], ref.hits.ng[1][i], 1e-6f);
+      ASSERT_NEAR(nz[i], ref.hits.ng[2][i], 1e-6f);
+    }
+    EXPECT_GT(hits, 1800) << primitive_name(type);
+  }
+}
+
 TEST(PerfBaseline, PlainSphereAgreesWithSphereDouble) {
   const std::uint64_t seed = 0x5e1;
   const RayBatch rays = perf::make_rays(4000, seed, PrimitiveType::kSphere);
@@ -1143,6 +1243,39 @@ TEST(PerfEmbree, SphereColumnAgreesWithPlainLoop) {
     }
     for (Query q : {Query::kClosest, Query::kAny, Query::kCount}) e.run(rays, q, q == Query::kClosest ? kAllFields : 0);
   }
+}
+
+// Disks: Embree's native oriented disc on the direct path, the oracle's disc otherwise; planes:
+// the oracle's user-geometry plane whatever the path asks (Embree has no plane geometry).
+TEST(PerfEmbree, DiskAndPlaneColumnsAgreeWithThePlainLoops) {
+  for (PrimitiveType type : {PrimitiveType::kDisk, PrimitiveType::kPlane})
+    for (perf::EmbreePath path : {perf::EmbreePath::kDirect, perf::EmbreePath::kOracle}) {
+      const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, path);
+      if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
+      EXPECT_EQ(e.path(), type == PrimitiveType::kPlane ? perf::EmbreePath::kOracle : path);
+      const std::uint64_t seed = 47;
+      const RayBatch rays = perf::make_rays(2000, seed, type);
+      const std::size_t padded = rays.padded_size();
+      AlignedVector<float> t(padded);
+      AlignedVector<std::int32_t> s(padded);
+      perf::PlainSphereOut o;
+      o.status = s.data();
+      o.t = t.data();
+      if (type == PrimitiveType::kDisk) perf::plain_disk_rays(rays, perf::kUnitDisk, o);
+      else perf::plain_plane_rays(rays, perf::kUnitPlane, o);
+      perf::EmbreeHits h;
+      e.trace(rays, h);
+      ASSERT_EQ(h.status.size(), padded);
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        ASSERT_EQ(s[i], h.status[i]) << primitive_name(type) << " seed " << seed << " ray " << i << " "
+                                     << perf::embree_path_name(e.path()) << ": " << io::describe(rays.get(i));
+        if (s[i] == 1) {
+          ASSERT_EQ(h.id[i], 0) << "seed " << seed << " ray " << i;
+          ASSERT_NEAR(t[i], h.t[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+        }
+      }
+      for (Query q : {Query::kClosest, Query::kAny, Query::kCount}) e.run(rays, q, q == Query::kClosest ? kAllFields : 0);
+    }
 }
 
 TEST(PerfEmbree, TriangleSceneColumnFindsTheSameTriangles) {

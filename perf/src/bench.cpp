@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <tuple>
 #include <utility>
@@ -49,6 +50,8 @@ std::string_view baseline_name(Baseline b) {
     case Baseline::kMoller: return "plain_moller_rays";
     case Baseline::kMollerQuad: return "plain_moller_quad_rays";
     case Baseline::kNaiveSphere: return "plain_sphere_rays";
+    case Baseline::kDisk: return "plain_disk_rays";
+    case Baseline::kPlane: return "plain_plane_rays";
   }
   return "?";
 }
@@ -58,6 +61,8 @@ Baseline baseline_for(PrimitiveType type) {
     case PrimitiveType::kTriangle: return Baseline::kMoller;
     case PrimitiveType::kQuad: return Baseline::kMollerQuad;
     case PrimitiveType::kSphere: return Baseline::kNaiveSphere;
+    case PrimitiveType::kDisk: return Baseline::kDisk;
+    case PrimitiveType::kPlane: return Baseline::kPlane;
     default: return Baseline::kSlab;
   }
 }
@@ -118,12 +123,14 @@ class PlainLoop {
     const bool with_t = q == BenchQuery::kClosest || q == BenchQuery::kClosestAll;
     const bool all = q == BenchQuery::kClosestAll;
     if (baseline_ == Baseline::kSlab) return plain_slab_rays(rays, kUnitBox, with_t ? t_.data() : nullptr, status_.data());
-    if (baseline_ == Baseline::kNaiveSphere) {
+    if (baseline_ == Baseline::kNaiveSphere || baseline_ == Baseline::kDisk || baseline_ == Baseline::kPlane) {
       PlainSphereOut o;
       o.status = status_.data();
       if (with_t) o.t = t_.data();
       if (all)
         for (int a = 0; a < 3; ++a) o.ng[a] = ng_[a].data();
+      if (baseline_ == Baseline::kDisk) return plain_disk_rays(rays, kUnitDisk, o);
+      if (baseline_ == Baseline::kPlane) return plain_plane_rays(rays, kUnitPlane, o);
       return plain_sphere_rays(rays, kUnitSphere, o);
     }
     PlainTriangleOut o;
@@ -365,12 +372,12 @@ std::string format_table(const BenchResult& r) {
   }
   s += "embree: " + r.embree_status + "\n";
   // The plain loop of each row is named by a letter; the legend lists the ones that occur.
-  auto tag = [](Baseline b) {
-    return b == Baseline::kSlab ? 'S' : b == Baseline::kMoller ? 'M' : b == Baseline::kMollerQuad ? 'Q' : 'N';
-  };
-  bool seen[4] = {};
+  constexpr Baseline kBaselines[] = {Baseline::kSlab,        Baseline::kMoller, Baseline::kMollerQuad,
+                                     Baseline::kNaiveSphere, Baseline::kDisk,   Baseline::kPlane};
+  auto tag = [](Baseline b) { return "SMQNDP"[static_cast<int>(b)]; };
+  bool seen[std::size(kBaselines)] = {};
   for (const BenchRow& row : r.rows) seen[static_cast<int>(row.baseline)] = true;
-  for (Baseline b : {Baseline::kSlab, Baseline::kMoller, Baseline::kMollerQuad, Baseline::kNaiveSphere})
+  for (Baseline b : kBaselines)
     if (seen[static_cast<int>(b)]) s += std::string("plain ") + tag(b) + " = perf::" + std::string(baseline_name(b)) + "\n";
   std::snprintf(line, sizeof line, "%-22s %-7s %9s %-11s %11s %13s %8s %11s %9s %7s %5s %9s\n", "variant", "isa",
                 "rays", "query", "kernel Mr/s", "plain Mr/s", "x plain", "embree Mr/s", "x embree", "bw %", "hit",

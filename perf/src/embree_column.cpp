@@ -113,6 +113,25 @@ struct DirectImpl final : EmbreeColumn::Impl {
     scene.commit();
   }
 
+  // One native disc (RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT: a vertex x, y, z, radius and a normal).
+  explicit DirectImpl(const Disk& dk) {
+    embree::Geometry geom(device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
+    auto* vb = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+    geom.check("rtcSetNewGeometryBuffer(vertex)");
+    auto* nb = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 1));
+    geom.check("rtcSetNewGeometryBuffer(normal)");
+    for (int a = 0; a < 3; ++a) {
+      vb[a] = dk.center[a];
+      nb[a] = dk.normal[a];
+    }
+    vb[3] = dk.radius;
+    geom.commit();
+    geom.attach(scene);
+    scene.commit();
+  }
+
   void size(std::size_t n, Fields f) const {
     status.resize(n);
     t.resize(n);
@@ -211,15 +230,19 @@ EmbreeColumn EmbreeColumn::create() { return create(PrimitiveType::kBox, EmbreeP
 EmbreeColumn EmbreeColumn::create(PrimitiveType type, EmbreePath path) {
   EmbreeColumn c;
   const bool box = workload_family(type) == PrimitiveType::kBox;
-  c.path_ = box ? EmbreePath::kOracle : path;
+  // Embree has no plane geometry: only the oracle's user geometry can hold one.
+  c.path_ = box || type == PrimitiveType::kPlane ? EmbreePath::kOracle : path;
   try {
     if (box) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
     else if (c.path_ == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);
     else if (type == PrimitiveType::kTriangle) c.impl_ = std::make_shared<DirectImpl>(corners_of({kUnitTriangle}), 3);
     else if (type == PrimitiveType::kSphere) c.impl_ = std::make_shared<DirectImpl>(kUnitSphere);
-    else
+    else if (type == PrimitiveType::kDisk) c.impl_ = std::make_shared<DirectImpl>(kUnitDisk);
+    else if (type == PrimitiveType::kQuad)
       c.impl_ = std::make_shared<DirectImpl>(
           std::vector<glm::vec3>{kUnitQuad.v0, kUnitQuad.v1, kUnitQuad.v2, kUnitQuad.v3}, 4);
+    else
+      throw std::invalid_argument("no direct Embree column for " + std::string(primitive_name(type)) + "s");
     c.status_ = "measured";
   } catch (const std::exception& e) {
     c.impl_.reset();

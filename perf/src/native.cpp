@@ -367,6 +367,65 @@ void plain_sphere_block(const Ray& ray, const SphereArray& spheres, float* t, st
   }
 }
 
+namespace {
+
+// The disk or plane loop: kDiskShape tests the radius too. `nd` is n/|n| (the reported normal).
+template <SphereMode Mode, bool kDiskShape>
+void planar_rays_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                      const float* __restrict oz, const float* __restrict dx, const float* __restrict dy,
+                      const float* __restrict dz, const float* __restrict tn, const float* __restrict tf,
+                      const glm::vec3 nn, const float offset, const glm::vec3 c, const float r2,
+                      std::int32_t* __restrict status, float* __restrict t, float* __restrict nx,
+                      float* __restrict ny, float* __restrict nz) {
+  const float inv_len = 1.0f / std::sqrt(nn.x * nn.x + nn.y * nn.y + nn.z * nn.z);
+  const float ux = nn.x * inv_len, uy = nn.y * inv_len, uz = nn.z * inv_len;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float denom = nn.x * dx[i] + nn.y * dy[i] + nn.z * dz[i];
+    const float th = (offset - (nn.x * ox[i] + nn.y * oy[i] + nn.z * oz[i])) / denom;
+    bool hit = th >= tn[i] && th <= tf[i];
+    if constexpr (kDiskShape) {
+      const float px = ox[i] + th * dx[i] - c.x, py = oy[i] + th * dy[i] - c.y, pz = oz[i] + th * dz[i] - c.z;
+      hit = hit && px * px + py * py + pz * pz <= r2;
+    }
+    status[i] = hit ? 1 : 0;
+    if constexpr (Mode != kSphereStatus) t[i] = hit ? th : kInf;
+    if constexpr (Mode == kSphereNormal) {
+      nx[i] = hit ? ux : 0.0f;
+      ny[i] = hit ? uy : 0.0f;
+      nz[i] = hit ? uz : 0.0f;
+    }
+  }
+}
+
+template <bool kDiskShape>
+void plain_planar_rays(const RayBatch& rays, const glm::vec3& nn, float offset, const glm::vec3& c, float r2,
+                       const PlainSphereOut& out) {
+  const std::size_t n = rays.padded_size();
+  const float *ox = rays.org(0), *oy = rays.org(1), *oz = rays.org(2);
+  const float *dx = rays.dir(0), *dy = rays.dir(1), *dz = rays.dir(2);
+  if (out.ng[0] != nullptr)
+    planar_rays_loop<kSphereNormal, kDiskShape>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), nn, offset, c,
+                                                r2, out.status, out.t, out.ng[0], out.ng[1], out.ng[2]);
+  else if (out.t != nullptr)
+    planar_rays_loop<kSphereT, kDiskShape>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), nn, offset, c, r2,
+                                           out.status, out.t, nullptr, nullptr, nullptr);
+  else
+    planar_rays_loop<kSphereStatus, kDiskShape>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), nn, offset, c,
+                                                r2, out.status, nullptr, nullptr, nullptr, nullptr);
+}
+
+}  // namespace
+
+void plain_disk_rays(const RayBatch& rays, const Disk& disk, const PlainSphereOut& out) {
+  const glm::vec3& n = disk.normal;
+  const float offset = n.x * disk.center.x + n.y * disk.center.y + n.z * disk.center.z;
+  plain_planar_rays<true>(rays, n, offset, disk.center, disk.radius * disk.radius, out);
+}
+
+void plain_plane_rays(const RayBatch& rays, const Plane& plane, const PlainSphereOut& out) {
+  plain_planar_rays<false>(rays, plane.normal, plane.offset, glm::vec3(0.0f), 0.0f, out);
+}
+
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i) {
   const std::size_t n = rays.padded_size();
   const float* __restrict ox = rays.org(0);

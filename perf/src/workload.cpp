@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace isect::perf {
 
@@ -37,7 +38,19 @@ V3 unit_vector(double u, double v) {
 
 bool workload_ray_hits(std::uint64_t seed, std::size_t i) { return uniform(seed, i, 0) < 0.5; }
 
-bool has_workload(PrimitiveType type) { return type != PrimitiveType::kDisk && type != PrimitiveType::kPlane; }
+bool has_workload(PrimitiveType type) {
+  switch (type) {
+    case PrimitiveType::kBox:
+    case PrimitiveType::kObb:
+    case PrimitiveType::kGrid:
+    case PrimitiveType::kTriangle:
+    case PrimitiveType::kQuad:
+    case PrimitiveType::kSphere:
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: return true;
+  }
+  return false;
+}
 
 PrimitiveType workload_family(PrimitiveType type) {
   switch (type) {
@@ -47,10 +60,10 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kTriangle: return PrimitiveType::kTriangle;
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
     case PrimitiveType::kSphere: return PrimitiveType::kSphere;
-    case PrimitiveType::kDisk:
-    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
+    case PrimitiveType::kDisk: return PrimitiveType::kDisk;
+    case PrimitiveType::kPlane: return PrimitiveType::kPlane;
   }
-  return PrimitiveType::kBox;
+  throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
 
 namespace {
@@ -60,6 +73,21 @@ V3 lerp3(const V3& a, const V3& b, const V3& c, double wb, double wc) {
   // a + wb·(b − a) + wc·(c − a), in double.
   return {a.x + wb * (b.x - a.x) + wc * (c.x - a.x), a.y + wb * (b.y - a.y) + wc * (c.y - a.y),
           a.z + wb * (b.z - a.z) + wc * (c.z - a.z)};
+}
+
+V3 unit_normal() {
+  const V3 n = vec(kUnitDisk.normal);
+  const double len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+  return {n.x / len, n.y / len, n.z / len};
+}
+
+// An orthonormal pair perpendicular to kUnitDisk's normal: b1 = n̂ × x̂ normalized, b2 = n̂ × b1.
+void disk_frame(V3& b1, V3& b2) {
+  const V3 n = unit_normal();
+  V3 a{0.0, n.z, -n.y};
+  const double la = std::sqrt(a.y * a.y + a.z * a.z);
+  b1 = {a.x / la, a.y / la, a.z / la};
+  b2 = {n.y * b1.z - n.z * b1.y, n.z * b1.x - n.x * b1.z, n.x * b1.y - n.y * b1.x};
 }
 
 // The aim point of a ray built as a hit: a point of the target with margin (workload.h).
@@ -84,6 +112,17 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       const glm::vec3& c = kUnitSphere.center;
       return {c.x + rho * u.x, c.y + rho * u.y, c.z + rho * u.z};
     }
+    case PrimitiveType::kDisk:
+    case PrimitiveType::kPlane: {
+      // Uniform in the disk of radius 0.4 about the centre, in kUnitDisk's plane: polar
+      // coordinates (0.4 √r3, 2π r4) along an orthonormal pair perpendicular to the normal.
+      V3 b1, b2;
+      disk_frame(b1, b2);
+      const double rho = 0.4 * std::sqrt(r3), phi = 2.0 * 3.14159265358979323846 * r4;
+      const double x = rho * std::cos(phi), y = rho * std::sin(phi);
+      const glm::vec3& c = kUnitDisk.center;
+      return {c.x + x * b1.x + y * b2.x, c.y + x * b1.y + y * b2.y, c.z + x * b1.z + y * b2.z};
+    }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
 }
@@ -102,6 +141,12 @@ Ray workload_ray(std::uint64_t seed, std::size_t i, PrimitiveType type) {
     d = unit_vector(uniform(seed, i, 3), uniform(seed, i, 4));
     // Into the half-space facing away from the centre, i.e. along +s.
     if (d.x * s.x + d.y * s.y + d.z * s.z < 0.0) d = {-d.x, -d.y, -d.z};
+    if (type == PrimitiveType::kPlane) {
+      // Away from the plane too: mirror d in it when it heads towards the side the origin is not on.
+      const V3 n = unit_normal();
+      const double side = n.x * s.x + n.y * s.y + n.z * s.z, dn = n.x * d.x + n.y * d.y + n.z * d.z;
+      if (side * dn < 0.0) d = {d.x - 2.0 * dn * n.x, d.y - 2.0 * dn * n.y, d.z - 2.0 * dn * n.z};
+    }
   }
   const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
   Ray r;
@@ -129,8 +174,8 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kTriangle: s.add(kUnitTriangle); break;
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
     case PrimitiveType::kSphere: s.add(kUnitSphere); break;
-    case PrimitiveType::kDisk:
-    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
+    case PrimitiveType::kDisk: s.add(kUnitDisk); break;
+    case PrimitiveType::kPlane: s.add(kUnitPlane); break;
   }
   return s;
 }

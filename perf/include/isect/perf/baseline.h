@@ -16,7 +16,10 @@
 //   * spheres: the textbook quadratic (the formula of sphere.naive): f = o − c, a = d·d,
 //     b = 2 f·d, c' = f·f − r², Δ = b² − 4ac', roots (−b ∓ √Δ)/(2a), the nearer root in
 //     [tnear, tfar] kept; hit when Δ ≥ 0 and a root lies in the interval. No care for a = 0 or
-//     overflow (a NaN root fails the interval test).
+//     overflow (a NaN root fails the interval test);
+//   * disks and planes: the plane's t = (offset − n·o)/(n·d) (offset = n·c for a disk), a disk
+//     also testing |o + t·d − c|² ≤ r²; no care for n·d = 0 beyond the division's inf/NaN failing
+//     the interval test.
 //
 // Output convention of the many-rays loops: status 1 (hit) or 0 (miss) per ray or per primitive,
 // and t = the entry distance max(tnear, slab entries) or the triangle's t on a hit, +∞ on a miss.
@@ -114,6 +117,16 @@ struct PlainSphereOut {
 /// Many rays × one sphere: the textbook quadratic loop over every padded lane. Three compiled
 /// loops: status only (out.t == nullptr), t and status, and t, status and normal (out.ng[0] set).
 void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSphereOut& out);
+
+/// Many rays × one disk: the textbook ray–disk test (the plane's t = n·(c − o) / (n·d), then
+/// |o + t·d − c|² ≤ r²), hit when n·d ≠ 0, the point is within the radius and t ∈ [tnear, tfar];
+/// the unit normal n/|n| (computed once) when out.ng is set. Same three loops and output
+/// convention as plain_sphere_rays (PlainSphereOut); no (u, v).
+void plain_disk_rays(const RayBatch& rays, const Disk& disk, const PlainSphereOut& out);
+
+/// Many rays × one plane: t = (offset − n·o) / (n·d), hit when n·d ≠ 0 and t ∈ [tnear, tfar];
+/// the unit normal n/|n| when out.ng is set. As plain_disk_rays.
+void plain_plane_rays(const RayBatch& rays, const Plane& plane, const PlainSphereOut& out);
 
 /// Triangles in structure-of-arrays form, v[vertex][axis][m], padded to a multiple of kMaxWidth with
 /// all-zero triangles (det = 0: every ray misses them).

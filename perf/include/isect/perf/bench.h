@@ -54,11 +54,12 @@ std::optional<BenchQuery> parse_bench_query(std::string_view name);
 TraceRequest bench_request(BenchQuery q, Fields closest_fields);
 
 /// The plain compiler-vectorized loop a variant is compared with (perf/baseline.h).
-enum class Baseline { kSlab, kMoller, kMollerQuad, kNaiveSphere };
-/// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays", "plain_sphere_rays".
+enum class Baseline { kSlab, kMoller, kMollerQuad, kNaiveSphere, kDisk, kPlane };
+/// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays", "plain_sphere_rays",
+/// "plain_disk_rays", "plain_plane_rays".
 std::string_view baseline_name(Baseline b);
 /// kSlab for the box family's types, kMoller for triangles, kMollerQuad for quads, kNaiveSphere
-/// for spheres.
+/// for spheres, kDisk for disks, kPlane for planes.
 Baseline baseline_for(PrimitiveType type);
 
 struct BenchOptions {

@@ -6,8 +6,9 @@
 //     family's one-box scene is user geometry with the scalar box.slab test as callback; triangles
 //     and quads are Embree's native geometry behind the oracle's filter functions. The timing
 //     includes the oracle's own work per call (per-ray job tables, the filters, a TraceResult).
-//   * kDirect: perf's own lean integration for native triangles, quads and spheres
-//     (RTC_GEOMETRY_TYPE_SPHERE_POINT): one geometry, no filter,
+//   * kDirect: perf's own lean integration for native triangles, quads, spheres
+//     (RTC_GEOMETRY_TYPE_SPHERE_POINT) and disks (RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT): one
+//     geometry, no filter,
 //     RTC_SCENE_FLAG_NONE, build quality medium; each packet of 16 SoA rays is copied into an
 //     RTCRayHit16 and the hits are copied out (t, primID, and u, v, Ng when asked). This is what a
 //     renderer calling Embree directly pays, and the column the triangle family is compared with.
@@ -48,8 +49,9 @@ class EmbreeColumn {
  public:
   /// The box family's column: the oracle's one-box scene (the unit box of perf/workload.h).
   static EmbreeColumn create();
-  /// The one-primitive scene unit_scene(type) (kTriangle, kQuad, kSphere: native geometry; kBox, kObb, kGrid:
-  /// the one-box column, whatever `path` says, since only the oracle has user geometry).
+  /// The one-primitive scene unit_scene(type) (kTriangle, kQuad, kSphere, kDisk: native geometry;
+  /// kBox, kObb, kGrid: the one-box column, and kPlane: the oracle's user-geometry plane, whatever
+  /// `path` says, since Embree has no box or plane geometry and only the oracle has user geometry).
   static EmbreeColumn create(PrimitiveType type, EmbreePath path = EmbreePath::kDirect);
   /// A BVH over the given triangles (native triangle geometry; primitive index = position).
   static EmbreeColumn create(const std::vector<Triangle>& triangles, EmbreePath path = EmbreePath::kDirect);

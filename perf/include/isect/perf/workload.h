@@ -2,18 +2,21 @@
 //
 // The box family's target is the unit box [0, 1]^3 (as a Box, an Obb with identity axes, or a
 // Grid); the triangle family's is kUnitTriangle or kUnitQuad, spheres' kUnitSphere, all inside the
-// unit box. Ray i of a
+// unit box; disks' kUnitDisk and planes' kUnitPlane (the disk's plane). Ray i of a
 // batch depends only on (seed, i) through a counter-based hash, so a batch of any size is the
 // prefix of every larger one. Origins lie on the sphere of radius 2 about the box centre; each ray
 // is, with probability 1/2, aimed at a point of the target with margin (box family: a point of the
 // inner box [0.1, 0.9]^3; triangle: barycentrics ≥ 0.05 from every edge; quad: a point of the
 // parallelogram 0.05 … 0.95 along both sides; sphere: a point of the concentric ball of radius
-// 0.4, uniform in volume) or sent into the half-space facing away from the
+// 0.4, uniform in volume; disk and plane: a point of the concentric disk of radius 0.4 in the
+// disk's plane, uniform in area) or sent into the half-space facing away from the
 // centre (a miss with margin: its distance to the centre never drops below 2, more than the box's
-// circumradius √3/2, so it misses every target inside the box). So about half the rays hit, for
+// circumradius √3/2, so it misses every target inside the box). The plane is unbounded, so for
+// planes a miss direction is also mirrored in the plane when it points towards it: it then moves
+// away from the plane, which it starts at least 2·|n̂·s| from. So about half the rays hit, for
 // every primitive type (tests/perf_test.cpp checks it). The origin, the coin and the miss
-// directions are the same for every type; only the aim point of the hit half differs. Direction is
-// unit length; tnear = 0, tfar = 16.
+// directions are the same for every type but that mirroring; only the aim point of the hit half
+// differs. Direction is unit length; tnear = 0, tfar = 16.
 #pragma once
 
 #include <cstddef>
@@ -49,18 +52,25 @@ bool workload_ray_hits(std::uint64_t seed, std::size_t i);
 /// The sphere of the sphere workload: the ball inscribed in the unit box (centre 0.5, radius 0.5).
 inline constexpr Sphere kUnitSphere{{0.5f, 0.5f, 0.5f}, 0.5f};
 
+/// The disk of the disk workload: centre 0.5 (the box centre), radius 0.5, normal (1, 2, 4)
+/// (not unit length; tilted against every axis): inside the unit box.
+inline constexpr Disk kUnitDisk{{0.5f, 0.5f, 0.5f}, {1.0f, 2.0f, 4.0f}, 0.5f};
+/// The plane of the plane workload: the plane of kUnitDisk, n·p = n·(0.5, 0.5, 0.5) = 3.5.
+inline constexpr Plane kUnitPlane{{1.0f, 2.0f, 4.0f}, 3.5f};
+
 /// Rays 0 … n−1 of the workload as a batch.
 RayBatch make_rays(std::size_t n, std::uint64_t seed, PrimitiveType type = PrimitiveType::kBox);
-/// Whether the primitive type has a workload (and so a plain loop and an Embree column): every
-/// type but kDisk and kPlane, which `isect bench` lists as skipped.
+/// Whether the primitive type has a workload (and so a plain loop and an Embree column); the
+/// types without one are listed as skipped by `isect bench`.
 bool has_workload(PrimitiveType type);
 /// The types whose workloads are the same rays: kBox, kObb and kGrid share one (workload_family()
-/// gives kBox for all three); kTriangle, kQuad and kSphere each have their own. Throws
-/// std::invalid_argument for a type without a workload (has_workload).
+/// gives kBox for all three); kTriangle, kQuad, kSphere, kDisk and kPlane each have their own.
+/// Throws std::invalid_argument for a type without a workload (has_workload).
 PrimitiveType workload_family(PrimitiveType type);
 
 /// The one primitive of a scene of the given type: the unit box (kBox, kObb, kGrid),
-/// kUnitTriangle (kTriangle), kUnitQuad (kQuad) or kUnitSphere (kSphere).
+/// kUnitTriangle (kTriangle), kUnitQuad (kQuad), kUnitSphere (kSphere), kUnitDisk (kDisk) or
+/// kUnitPlane (kPlane).
 Scene unit_scene(PrimitiveType type);
 
 /// M triangles in the unit box for the brute-force / BVH crossover: with s = min(0.45, 1 / √M), triangle j
