@@ -13,6 +13,7 @@ import argparse
 import datetime
 import json
 import platform
+import re
 import sys
 
 
@@ -79,6 +80,10 @@ BASELINES = {
     "plain_moller_quad_rays": "the same Möller–Trumbore loop on both halves of the quad",
     "plain_sphere_rays": ("the compiler-vectorized textbook quadratic loop (the formula of `sphere.naive`, "
                           "`-O3 -march=native`; closest-all: t and normal, no uv)"),
+    "plain_disk_rays": ("the compiler-vectorized textbook ray–disk loop (plane t, then the radius test; "
+                        "`-O3 -march=native`; closest-all: t and normal, no uv)"),
+    "plain_plane_rays": ("the compiler-vectorized textbook ray–plane loop (t = (offset − n·o)/(n·d); "
+                         "`-O3 -march=native`; closest-all: t and normal, no uv)"),
 }
 
 
@@ -205,6 +210,67 @@ def triangle_summary(bn, cx):
     return out
 
 
+def shape_cost_summary(bn):
+    """Per quadric shape: the stable variant's cost over the fast one's (sphere: naive), read off a
+    bench run as the ratio of their paired ratios to the shape's plain loop."""
+    rows = [r for r in bn.get("rows", []) if r.get("query") == "closest"]
+    by = {(r["variant"], r["isa"], r["rays"]): r for r in rows}
+    shapes = []
+    for r in rows:
+        shape = r["variant"].split(".")[0]
+        if f"{shape}.stable" == r["variant"] and shape not in shapes:
+            shapes.append(shape)
+    out = []
+    order = ["scalar", "sse4", "avx2", "avx512"]
+    for shape in shapes:
+        fast = "sphere.naive" if shape == "sphere" else f"{shape}.fast"
+        keys = sorted({(r["isa"], r["rays"]) for r in rows if r["variant"] == f"{shape}.stable"},
+                      key=lambda k: (order.index(k[0]) if k[0] in order else 9, k[1]))
+        for isa, n in keys:
+            st, fa = by.get((f"{shape}.stable", isa, n)), by.get((fast, isa, n))
+            if st and fa and st.get("baseline") != "plain_sphere_rays":
+                cost = med(fa["ratio_plain"]) / med(st["ratio_plain"])
+                out.append(f"| `{shape}.stable` cost / `{fast}` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+    if not out:
+        return []
+    return ["### Stable versus fast, per shape", "",
+            "The cost ratio of each shape's stable variant to its fast one (closest query), as the ratio of their "
+            "paired ratios to the shape's plain loop (the plain loop cancels); spheres are in the targets above.", "",
+            "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"] + out
+
+
+def gbench_block_tables(gb):
+    """One ray × M primitives from a Google Benchmark JSON run (isect_benchmarks, aggregates): the
+    median rate per block kernel and its paired ratio to the plain loop."""
+    med_rows = {}
+    for b in gb.get("benchmarks", []):
+        if b.get("aggregate_name", "median") != "median":
+            continue
+        name = b.get("run_name", b["name"])
+        med_rows[name] = b
+    out = ["### One ray × M primitives", "",
+           "`isect_benchmarks` (Google Benchmark, medians over repetitions): the registry's block kernels "
+           "(`sphere_block_function`, SIMD across spheres, one ray broadcast) against the plain compiler-vectorized "
+           "loop with the same output (`perf::plain_sphere_block`: t per sphere and hit bits), on `perf::sphere_row` "
+           "(M spheres along the ray, every other one hit). Rates are spheres tested per second; `kernel / plain` is "
+           "the median ratio measured side by side in the same process.", "",
+           "| kernel | ISA | spheres | spheres/s | kernel / plain |", "|---|---|---:|---:|---:|"]
+    found = False
+    for name, b in med_rows.items():
+        m = re.match(r"BM_(SphereBlock<([^,]+),([^>]+)>|PlainSphereBlock)/spheres:(\d+)", name)
+        if not m:
+            continue
+        found = True
+        rate = b.get("items_per_second")
+        if m.group(1) == "PlainSphereBlock":
+            out.append(f"| plain loop | – | {m.group(4)} | {grate(rate)} | 1× |")
+        else:
+            x = b.get("x_plain")
+            out.append(f"| `{m.group(2)}` | {m.group(3)} | {m.group(4)} | {grate(rate)} | "
+                       f"{'–' if x is None else f'{x:.2f}×'} |")
+    return out if found else []
+
+
 def sphere_summary(bn):
     """The sphere targets of docs/quadric.md, read off a sphere bench run."""
     rows = [r for r in bn.get("rows", []) if r.get("baseline") == "plain_sphere_rays"]
@@ -248,11 +314,12 @@ def main():
     ap.add_argument("--bench")
     ap.add_argument("--leaks")
     ap.add_argument("--crossover")
+    ap.add_argument("--gbench", help="Google Benchmark JSON of the block kernels (isect_benchmarks)")
     ap.add_argument("--section", help="name of the generated section (markers '<!-- BEGIN GENERATED NAME -->')")
     ap.add_argument("--doc", required=True)
     ap.add_argument("--command", required=True)
     a = ap.parse_args()
-    if not (a.fuzz or a.bench or a.leaks or a.crossover):
+    if not (a.fuzz or a.bench or a.leaks or a.crossover or a.gbench):
         fail("nothing to render: give --fuzz, --bench, --leaks or --crossover")
     lines = [f"Generated {datetime.date.today().isoformat()} on `{platform.node() or 'this machine'}` "
              f"({platform.processor() or platform.machine()}) by `{a.command}`. Do not edit by hand.", ""]
@@ -263,6 +330,8 @@ def main():
         parts.append(triangle_summary(bench, cross))
     if bench and sphere_summary(bench):
         parts.append(sphere_summary(bench))
+    if bench and shape_cost_summary(bench):
+        parts.append(shape_cost_summary(bench))
     if a.fuzz:
         parts.append(fuzz_tables(load(a.fuzz)))
     if a.leaks:
@@ -271,6 +340,11 @@ def main():
         parts.append(bench_tables(bench))
     if cross:
         parts.append(crossover_tables(cross))
+    if a.gbench:
+        blocks = gbench_block_tables(load(a.gbench))
+        if not blocks:
+            fail(f"{a.gbench}: no sphere block benchmarks in it")
+        parts.append(blocks)
     for k, p in enumerate(parts):
         lines += ([""] if k else []) + p
     try:

@@ -382,10 +382,11 @@ void planar_rays_loop(std::size_t n, const float* __restrict ox, const float* __
   for (std::size_t i = 0; i < n; ++i) {
     const float denom = nn.x * dx[i] + nn.y * dy[i] + nn.z * dz[i];
     const float th = (offset - (nn.x * ox[i] + nn.y * oy[i] + nn.z * oz[i])) / denom;
-    bool hit = th >= tn[i] && th <= tf[i];
+    // Bitwise & on the comparisons: with && GCC 12 vectorizes the status-only loop poorly.
+    bool hit = (th >= tn[i]) & (th <= tf[i]);
     if constexpr (kDiskShape) {
       const float px = ox[i] + th * dx[i] - c.x, py = oy[i] + th * dy[i] - c.y, pz = oz[i] + th * dz[i] - c.z;
-      hit = hit && px * px + py * py + pz * pz <= r2;
+      hit = hit & (px * px + py * py + pz * pz <= r2);
     }
     status[i] = hit ? 1 : 0;
     if constexpr (Mode != kSphereStatus) t[i] = hit ? th : kInf;
