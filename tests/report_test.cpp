@@ -4,7 +4,9 @@
 // recommendations on known points, self-hits with and without the recommended offset, and the
 // extremes sweep against the contracts. Seeds are fixed (kSeed) and printed by every failure.
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -237,6 +239,37 @@ TEST(Reintersect, TheRecommendedOffsetHasNoSelfHitsAndTheHitPointHasSome) {
   }
   for (const auto& [k, n] : leaving) EXPECT_GT(n, opt.rays) << k << " seed " << kSeed;
   EXPECT_GT(plain, 0u) << "no self-hit from the rounded hit point at all: the measure would show nothing";
+}
+
+// Spheres: the recommended offset (isect/quadric/sphere_offset.h) has no self-hits in any case and
+// at any ISA; the rounded hit point has some; every aimed ray hits; the counts do not depend on the
+// thread count.
+TEST(Reintersect, SpheresRecommendedOffsetHasNoSelfHitsAndTheHitPointHasSome) {
+  campaign::ReintersectOptions opt;
+  opt.rays = 1024;
+  opt.seed = kSeed;
+  const auto cells = campaign::run_sphere_reintersect(opt);
+  ASSERT_EQ(cells.size() % 4, 0u);
+  std::map<std::string, std::uint64_t> plain;
+  for (const auto& c : cells) {
+    EXPECT_EQ(c.self_offset, 0u) << c.kernel << " " << c.isa << " " << c.mesh << " seed " << kSeed;
+    EXPECT_EQ(c.incoming, opt.rays);
+    EXPECT_GT(c.leaving, opt.rays) << c.kernel << " " << c.isa << " " << c.mesh << " seed " << kSeed;
+    plain[c.kernel] += c.self_plain;
+  }
+  EXPECT_EQ(plain.size(), 3u);
+  for (const auto& [k, n] : plain) EXPECT_GT(n, 0u) << k << ": no self-hit from the rounded hit point (seed " << kSeed << ")";
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const auto again = campaign::run_sphere_reintersect(opt);
+    ASSERT_EQ(again.size(), cells.size());
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      EXPECT_EQ(again[k].self_plain, cells[k].self_plain) << k;
+      EXPECT_EQ(again[k].leaving, cells[k].leaving) << k;
+    }
+  }
+  opt.kernels = {find_variant("triangle.moller")};
+  EXPECT_THROW(campaign::run_sphere_reintersect(opt), std::invalid_argument);
 }
 
 TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "isect/mesh_gen.h"
+#include "isect/quadric/sphere_offset.h"
 #include "isect/triangle/offset.h"
 
 namespace isect::campaign {
@@ -78,7 +79,142 @@ void run_cell(const LeakMesh& mesh, const Variant& v, Isa isa, const Reintersect
   }
 }
 
+// --- Spheres -------------------------------------------------------------------------------------
+
+std::uint64_t mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Uniform double in [0, 1) from draw k of ray i of a case.
+double draw(std::uint64_t seed, std::uint64_t i, unsigned k) {
+  return static_cast<double>(mix(mix(seed ^ mix(i)) + k) >> 11) * 0x1p-53;
+}
+
+glm::dvec3 unit_from(double u, double w) {
+  const double z = 2.0 * u - 1.0, r = std::sqrt(std::fmax(0.0, 1.0 - z * z)), phi = 2.0 * 3.14159265358979323846 * w;
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+struct SphereCase {
+  const char* name;
+  int exponent;     // radius in [2^e, 2^(e+1))
+  double distance;  // centre distance from the coordinate origin, in radii
+};
+constexpr SphereCase kSphereCases[] = {
+    {"sphere r=1", 0, 2.0}, {"sphere r=2^-30", -30, 2.0}, {"sphere r=2^30", 30, 2.0}, {"sphere far", 0, 0x1p20}};
+
+Sphere case_sphere(const SphereCase& c, std::uint64_t seed) {
+  const double r = std::ldexp(1.0 + draw(seed, 0, 100), c.exponent);
+  const glm::dvec3 centre = c.distance * r * unit_from(draw(seed, 0, 101), draw(seed, 0, 102));
+  return Sphere{glm::vec3(centre), static_cast<float>(r)};
+}
+
+glm::vec3 sphere_leaving_origin(const Variant& v, const Sphere& s, const Ray& in, float t, const glm::vec3& dir, bool offset) {
+  if (!offset) return sphere_offset_origin(s, in, t, dir, SphereOriginOffset{0.0, 0.0});
+  const std::string_view n = v.name;
+  if (n == "sphere.naive") return sphere_offset_origin<SphereNaive>(s, in, t, dir);
+  if (n == "sphere.stable") return sphere_offset_origin<SphereStable>(s, in, t, dir);
+  if (n == "sphere.double") return sphere_offset_origin<SphereDouble>(s, in, t, dir);
+  throw std::invalid_argument("reintersect: no recommended offset for " + std::string(n));
+}
+
+void run_sphere_cell(const SphereCase& sc, const Variant& v, Isa isa, const ReintersectOptions& opt,
+                     ReintersectCell& cell) {
+  const std::uint64_t seed = mix(opt.seed ^ mix(static_cast<std::uint64_t>(&sc - kSphereCases) + 1));
+  const Sphere s = case_sphere(sc, seed);
+  Scene scene;
+  scene.add(s);
+  const Variant* chosen[] = {&v};
+  const glm::dvec3 c(s.center);
+  const double r = s.radius;
+  RayBatch incoming(opt.rays);
+  for (std::uint64_t i = 0; i < opt.rays; ++i) {
+    const glm::dvec3 o = c + 4.0 * r * unit_from(draw(seed, i + 1, 0), draw(seed, i + 1, 1));
+    const glm::dvec3 aim = c + 0.9 * r * std::cbrt(draw(seed, i + 1, 4)) * unit_from(draw(seed, i + 1, 2), draw(seed, i + 1, 3));
+    incoming.set(i, Ray{glm::vec3(o), glm::vec3(glm::normalize(aim - o)), 0.0f, kMaxFloat});
+  }
+  cell.incoming = opt.rays;
+  TraceResult first;
+  trace_scene(scene, incoming, TraceRequest{Query::kClosest, kFieldT}, isa, chosen, first);
+  std::vector<double> cosine;
+  std::vector<Ray> plain, offset;
+  for (std::uint64_t i = 0; i < opt.rays; ++i) {
+    if (first.hits.status[i] != kHit) continue;
+    const Ray in = incoming.get(i);
+    const float t = first.hits.t[i];
+    const glm::dvec3 d(in.dir), p = glm::dvec3(in.org) + static_cast<double>(t) * d;
+    const glm::dvec3 n = glm::normalize(p - c);
+    const double dn = glm::dot(d, n);
+    const glm::vec3 dirs[2] = {glm::vec3(d - 2.0 * dn * n), in.dir};  // reflected, transmitted
+    for (const glm::vec3& dir : dirs) {
+      const double cs = glm::dot(glm::normalize(glm::dvec3(dir)), n);
+      if (std::fabs(cs) < 0x1p-10) continue;
+      cosine.push_back(cs);
+      plain.push_back(Ray{sphere_leaving_origin(v, s, in, t, dir, false), dir, 0.0f, kMaxFloat});
+      offset.push_back(Ray{sphere_leaving_origin(v, s, in, t, dir, true), dir, 0.0f, kMaxFloat});
+    }
+  }
+  cell.leaving = cosine.size();
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<Ray>& rays = k == 0 ? plain : offset;
+    RayBatch batch(rays.size());
+    for (std::size_t j = 0; j < rays.size(); ++j) batch.set(j, rays[j]);
+    TraceResult next;
+    trace_scene(scene, batch, TraceRequest{Query::kClosest, kFieldT}, isa, chosen, next);
+    std::uint64_t self = 0;
+    for (std::size_t j = 0; j < rays.size(); ++j) {
+      if (next.hits.status[j] != kHit) continue;
+      self += cosine[j] > 0.0 || static_cast<double>(next.hits.t[j]) < r * -cosine[j];
+    }
+    (k == 0 ? cell.self_plain : cell.self_offset) = self;
+  }
+}
+
+std::vector<Isa> checked_isas(const ReintersectOptions& options) {
+  std::vector<Isa> isas = options.isas;
+  if (isas.empty())
+    for (Isa isa : kAllIsas)
+      if (isa_supported(isa)) isas.push_back(isa);
+  for (Isa isa : isas)
+    if (!isa_supported(isa)) throw std::invalid_argument("reintersect: ISA " + std::string(isa_name(isa)) + " is not supported");
+  return isas;
+}
+
 }  // namespace
+
+std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options) {
+  std::vector<const Variant*> kernels = options.kernels;
+  if (kernels.empty())
+    for (const Variant& v : variants())
+      if (v.primitive == PrimitiveType::kSphere) kernels.push_back(&v);
+  for (const Variant* v : kernels)
+    if (v->primitive != PrimitiveType::kSphere)
+      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a sphere kernel");
+  const std::vector<Isa> isas = checked_isas(options);
+  struct Job {
+    const SphereCase* c;
+    const Variant* v;
+    Isa isa;
+  };
+  std::vector<Job> jobs;
+  std::vector<ReintersectCell> cells;
+  for (const Variant* v : kernels)
+    for (Isa isa : isas)
+      for (const SphereCase& sc : kSphereCases) {
+        jobs.push_back({&sc, v, isa});
+        ReintersectCell c;
+        c.kernel = std::string(v->name);
+        c.isa = std::string(isa_name(isa));
+        c.mesh = sc.name;
+        cells.push_back(c);
+      }
+  tbb::parallel_for(std::size_t{0}, jobs.size(),
+                    [&](std::size_t k) { run_sphere_cell(*jobs[k].c, *jobs[k].v, jobs[k].isa, options, cells[k]); });
+  return cells;
+}
 
 std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes, const ReintersectOptions& options) {
   std::vector<const Variant*> kernels = options.kernels;
@@ -88,12 +224,7 @@ std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes
   for (const Variant* v : kernels)
     if (v->primitive != PrimitiveType::kTriangle)
       throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a triangle kernel");
-  std::vector<Isa> isas = options.isas;
-  if (isas.empty())
-    for (Isa isa : kAllIsas)
-      if (isa_supported(isa)) isas.push_back(isa);
-  for (Isa isa : isas)
-    if (!isa_supported(isa)) throw std::invalid_argument("reintersect: ISA " + std::string(isa_name(isa)) + " is not supported");
+  const std::vector<Isa> isas = checked_isas(options);
   struct Job {
     const LeakMesh* mesh;
     const Variant* v;

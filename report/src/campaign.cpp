@@ -209,17 +209,29 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       return campaign::to_json(campaign::run_leaks(meshes, l));
     });
 
-  // 3. Self-hits after reintersection.
+  // 3. Self-hits after reintersection: triangle meshes, then spheres (one part, cells of both).
   const auto tri_kernels = kernels_of(o, is_triangle);
-  if (!tri_kernels.empty())
-    parts["reintersect"] = unit(dir, "reintersect" + mesh_tag + ".json", [&] {
+  const auto sphere_kernels = kernels_of(o, is_sphere);
+  if (!tri_kernels.empty() || !sphere_kernels.empty())
+    parts["reintersect"] = unit(dir, "self-hits" + mesh_tag + ".json", [&] {
       campaign::ReintersectOptions r;
-      r.kernels = tri_kernels;
       r.isas = isas;
       r.rays = reint_rays;
       r.seed = o.seed;
-      if (o.progress) o.progress(3, "self-hits", 0, 1);
-      return campaign::reintersect_to_json(campaign::run_reintersect(meshes, r), r);
+      if (o.progress) o.progress(3, "self-hits", 0, 2);
+      std::vector<campaign::ReintersectCell> cells;
+      if (!tri_kernels.empty()) {
+        r.kernels = tri_kernels;
+        cells = campaign::run_reintersect(meshes, r);
+      }
+      if (o.progress) o.progress(3, "self-hits", 1, 2);
+      if (!sphere_kernels.empty()) {
+        r.kernels = sphere_kernels;
+        const std::vector<campaign::ReintersectCell> sc = campaign::run_sphere_reintersect(r);
+        cells.insert(cells.end(), sc.begin(), sc.end());
+      }
+      r.kernels.clear();
+      return campaign::reintersect_to_json(cells, r);
     });
 
   // 4. Extremes: error versus distance and scale at the widest ISA.

@@ -172,7 +172,7 @@ std::string markdown(const json& report) {
   s += "; " + std::to_string(z["agreement_cases_per_variant_and_distribution"].get<std::uint64_t>()) +
        " agreement cases per variant and distribution, " + std::to_string(z["leak_rays_per_mesh"].get<std::uint64_t>()) +
        " leak rays and " + std::to_string(z["reintersect_incoming_rays_per_mesh"].get<std::uint64_t>()) +
-       " reintersection rays per mesh, " + std::to_string(z["sweep_cases_per_row"].get<std::uint64_t>()) +
+       " reintersection rays per mesh and sphere case, " + std::to_string(z["sweep_cases_per_row"].get<std::uint64_t>()) +
        " cases per extremes row.  \n";
   s += "Meshes: " + report["meshes"].get<std::string>() + ".\n";
   if (!report["parts"].contains("bench"))
@@ -181,12 +181,13 @@ std::string markdown(const json& report) {
   s += "\n## How to read this\n\n"
        "Throughput is the closest-hit query (t and id) on an L1-sized batch (2048 rays) and a DRAM-sized one "
        "(4 Mi rays), median rays/s, with the same-run ratios to the plain compiler-vectorized loop of the family and "
-       "to Embree (`isect bench`, docs/performance.md); disks and planes, which `isect bench` has no workload for "
-       "yet, are timed alone (one primitive, its `targeted` rays; no plain loop, no Embree column). Accuracy is the agreement campaign (`isect fuzz`) against the "
+       "to Embree (`isect bench`, docs/performance.md); kernels of a type `isect bench` has no workload for "
+       "are timed alone (one primitive, its `targeted` rays; no plain loop, no Embree column). Accuracy is the agreement campaign (`isect fuzz`) against the "
        "exact reference: false-miss and false-hit rates per case, t error in ulps where both hit; the variant tables "
        "give the worst distribution, the distribution tables each one. Leaks are misses of rays from inside closed "
        "meshes (`isect leaks`); self-hits are continued rays (reflected and transmitted, origin at the hit point "
-       "rounded to float, tnear 0) that hit the face they leave. Cost is the fastest variant's L1 rays/s at the widest "
+       "rounded to float, tnear 0) that hit the face they leave, or on spheres (`campaign::run_sphere_reintersect`) "
+       "leave outwards and hit the sphere again, or inwards and hit it nearer than half the chord. Cost is the fastest variant's L1 rays/s at the widest "
        "ISA over this variant's: 1× is the fastest of its group. A variant is on the frontier of an error measure when "
        "every cheaper variant has a larger error. Groups are the primitive types: a box kernel and an OBB kernel do not "
        "answer the same question, so they are not ranked against each other.\n";

@@ -21,7 +21,7 @@
 namespace isect::campaign {
 
 struct ReintersectOptions {
-  std::vector<const Variant*> kernels;  ///< triangle.* variants; empty: all of them
+  std::vector<const Variant*> kernels;  ///< triangle.* (run_reintersect) or sphere.* (run_sphere_reintersect) variants; empty: all
   std::vector<Isa> isas;                ///< empty: every supported ISA
   std::uint64_t rays = 4096;            ///< incoming rays per mesh
   std::uint64_t seed = 1;
@@ -39,6 +39,20 @@ struct ReintersectCell {
 /// cells in parallel; the counts do not depend on the thread count. Cells come ordered by kernel,
 /// ISA, mesh. Throws std::invalid_argument for a non-triangle variant or an unsupported ISA.
 std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes, const ReintersectOptions& options);
+
+/// The same count on spheres, per sphere variant × ISA × sphere case (`options.kernels`: sphere.*
+/// variants; empty: all of them). The cases, named in ReintersectCell::mesh: "sphere r=1" (radius
+/// in [1, 2), centre within 2 radii of the origin), "sphere r=2^-30", "sphere r=2^30" (the same
+/// scaled) and "sphere far" (radius in [1, 2), centre 2^20 radii away). Incoming ray i of a case
+/// starts 4 radii from the centre and aims at a point within 0.9 radii of it (so it hits);
+/// traced through the registry (closest hit), it is continued from its hit point reflected and
+/// transmitted, from the hit point rounded to float (plain) and from sphere_offset_origin<P>()
+/// (offset, isect/quadric/sphere_offset.h). A continued ray is a self-hit when it leaves outwards
+/// (the direction's cosine to the outward normal is > 0) and hits the sphere at all, or inwards and
+/// its closest hit is nearer than half the chord, r·|cosine|. Continued rays closer than 2^-10 in
+/// cosine to the tangent plane are not counted (as in tests/sphere_reintersect_test.cpp, where
+/// sphere_offset.h's promise is asserted). Ray i depends only on (case, seed, i).
+std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options);
 
 /// {"format": "isect-reintersect-1", "seed", "rays_per_mesh", "cells": [{kernel, isa, mesh,
 /// incoming, leaving, self_plain, self_offset}]}.
