@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -289,6 +290,38 @@ TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {
   }
   opt.kernels = {find_variant("grid.dda")};
   EXPECT_THROW(campaign::extremes_sweep(opt), std::invalid_argument);
+}
+
+// Disks and planes are swept too: the stable variants stay within their bound (one ulp of the
+// correctly rounded t) and decide every hit right on every row of these well-conditioned targeted
+// rays, while the fast variants decide wrongly or err more far away (shown, not bounded).
+TEST(Extremes, DisksAndPlanesStableHoldsTheBoundFastDegradesWithDistance) {
+  campaign::SweepOptions opt;
+  opt.rays = 512;
+  opt.seed = kSeed;
+  opt.isa = best_isa();
+  for (const char* k : {"disk.fast", "disk.stable", "plane.fast", "plane.stable"}) opt.kernels.push_back(find_variant(k));
+  const auto rows = campaign::extremes_sweep(opt);
+  ASSERT_EQ(rows.size(), opt.kernels.size() * (8 + 13));
+  std::map<std::string, std::int64_t> far_max;
+  for (const auto& r : rows) {
+    SCOPED_TRACE(r.kernel + " " + r.axis + " 10^" + std::to_string(r.exponent) + " seed " + std::to_string(kSeed));
+    EXPECT_EQ(r.rays, 512u);
+    EXPECT_GT(r.reference_hits, 100u);
+    std::printf("%-13s %-8s 10^%-3d hits %3llu fm %2llu fh %2llu ulp max %lld\n", r.kernel.c_str(), r.axis.c_str(),
+                r.exponent, static_cast<unsigned long long>(r.reference_hits),
+                static_cast<unsigned long long>(r.false_misses), static_cast<unsigned long long>(r.false_hits),
+                static_cast<long long>(r.ulp.max()));
+    if (r.kernel.find(".stable") != std::string::npos) {
+      EXPECT_LE(r.ulp.max(), 1);
+      EXPECT_EQ(r.false_misses + r.false_hits, 0u);
+    }
+    // At 10^7 sizes: wrong decisions plus the worst ulp error.
+    if (r.axis == "distance" && r.exponent == 7)
+      far_max[r.kernel] = static_cast<std::int64_t>(r.false_misses + r.false_hits) + r.ulp.max();
+  }
+  EXPECT_GT(far_max["disk.fast"], far_max["disk.stable"]);
+  EXPECT_GT(far_max["plane.fast"], far_max["plane.stable"]);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Box- and triangle-family extremes sweeps (see isect/campaign/extremes.h).
+// Box-, triangle-, disk- and plane extremes sweeps (see isect/campaign/extremes.h).
 #include "isect/campaign/extremes.h"
 
 #include <tbb/parallel_for.h>
@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "isect/raygen.h"
+#include "isect/raygen_planar.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
 
@@ -74,6 +75,33 @@ struct QuadKind {
   static ref::ExactTriHit exact(const Ray& r, const Prim& p) { return ref::quad(r, p); }
 };
 
+struct DiskKind {
+  using Prim = Disk;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::disk_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::disk_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) { return d3(p.center); }
+  static double size(const Prim& p) { return 2.0 * static_cast<double>(p.radius); }
+  static Prim scaled(const Prim& p, double s) {
+    return {f3(d3(p.center) * s), p.normal, static_cast<float>(static_cast<double>(p.radius) * s)};
+  }
+  static ref::ExactPlanarHit exact(const Ray& r, const Prim& p) { return ref::disk(r, p); }
+};
+// A plane has no size: its unit is the coordinates' (distance rows move the origin 10^e units
+// back), its centre the point of it nearest the coordinate origin; scaling every point by s scales
+// the offset.
+struct PlaneKind {
+  using Prim = Plane;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::plane_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::plane_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) {
+    const glm::dvec3 n = d3(p.normal);
+    return n * (static_cast<double>(p.offset) / (n.x * n.x + n.y * n.y + n.z * n.z));
+  }
+  static double size(const Prim&) { return 1.0; }
+  static Prim scaled(const Prim& p, double s) { return {p.normal, static_cast<float>(static_cast<double>(p.offset) * s)}; }
+  static ref::ExactPlanarHit exact(const Ray& r, const Prim& p) { return ref::plane(r, p); }
+};
+
 /// Ray i of the block, transformed for the row.
 template <class K>
 Ray transformed(const Ray& base, const typename K::Prim& prim, const Axis& axis, double x) {
@@ -129,13 +157,14 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
   std::vector<const Variant*> kernels = options.kernels;
   auto swept = [](const Variant& v) {
     return v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
-           v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad;
+           v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad ||
+           v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane;
   };
   if (kernels.empty())
     for (const Variant& v : variants())
       if (swept(v)) kernels.push_back(&v);
   for (const Variant* v : kernels)
-    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle or quad kernel");
+    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk or plane kernel");
   if (!isa_supported(options.isa))
     throw std::invalid_argument("extremes sweep: ISA " + std::string(isa_name(options.isa)) + " is not supported");
   std::vector<SweepRow> rows;
@@ -161,6 +190,8 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
       case PrimitiveType::kBox: run_row<BoxKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kObb: run_row<ObbKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kTriangle: run_row<TriangleKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kDisk: run_row<DiskKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kPlane: run_row<PlaneKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       default: run_row<QuadKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
     }
   });

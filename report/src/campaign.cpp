@@ -66,7 +66,10 @@ std::vector<const Variant*> kernels_of(const ReportOptions& o, bool (*keep)(cons
 bool is_mesh(const Variant& v) { return v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad; }
 bool is_triangle(const Variant& v) { return v.primitive == PrimitiveType::kTriangle; }
 bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere; }
-bool is_swept(const Variant& v) { return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb; }
+bool is_swept(const Variant& v) {
+  return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
+         v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane;
+}
 bool is_benched(const Variant& v) { return perf::has_workload(v.primitive); }
 bool is_timed_alone(const Variant& v) { return !is_benched(v); }
 

@@ -15,7 +15,10 @@
 // through the rim, or ending on the surface, either way (no promise). den exactly 0 misses.
 // NaN/inf: invalid rays miss (RayK::valid). A t that overflows to ±inf fails the segment test and
 // a NaN t (num and den both 0 or inf) fails it too, so no NaN is reported; |w|² or r² beyond the
-// float range (disks of radius ≳ 1.8e19) decides the rim test by inf comparisons (no promise).
+// float range (disks of radius ≳ 1.8e19) decides the rim test by inf comparisons, and |w|² and r²
+// below it (radius ≲ 1e-19: both underflow towards 0) by comparing zeros and subnormals — every
+// ray through the disk's plane near it then hits (no promise; the extremes sweep of `isect report`
+// shows both).
 // Error: none promised. num and den are dot products that cancel when the origin is near the
 // plane or the ray nearly parallel to it, and f = c − o is rounded to ulp(|c − o|): far origins
 // lose the relative accuracy of t (docs/quadric.md, "Accuracy of disks and planes").
