@@ -8,6 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+# The CGAL demo meshes (Debian's libcgal-demo, cached outside the tree) for the real-mesh cases; without
+# them (no apt package lists, no network) those cases are skipped, and the run says so.
+bash scripts/fetch-meshes.sh > /dev/null || echo "real meshes not fetched (scripts/fetch-meshes.sh failed): real-mesh cases are skipped"
 cmake --preset release >/dev/null
 cmake --build --preset release --target isect
 bin=build/release/cli/isect

@@ -10,6 +10,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 fuzz_seconds=${ISECT_CI_FUZZ_SECONDS:-30}
 bash scripts/install-deps.sh
+# The CGAL demo meshes (Debian's libcgal-demo, cached outside the tree) for the real-mesh cases; without
+# them (no apt package lists, no network) those cases are skipped, and the run says so.
+bash scripts/fetch-meshes.sh > /dev/null || echo "real meshes not fetched (scripts/fetch-meshes.sh failed): real-mesh cases are skipped"
 cmake --workflow --preset ci
 bash scripts/test-sanitizers.sh
 bash scripts/fuzz-long.sh --seconds "$fuzz_seconds" --no-build --corpus out/ci-fuzz-corpus --log out/ci-fuzz.log
