@@ -229,13 +229,18 @@ def shape_cost_summary(bn):
         for isa, n in keys:
             st, fa = by.get((f"{shape}.stable", isa, n)), by.get((fast, isa, n))
             if st and fa and st.get("baseline") != "plain_sphere_rays":
-                cost = med(fa["ratio_plain"]) / med(st["ratio_plain"])
-                out.append(f"| `{shape}.stable` cost / `{fast}` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+                if st.get("ratio_plain") is not None and fa.get("ratio_plain") is not None:
+                    cost, how = med(fa["ratio_plain"]) / med(st["ratio_plain"]), "paired"
+                else:
+                    cost, how = med(fa["kernel_rays_per_s"]) / med(st["kernel_rays_per_s"]), "medians"
+                out.append(f"| `{shape}.stable` cost / `{fast}` cost ({how}) | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
     if not out:
         return []
     return ["### Stable versus fast, per shape", "",
-            "The cost ratio of each shape's stable variant to its fast one (closest query), as the ratio of their "
-            "paired ratios to the shape's plain loop (the plain loop cancels); spheres are in the targets above.", "",
+            "The cost ratio of each shape's stable variant to its fast one (closest query): *paired*, the ratio of "
+            "their paired ratios to the shape's plain loop (the plain loop cancels); *medians*, for shapes without a "
+            "plain loop, the ratio of the two kernels' median rates in the same run. Spheres are in the targets "
+            "above.", "",
             "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"] + out
 
 

@@ -52,6 +52,7 @@ std::string_view baseline_name(Baseline b) {
     case Baseline::kNaiveSphere: return "plain_sphere_rays";
     case Baseline::kDisk: return "plain_disk_rays";
     case Baseline::kPlane: return "plain_plane_rays";
+    case Baseline::kNone: return "none";
   }
   return "?";
 }
@@ -122,6 +123,7 @@ class PlainLoop {
   void run(const RayBatch& rays, BenchQuery q) {
     const bool with_t = q == BenchQuery::kClosest || q == BenchQuery::kClosestAll;
     const bool all = q == BenchQuery::kClosestAll;
+    if (baseline_ == Baseline::kNone) return;
     if (baseline_ == Baseline::kSlab) return plain_slab_rays(rays, kUnitBox, with_t ? t_.data() : nullptr, status_.data());
     if (baseline_ == Baseline::kNaiveSphere || baseline_ == Baseline::kDisk || baseline_ == Baseline::kPlane) {
       PlainSphereOut o;
@@ -263,11 +265,16 @@ BenchResult run_bench(const BenchOptions& options) {
             row.baseline = baseline_for(v->primitive);
             row.dram = dram;
             row.hit_fraction = hit_fraction(out, req.query, n);
-            const PairedMeasurement p = measure_paired([&] { fn(scene, rays, req, out); }, [&] { plain.run(rays, q); },
-                                                       options.min_time, options.repetitions);
-            row.kernel = p.a.scaled(rays_per_call);
-            row.plain = p.b.scaled(rays_per_call);
-            row.ratio_plain = p.ratio;
+            if (row.baseline == Baseline::kNone) {
+              row.kernel = measure([&] { fn(scene, rays, req, out); }, options.min_time, options.repetitions)
+                               .scaled(rays_per_call);
+            } else {
+              const PairedMeasurement p = measure_paired([&] { fn(scene, rays, req, out); }, [&] { plain.run(rays, q); },
+                                                         options.min_time, options.repetitions);
+              row.kernel = p.a.scaled(rays_per_call);
+              row.plain = p.b.scaled(rays_per_call);
+              row.ratio_plain = p.ratio;
+            }
             if (const std::optional<Rate> e = embree_rate(q)) {
               row.embree = e;
               row.ratio_embree = row.kernel.median / e->median;
@@ -345,8 +352,8 @@ nlohmann::json to_json(const BenchResult& r) {
     e["baseline"] = std::string(baseline_name(row.baseline));
     e["dram"] = row.dram;
     e["kernel_rays_per_s"] = rate_json(row.kernel);
-    e["plain_rays_per_s"] = rate_json(row.plain);
-    e["ratio_plain"] = rate_json(row.ratio_plain);
+    e["plain_rays_per_s"] = row.plain ? rate_json(*row.plain) : nlohmann::json(nullptr);
+    e["ratio_plain"] = row.ratio_plain ? rate_json(*row.ratio_plain) : nlohmann::json(nullptr);
     e["embree_rays_per_s"] = row.embree ? rate_json(*row.embree) : nlohmann::json(nullptr);
     e["ratio_embree"] = row.ratio_embree ? nlohmann::json(*row.ratio_embree) : nlohmann::json(nullptr);
     e["embree_call"] = null_or(row.embree.has_value(), row.embree_call);
@@ -372,10 +379,10 @@ std::string format_table(const BenchResult& r) {
   }
   s += "embree: " + r.embree_status + "\n";
   // The plain loop of each row is named by a letter; the legend lists the ones that occur.
-  constexpr Baseline kBaselines[] = {Baseline::kSlab,        Baseline::kMoller, Baseline::kMollerQuad,
-                                     Baseline::kNaiveSphere, Baseline::kDisk,   Baseline::kPlane};
+  constexpr Baseline kBaselines[] = {Baseline::kSlab, Baseline::kMoller, Baseline::kMollerQuad,
+                                     Baseline::kNaiveSphere, Baseline::kDisk, Baseline::kPlane};
   auto tag = [](Baseline b) { return "SMQNDP"[static_cast<int>(b)]; };
-  bool seen[std::size(kBaselines)] = {};
+  bool seen[std::size(kBaselines) + 1] = {};
   for (const BenchRow& row : r.rows) seen[static_cast<int>(row.baseline)] = true;
   for (Baseline b : kBaselines)
     if (seen[static_cast<int>(b)]) s += std::string("plain ") + tag(b) + " = perf::" + std::string(baseline_name(b)) + "\n";
@@ -384,16 +391,17 @@ std::string format_table(const BenchResult& r) {
                 "x c-all");
   s += line;
   for (const BenchRow& row : r.rows) {
-    char emb[32] = "-", xemb[32] = "-", bw[32] = "-", plain[32], xall[32] = "-";
+    char emb[32] = "-", xemb[32] = "-", bw[32] = "-", plain[32] = "-", xplain[32] = "-", xall[32] = "-";
     if (row.ratio_closest_all) std::snprintf(xall, sizeof xall, "%.2f", row.ratio_closest_all->median);
     if (row.embree) std::snprintf(emb, sizeof emb, "%.1f", row.embree->median * 1e-6);
     if (row.ratio_embree) std::snprintf(xemb, sizeof xemb, "%.1f", *row.ratio_embree);
     if (row.bandwidth_fraction) std::snprintf(bw, sizeof bw, "%.0f", *row.bandwidth_fraction * 100.0);
-    std::snprintf(plain, sizeof plain, "%.1f (%c)", row.plain.median * 1e-6, tag(row.baseline));
-    std::snprintf(line, sizeof line, "%-22s %-7s %9zu %-11s %11.1f %13s %8.2f %11s %9s %7s %5.2f %9s\n",
+    if (row.plain) std::snprintf(plain, sizeof plain, "%.1f (%c)", row.plain->median * 1e-6, tag(row.baseline));
+    if (row.ratio_plain) std::snprintf(xplain, sizeof xplain, "%.2f", row.ratio_plain->median);
+    std::snprintf(line, sizeof line, "%-22s %-7s %9zu %-11s %11.1f %13s %8s %11s %9s %7s %5.2f %9s\n",
                   row.variant.c_str(), std::string(isa_name(row.isa)).c_str(), row.rays,
-                  std::string(bench_query_name(row.query)).c_str(), row.kernel.median * 1e-6, plain,
-                  row.ratio_plain.median, emb, xemb, bw, row.hit_fraction, xall);
+                  std::string(bench_query_name(row.query)).c_str(), row.kernel.median * 1e-6, plain, xplain, emb,
+                  xemb, bw, row.hit_fraction, xall);
     s += line;
   }
   for (const SkippedRow& k : r.skipped) s += "skipped " + k.variant + " on " + k.isa + ": " + k.reason + "\n";

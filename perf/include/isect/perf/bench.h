@@ -54,12 +54,13 @@ std::optional<BenchQuery> parse_bench_query(std::string_view name);
 TraceRequest bench_request(BenchQuery q, Fields closest_fields);
 
 /// The plain compiler-vectorized loop a variant is compared with (perf/baseline.h).
-enum class Baseline { kSlab, kMoller, kMollerQuad, kNaiveSphere, kDisk, kPlane };
+/// kNone: the type has a workload but no plain loop (its rows have no plain rate or ratio).
+enum class Baseline { kSlab, kMoller, kMollerQuad, kNaiveSphere, kDisk, kPlane, kNone };
 /// "plain_slab_rays", "plain_moller_rays", "plain_moller_quad_rays", "plain_sphere_rays",
-/// "plain_disk_rays", "plain_plane_rays".
+/// "plain_disk_rays", "plain_plane_rays", "none".
 std::string_view baseline_name(Baseline b);
 /// kSlab for the box family's types, kMoller for triangles, kMollerQuad for quads, kNaiveSphere
-/// for spheres, kDisk for disks, kPlane for planes.
+/// for spheres, kDisk for disks, kPlane for planes, kNone for the other quadric shapes.
 Baseline baseline_for(PrimitiveType type);
 
 struct BenchOptions {
@@ -87,8 +88,8 @@ struct BenchRow {
   Baseline baseline = Baseline::kSlab;  ///< the plain loop of the variant's family
   bool dram = false;
   Rate kernel;                          ///< via find_variant(variant)->trace[isa]
-  Rate plain;                           ///< the baseline loop, timed paired with the kernel
-  Rate ratio_plain;                     ///< kernel / plain, per-repetition ratios
+  std::optional<Rate> plain;            ///< the baseline loop, timed paired with the kernel (none for kNone)
+  std::optional<Rate> ratio_plain;      ///< kernel / plain, per-repetition ratios (none for kNone)
   std::optional<Rate> embree;           ///< Embree on the one-primitive scene of the variant's type
   std::optional<double> ratio_embree;   ///< kernel median / Embree median
   std::string embree_call;              ///< "rtcIntersect16" or "rtcOccluded16" (empty without Embree)
