@@ -3,6 +3,7 @@
 #include "isect/box.h"
 #include "isect/embree/oracle.h"
 #include "isect/obb.h"
+#include "isect/quadric/cylinder.h"
 #include "isect/quadric/planar.h"
 #include "isect/reference.h"
 
@@ -56,6 +57,28 @@ bool kernel_plane(const Ray& ray, const void* p, UserHit& hit) {
   return true;
 }
 
+bool ref_cylinder(const Ray& ray, const void* p, UserHit& hit) {
+  const ref::ExactCylinderHit e = ref::cylinder(ray, *static_cast<const Cylinder*>(p));
+  if (e.status != kHit) return false;
+  hit.t = hit.t_exit = e.t;
+  hit.ng = e.ng;
+  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for cylinders
+  hit.sub = e.sub;
+  return true;
+}
+
+template <class Policy>
+bool kernel_cylinder(const Ray& ray, const void* p, UserHit& hit) {
+  const CylinderHit h = intersect_cylinder<Policy>(ray, *static_cast<const Cylinder*>(p));
+  if (!h.hit) return false;
+  hit.t = hit.t_exit = h.t;
+  hit.ng = h.ng;
+  hit.u = h.u;
+  hit.v = h.v;
+  hit.sub = h.sub;
+  return true;
+}
+
 template <class Policy>
 bool kernel_box(const Ray& ray, const void* p, UserHit& hit) {
   return from_single(intersect_single<Policy>(ray, *static_cast<const Box*>(p)), hit);
@@ -68,21 +91,24 @@ bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
 }  // namespace
 
 PrimitiveFn reference_plane_callback() { return ref_plane; }
+PrimitiveFn reference_cylinder_callback() { return ref_cylinder; }
 
 const CallbackTable& reference_callbacks() {
-  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane};
+  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane, ref_cylinder};
   return table;
 }
 
 const CallbackTable& kernel_callbacks() {
   static const CallbackTable table{"box.slab",           kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>,
-                                   nullptr,              nullptr,             kernel_plane<PlaneFast>};
+                                   nullptr,              nullptr,             kernel_plane<PlaneFast>,
+                                   kernel_cylinder<CylinderFast>};
   return table;
 }
 
 const CallbackTable& robust_kernel_callbacks() {
   static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
-                                   kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>};
+                                   kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>,
+                                   kernel_cylinder<CylinderStable>};
   return table;
 }
 

@@ -10,15 +10,18 @@
 
 namespace isect::embree {
 
-/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane).
-inline constexpr int kTypeCount = 8;
+/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
+/// cylinder).
+inline constexpr int kTypeCount = 9;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
-                  static_cast<int>(PrimitiveType::kPlane) == 7,
+                  static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
 PrimitiveFn reference_plane_callback();
+/// isect::ref::cylinder as a callback (callbacks.cpp).
+PrimitiveFn reference_cylinder_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -60,6 +63,8 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kSphere: return nullptr;  // always Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT
       case PrimitiveType::kDisk: return nullptr;    // always RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT
       case PrimitiveType::kPlane: return callbacks.plane != nullptr ? callbacks.plane : reference_plane_callback();
+      case PrimitiveType::kCylinder:
+        return callbacks.cylinder != nullptr ? callbacks.cylinder : reference_cylinder_callback();
     }
     return nullptr;
   }
@@ -91,6 +96,7 @@ struct EmbreeScene::Impl {
   std::vector<std::uint8_t> skip[kTypeCount];  ///< per type and index: left out of the Embree scene
   std::vector<RTCBounds> obb_bounds;           ///< exact bounds rounded outward
   std::vector<RTCBounds> plane_bounds;         ///< the cube |x| ≤ kPlaneExtent, flat for axis-aligned normals
+  std::vector<RTCBounds> cylinder_bounds;      ///< min(p0, p1) − r … max(p0, p1) + r rounded outward, padded
   std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
   std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };

@@ -1,7 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
 // and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT, disks as
-// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes as user geometry), the bounds
+// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes and cylinders as user geometry), the bounds
 // Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
@@ -109,6 +109,19 @@ bool plane_bounds(const Plane& p, RTCBounds& out) {
   return true;
 }
 
+// A cylinder inside min(p0, p1) − r … max(p0, p1) + r, computed in double and rounded outward.
+RTCBounds cylinder_bounds(const Cylinder& c) {
+  float lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double l = std::min<double>(c.p0[a], c.p1[a]) - c.radius, h = std::max<double>(c.p0[a], c.p1[a]) + c.radius;
+    lo[a] = static_cast<float>(l);
+    hi[a] = static_cast<float>(h);
+    if (lo[a] > l) lo[a] = std::nextafter(lo[a], -kMaxFloat);
+    if (hi[a] < h) hi[a] = std::nextafter(hi[a], kMaxFloat);
+  }
+  return padded(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+}
+
 // Bounds Embree ignores (lower > upper: RTC_GEOMETRY_TYPE_USER(3)), for primitives left out.
 constexpr RTCBounds kEmptyBounds{1.0f, 1.0f, 1.0f, 0.0f, -1.0f, -1.0f, -1.0f, 0.0f};
 
@@ -137,6 +150,9 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kSphere:
     case PrimitiveType::kDisk: return;  // native geometry: Embree bounds the points itself
     case PrimitiveType::kPlane: *args->bounds_o = im.skip[7][prim] ? kEmptyBounds : im.plane_bounds[prim]; return;
+    case PrimitiveType::kCylinder:
+      *args->bounds_o = im.skip[8][prim] ? kEmptyBounds : im.cylinder_bounds[prim];
+      return;
   }
 }
 
@@ -222,6 +238,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.id = scene.planes.ids[prim];
       p.sub = 0;
       p.skip = skip[7][prim] != 0;
+      break;
+    case PrimitiveType::kCylinder:
+      p.ptr = &scene.cylinders.items[prim];
+      p.id = scene.cylinders.ids[prim];
+      p.sub = -1;  // the callback names the piece (UserHit::sub)
+      p.skip = skip[8][prim] != 0;
       break;
   }
   return p;
@@ -361,13 +383,27 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kPlane, i, scene.planes.ids[i], "axis-aligned plane beyond Embree's 1.844e18 range");
     }
   }
+  skip[8].assign(scene.cylinders.size(), 0);
+  cylinder_bounds.assign(scene.cylinders.size(), kEmptyBounds);
+  for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+    const Cylinder& cy = scene.cylinders.items[i];
+    if (is_degenerate(cy)) {
+      skip[8][i] = 1;
+      continue;
+    }
+    cylinder_bounds[i] = isect::embree::cylinder_bounds(cy);
+    if (!representable(cylinder_bounds[i])) {
+      skip[8][i] = 1;
+      leave_out(PrimitiveType::kCylinder, i, scene.cylinders.ids[i], "p0, p1 ± radius exceed Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
                                          scene.quads.size(), scene.spheres.size(), scene.disks.size(),
-                                         scene.planes.size()};
+                                         scene.planes.size(), scene.cylinders.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};

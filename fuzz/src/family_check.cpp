@@ -35,7 +35,15 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 3;
+    const int type = (kind & 0x7f) % 4;
+    if (type == 3) {
+      Cylinder c;
+      c.p0 = in.vec3(lattice);
+      c.p1 = in.vec3(lattice);
+      c.radius = in.real(lattice);
+      c.caps = (in.byte() & 1) != 0;
+      return c;
+    }
     if (type == 1) {
       Disk d;
       d.center = in.vec3(lattice);
@@ -137,6 +145,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Plane& pl) {
                           const ref::ExactPlanarHit h = ref::plane(r, pl);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Cylinder& cy) {
+                          const ref::ExactCylinderHit h = ref::cylinder(r, cy);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -310,7 +322,9 @@ class Checker {
       if (!complete) continue;
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
-        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane) continue;
+        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
+            type != PrimitiveType::kCylinder)
+          continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
         const bool exact_hit = ref_[i].status == kHit;
@@ -381,6 +395,8 @@ class Checker {
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kCylinder) {
+      if (sub < 0 || sub > 3) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a cylinder piece (0 … 3)");
     } else if (sub != -1) {
       fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a standalone primitive");
     }
@@ -556,6 +572,12 @@ std::string encode_case(Family family, const FamilyCase& c) {
                    [&](const Plane& pl) {
                      put_vec3(out, pl.normal);
                      put_raw_float(out, pl.offset);
+                   },
+                   [&](const Cylinder& cy) {
+                     put_vec3(out, cy.p0);
+                     put_vec3(out, cy.p1);
+                     put_raw_float(out, cy.radius);
+                     put_byte(out, cy.caps ? 1 : 0);
                    },
                },
                p);

@@ -18,6 +18,7 @@
 #include "family_check.h"
 #include "fuzz_input.h"
 #include "isect/raygen.h"
+#include "isect/raygen_cylinder.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
@@ -123,6 +124,15 @@ void quadric_seeds() {
       write_case(Family::kQuadric, "plane-" + dn + "-" + std::to_string(b), gen::plane_ray(d, kSeed, i, pl), {pl},
                  b % 2 == 0 ? kFieldT : kFieldUV);
     }
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 5;
+      const Cylinder cy = gen::cylinder_for(d, kSeed, b);
+      write_case(Family::kQuadric, "cylinder-" + dn + "-" + std::to_string(b), gen::cylinder_ray(d, kSeed, i, cy), {cy},
+                 b % 2 == 0 ? kFieldNormal : kFieldUV);
+    }
+    const Cylinder cy = gen::cylinder_for(d, kSeed, 7);
+    write_case(Family::kQuadric, "mixed-cylinder-" + dn, gen::cylinder_ray(d, kSeed, 7 * gen::kRaysPerPrimitive, cy),
+               {cy, gen::sphere_for(d, kSeed, 7), gen::disk_for(d, kSeed, 7)}, kFieldT | kFieldId);
     const Disk dk = gen::disk_for(d, kSeed, 7);
     write_case(Family::kQuadric, "mixed-planar-" + dn, gen::disk_ray(d, kSeed, 7 * gen::kRaysPerPrimitive, dk),
                {dk, gen::plane_for(d, kSeed, 7), gen::sphere_for(d, kSeed, 7)}, kFieldT | kFieldId);
@@ -137,6 +147,13 @@ void quadric_seeds() {
   const Disk disk{{0, 0, 0}, {0, 0, 2}, 5};
   write_case(Family::kQuadric, "frozen-disk-rim", Ray{{3, 4, 1}, {0, 0, -1}, 0, kMaxFloat}, {disk}, kFieldUV);
   write_case(Family::kQuadric, "frozen-disk-in-plane", Ray{{-9, 0, 0}, {1, 0, 0}, 0, kMaxFloat}, {disk});
+  // Known cases of tests/cylinder_test.cpp: tangent, through the rim, parallel on the side, inside.
+  const Cylinder cyl{{0, 0, 0}, {0, 0, 4}, 5, true};
+  write_case(Family::kQuadric, "frozen-cylinder-tangent", Ray{{5, -9, 2}, {0, 1, 0}, 0, kMaxFloat}, {cyl});
+  write_case(Family::kQuadric, "frozen-cylinder-rim", Ray{{3, 4, 9}, {0, 0, -1}, 0, kMaxFloat}, {cyl}, kFieldUV);
+  write_case(Family::kQuadric, "frozen-cylinder-on-side", Ray{{3, 4, -9}, {0, 0, 1}, 0, kMaxFloat}, {cyl});
+  write_case(Family::kQuadric, "frozen-cylinder-inside", Ray{{1, 1, 1}, {1, 2, 3}, 0, kMaxFloat},
+             {Cylinder{{0, 0, 0}, {0, 0, 4}, 5, false}}, kFieldNormal);
   write_case(Family::kQuadric, "frozen-plane-on-surface", Ray{{1, 2, 3}, {0, 1, 0}, 0, kMaxFloat},
              {Plane{{0, 1, 0}, 2}});
 }

@@ -37,6 +37,9 @@ std::string describe(const Sphere& s) { return "sphere center=" + vec(s.center) 
 std::string describe(const Disk& d) {
   return "disk center=" + vec(d.center) + " normal=" + vec(d.normal) + " radius=" + hex(d.radius);
 }
+std::string describe(const Cylinder& c) {
+  return "cylinder p0=" + vec(c.p0) + " p1=" + vec(c.p1) + " radius=" + hex(c.radius) + (c.caps ? " caps" : " open");
+}
 std::string describe(const Plane& p) { return "plane normal=" + vec(p.normal) + " offset=" + hex(p.offset); }
 
 }  // namespace isect::io

@@ -313,6 +313,20 @@ void parse_plane(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(p);
 }
 
+// A cylinder's axis must have a non-zero length that float can hold; caps is a JSON boolean.
+void parse_cylinder(const Json& obj, const Reader& r, Scene& scene) {
+  Cylinder c;
+  c.p0 = r.vec3(obj, "p0");
+  c.p1 = r.vec3(obj, "p1");
+  if (c.p0 == c.p1) r.fail("p1", "p1 equals p0 (zero-length axis)");
+  c.radius = radius_at_least_zero(obj, r);
+  if (is_degenerate(Cylinder{c.p0, c.p1, 1.0f, true})) r.fail("p1", "the axis p1 - p0 is longer than the float range");
+  const Json& caps = r.member(obj, "caps");
+  if (!caps.is_boolean()) r.fail("caps", "expected true or false, got " + Reader::kind(caps));
+  c.caps = caps.get<bool>();
+  scene.add(c);
+}
+
 // An affine map p ↦ A·p + t with A and t as read (floats), applied in double.
 struct Affine {
   double a[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -441,6 +455,7 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"sphere", {"center", "radius"}, parse_sphere},
       {"disk", {"center", "normal", "radius"}, parse_disk},
       {"plane", {"normal", "offset"}, parse_plane},
+      {"cylinder", {"p0", "p1", "radius", "caps"}, parse_cylinder},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -624,6 +639,17 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     s += ", \"offset\": ";
     append_scalar(s, p.offset);
     s += "}";
+  }
+  for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+    std::string& s = slot(scene.cylinders.ids[i]);
+    const Cylinder& c = scene.cylinders.items[i];
+    s = "{\"type\": \"cylinder\", \"p0\": ";
+    append_vec3(s, c.p0, format);
+    s += ", \"p1\": ";
+    append_vec3(s, c.p1, format);
+    s += ", \"radius\": ";
+    append_scalar(s, c.radius);
+    s += c.caps ? ", \"caps\": true}" : ", \"caps\": false}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
   std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;

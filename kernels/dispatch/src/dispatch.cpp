@@ -111,6 +111,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kSphere: return "sphere";
     case PrimitiveType::kDisk: return "disk";
     case PrimitiveType::kPlane: return "plane";
+    case PrimitiveType::kCylinder: return "cylinder";
   }
   return "?";
 }
@@ -381,6 +382,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.planes, quadric_table(IsaIdx).plane[k], rays, req, out);
       break;
     }
+    case 22: case 23: {
+      constexpr int k = Which >= 22 && Which <= 23 ? Which - 22 : 0;  // detail::CylinderVariant
+      run_variant(s.cylinders, quadric_table(IsaIdx).cylinder[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -493,6 +499,18 @@ const std::vector<Variant>& registry() {
                 "the same in double on float inputs (exact products), segment test in double, t rounded once; "
                 "within 1 ulp of the exact t when both dot products have condition <= 2^24 (tests)"},
        entries<21>()},
+      // Cylinders (quadric/cylinder.h); entries 22 + detail::CylinderVariant.
+      {"cylinder.fast", "quadric", PrimitiveType::kCylinder, false,
+       Contract{false, false, -1.0, true,
+                "textbook quadratic on the components perpendicular to the axis, (-b -+ sqrt)/a, caps as planes, "
+                "float; no boundary or ulp promise, degrades with origin distance and near-axial rays"},
+       entries<22>()},
+      {"cylinder.stable", "quadric", PrimitiveType::kCylinder, true,
+       Contract{false, false, -1.0, true,
+                "perpendicular projection first, discriminant a(r^2-|l|^2), roots c/q and q/a (RTG ch. 7 on the "
+                "projected problem), float, power-of-two rescaling; <= 8 ulps on well-conditioned hits (tests), no "
+                "general ulp bound, no boundary promise"},
+       entries<23>()},
   };
   return v;
 }
@@ -554,7 +572,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kQuad, !scene.quads.empty()},
                                                     {PrimitiveType::kSphere, !scene.spheres.empty()},
                                                     {PrimitiveType::kDisk, !scene.disks.empty()},
-                                                    {PrimitiveType::kPlane, !scene.planes.empty()}};
+                                                    {PrimitiveType::kPlane, !scene.planes.empty()},
+                                                    {PrimitiveType::kCylinder, !scene.cylinders.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

@@ -1,5 +1,5 @@
 // The quadric family (sphere.naive, sphere.stable, sphere.double, disk.fast, disk.stable, plane.fast,
-// plane.stable) at one ISA. Compiled once per
+// plane.stable, cylinder.fast, cylinder.stable) at one ISA. Compiled once per
 // ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include <cstring>
 #include <new>
@@ -51,7 +51,8 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
   if (p) store<kK>(p + i, v);
 }
 
-/// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal or PlanarFinal).
+/// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal, PlanarFinal or
+/// CylinderFinal).
 template <class Final>
 ISECT_INLINE void emit(RecordBuffer& records, B mask, std::size_t first, std::int32_t id, std::int32_t sub, F t,
                        const Final& fin, Fields f) {
@@ -248,11 +249,99 @@ void trace_planar(const Job<P>& j) {
   }
 }
 
-// In SphereVariant and PlanarVariant order (quadric_jobs.h).
+/// Many rays × M cylinders for one query mode: up to four pieces per cylinder (sub 0, 1 side
+/// roots, 2, 3 caps), cylinders in id order and pieces in sub order, the first of equal t kept
+/// for closest hits.
+template <class Policy, Query Q, bool kWantFields>
+void trace_cylinders_mode(const Job<Cylinder>& j) {
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> rk = load_rays<kK>(rays, i);
+    const typename Kernel::Ray p = Kernel::precompute(rk);
+    F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
+    I best_id(-1), best_sub(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (std::size_t m = 0; m < j.count; ++m) {
+      const CylinderK<kK> s = broadcast_cylinder<kK>(j.prims[m]);
+      const CylinderTestResult<kK> h = Kernel::test(p, s);
+      for (int piece = 0; piece < kCylPieces; ++piece) {
+        const B hp = h.hit[piece];
+        if (none(hp)) continue;
+        if constexpr (Q == Query::kClosest) {
+          const B upd = hp & (h.t[piece] < best_t);
+          if (none(upd)) continue;
+          best_t = select(upd, h.t[piece], best_t);
+          best_id = select(upd, I(j.ids[m]), best_id);
+          best_sub = select(upd, I(piece), best_sub);
+          if constexpr (kWantFields) {
+            const CylinderFinal<kK> fin = cylinder_finalize<kK>(p.base, s, h.t[piece], piece, f);
+            for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
+            u = select(upd, fin.u, u);
+            v = select(upd, fin.v, v);
+          }
+          hit = hit | upd;
+        } else if constexpr (Q == Query::kAny) {
+          hit = hit | hp;
+        } else if constexpr (Q == Query::kCount) {
+          hit = hit | hp;
+          count = select(hp, count + I(1), count);
+        } else {
+          hit = hit | hp;
+          CylinderFinal<kK> fin{};
+          if constexpr (kWantFields) fin = cylinder_finalize<kK>(p.base, s, h.t[piece], piece, f);
+          emit(*records, hp, i, j.ids[m], piece, h.t[piece], fin, f);
+        }
+      }
+      if constexpr (Q == Query::kAny)
+        if (all(hit | !rk.valid)) break;
+    }
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(hit, best_t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, best_id);
+      store_i(out.sub, i, best_sub);
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
+        store_f(out.u, i, u);
+        store_f(out.v, i, v);
+      }
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+template <class Policy>
+void trace_cylinders(const Job<Cylinder>& j) {
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_cylinders_mode<Policy, Query::kClosest, true>(j)
+                    : trace_cylinders_mode<Policy, Query::kClosest, false>(j);
+    case Query::kAny: return trace_cylinders_mode<Policy, Query::kAny, false>(j);
+    case Query::kCount: return trace_cylinders_mode<Policy, Query::kCount, false>(j);
+    case Query::kAll:
+      return fields ? trace_cylinders_mode<Policy, Query::kAll, true>(j)
+                    : trace_cylinders_mode<Policy, Query::kAll, false>(j);
+  }
+}
+
+// In SphereVariant, PlanarVariant and CylinderVariant order (quadric_jobs.h).
 constexpr QuadricKernelTable kTable{
     {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
     {trace_planar<DiskFast, Disk>, trace_planar<DiskStable, Disk>},
     {trace_planar<PlaneFast, Plane>, trace_planar<PlaneStable, Plane>},
+    {trace_cylinders<CylinderFast>, trace_cylinders<CylinderStable>},
 };
 
 }  // namespace

@@ -101,6 +101,23 @@ struct Plane {
   float offset = 0.0f;
 };
 
+/// Cylinder of radius `radius` around the segment p0 → p1: the side { p : distance(p, line) =
+/// radius, 0 ≤ (p − p0)·(p1 − p0) ≤ |p1 − p0|² } and, when `caps`, the two closed discs of that
+/// radius at p0 (cap 0) and p1 (cap 1). A surface, not a solid: a ray meets the side at the roots
+/// t0 ≤ t1 of its quadratic (sub 0 entering, sub 1 exiting; a tangent ray has one root, sub 0) and
+/// the caps at one root each (sub 2, sub 3); the rims belong to both the side and the cap. A ray
+/// parallel to the axis misses the side (also one running on it); a ray parallel to the cap planes
+/// misses the caps. The normal is the unit outward normal: radial on the side, −axis on cap 0 and
+/// +axis on cap 1; (u, v) are the angle about the axis over 2π and the axial parameter (side) or
+/// the relative radius (caps) (docs/quadric.md, "Cylinders"). Degenerate (missed by every ray)
+/// when a value is non-finite, p0 == p1, |p1 − p0| exceeds the float range or radius ≤ 0.
+struct Cylinder {
+  glm::vec3 p0{0.0f};
+  glm::vec3 p1{0.0f, 0.0f, 1.0f};
+  float radius = 1.0f;
+  bool caps = true;
+};
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -157,6 +174,12 @@ inline bool is_degenerate(const Disk& d) {
          !(d.radius > 0.0f);
 }
 inline bool is_degenerate(const Plane& p) { return !all_finite(p.normal) || is_zero(p.normal) || !std::isfinite(p.offset); }
+inline bool is_degenerate(const Cylinder& c) {
+  if (!all_finite(c.p0) || !all_finite(c.p1) || !std::isfinite(c.radius) || !(c.radius > 0.0f)) return true;
+  const double ax = double(c.p1.x) - c.p0.x, ay = double(c.p1.y) - c.p0.y, az = double(c.p1.z) - c.p0.z;
+  const double len2 = ax * ax + ay * ay + az * az;
+  return len2 == 0.0 || !(len2 <= 0x1.fffffep+127 * 0x1.fffffep+127);
+}
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||
          (is_collinear(quad_half(q, 0)) && is_collinear(quad_half(q, 1)));

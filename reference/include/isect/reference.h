@@ -1,5 +1,5 @@
 // isect/reference.h — exact ground truth for the box family (Box, Obb, Grid), for triangles and
-// quads, for spheres and for disks and planes, from float inputs.
+// quads, for spheres, for disks and planes and for cylinders, from float inputs.
 //
 // Every input float is taken as the exact rational it denotes; decisions (hit or miss, which slab
 // is entered, which grid cell comes next) are made on exact rationals (GMP) and only the reported
@@ -142,6 +142,36 @@ ExactPlanarHit disk(const Ray& ray, const Disk& d);
 ExactPlanarHit plane(const Ray& ray, const Plane& p);
 /// RN of each component of n/|n| for a finite non-zero n (the reference's normal of disks and planes).
 glm::vec3 unit_normal(const glm::vec3& n);
+
+/// The exact answer for one ray against one cylinder (primitives.h: a surface of up to four pieces,
+/// sub 0, 1 the side's roots t0 ≤ t1, sub 2, 3 the caps at p0 and p1). With F = o − p0, A = p1 − p0
+/// (exact rationals), the direction read as the kernels read it (canonical_dir), a = |d×A|²,
+/// b = (F×A)·(d×A), c = |F×A|² − r²·|A|² and Δ = b² − a·c, the side roots are (−b ∓ √Δ)/a; a = 0
+/// (a ray parallel to the axis, or a zero direction) has none. Every decision — Δ's sign, the roots
+/// against tnear, tfar and the axial range 0 ≤ (F + t·d)·A ≤ |A|², the caps' rational roots against
+/// the segment and the radius |(F + t·d)×A|² ≤ r²·|A|², and the order of the pieces' roots — is
+/// made exactly (the surds by squaring), so no tolerance is used and no case is undecided. Roots
+/// and normal components are correctly rounded: exactly through rationals when Δ (caps: |A|²) is
+/// a rational square, else from MPFR at 256 bits or more with a cancellation-free form
+/// (docs/quadric.md, "Exact reference for cylinders"). On kInvalid every field keeps its default.
+struct ExactCylinderHit {
+  HitStatus status = kMiss;
+  bool parallel = false;    ///< a = 0 exactly: no side roots
+  bool real_roots = false;  ///< Δ ≥ 0 and a > 0: the ray's line meets the infinite side
+  bool tangent = false;     ///< Δ = 0 exactly: one side root, reported as sub 0
+  bool in[4] = {false, false, false, false};  ///< piece hit (root in [tnear, tfar] and on the piece)
+  float ts[4] = {0.0f, 0.0f, 0.0f, 0.0f};     ///< RN of each hit piece's root (0 elsewhere)
+  glm::vec3 ns[4] = {glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};  ///< its unit normal, RN per component
+  bool on_rim = false;      ///< some hit point lies exactly on a rim (axial 0 or |A|² on the side, radius r on a cap)
+  int count = 0;            ///< pieces hit
+  int sub = -1;             ///< the reported (closest) piece: smallest exact root, the lower sub on ties; −1 on a miss
+  float t = 0.0f;           ///< ts[sub]
+  glm::vec3 ng{0.0f};       ///< ns[sub]
+  double gap = 0.0;         ///< RN (double) of Δ/(a·r²·|A|²) = 1 − h²/r² (h the line's distance from the axis); 0 when a = 0
+};
+
+/// Exact hit of the closed segment with the cylinder's pieces; is_degenerate(cylinder) misses.
+ExactCylinderHit cylinder(const Ray& ray, const Cylinder& c);
 
 /// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
 /// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.

@@ -30,6 +30,9 @@
 //   * planes are user geometry (CallbackTable::plane, the exact reference when it is nullptr)
 //     bounded by the cube |x| ≤ kPlaneExtent (flat on the normal's axis when the normal is
 //     axis-aligned): hits beyond it are not seen;
+//   * cylinders are user geometry (CallbackTable::cylinder, the exact reference when it is nullptr)
+//     bounded by min(p0, p1) − r … max(p0, p1) + r; the callback reports the closest piece in the
+//     segment (UserHit::sub), so Embree's all-hits list has one record per cylinder and ray;
 //   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds or vertices,
 //     unbounded OBBs, grids with too many cells) are left out and listed in
 //     EmbreeScene::unrepresentable(); degenerate ones (is_degenerate) are left out silently;
@@ -69,6 +72,7 @@ struct UserHit {
   float t = 0.0f, t_exit = 0.0f;
   glm::vec3 ng{0.0f};
   float u = 0.0f, v = 0.0f;
+  std::int32_t sub = -1;  ///< the piece hit, for primitives of several pieces (cylinders); −1 keeps the primitive's sub-index
 };
 
 /// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
@@ -90,16 +94,20 @@ struct CallbackTable {
   PrimitiveFn quad = nullptr;
   /// Planes (always user geometry): nullptr uses the exact reference (isect::ref::plane).
   PrimitiveFn plane = nullptr;
+  /// Cylinders (always user geometry): nullptr uses the exact reference (isect::ref::cylinder).
+  PrimitiveFn cylinder = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb / isect::ref::plane (exact; cells through ref::box on the cell
+/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::cylinder (exact; cells through ref::box on the cell
 /// box); native triangles and quads.
 const CallbackTable& reference_callbacks();
 /// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`),
-/// isect::intersect_plane<isect::PlaneFast> for planes; native triangles and quads.
+/// isect::intersect_plane<isect::PlaneFast> for planes, isect::intersect_cylinder<isect::CylinderFast>;
+/// native triangles and quads.
 const CallbackTable& kernel_callbacks();
 /// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`),
-/// isect::intersect_plane<isect::PlaneStable>; native triangles and quads.
+/// isect::intersect_plane<isect::PlaneStable>, isect::intersect_cylinder<isect::CylinderStable>; native
+/// triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 
 /// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than

@@ -27,5 +27,7 @@ std::string describe(const Sphere& s);
 std::string describe(const Disk& d);
 /// "plane normal=(…) offset=…"
 std::string describe(const Plane& p);
+/// "cylinder p0=(…) p1=(…) radius=… caps|open"
+std::string describe(const Cylinder& c);
 
 }  // namespace isect::io

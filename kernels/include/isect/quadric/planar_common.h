@@ -37,10 +37,10 @@ struct PlanarK {
 
 namespace planar_detail {
 
-/// n/|n| and the Duff et al. frame of it, in double; results rounded to float. Scalar code, the same
+/// n/|n| and the Duff et al. frame of it, in double (from a double n: no rounding before the frame);
+/// results rounded to float. Scalar code, the same
 /// at every width; forced inline like everything an ISA unit includes (jobs.h), builtins only.
-ISECT_INLINE void frame(const glm::vec3& nf, float (&un)[3], float (&b1)[3], float (&b2)[3]) {
-  const double nx = nf.x, ny = nf.y, nz = nf.z;
+ISECT_INLINE void frame_d(double nx, double ny, double nz, float (&un)[3], float (&b1)[3], float (&b2)[3]) {
   // Scaled by the largest magnitude first, so that the squares neither overflow nor underflow.
   const double ax = __builtin_fabs(nx), ay = __builtin_fabs(ny), az = __builtin_fabs(nz);
   const double m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
@@ -58,6 +58,10 @@ ISECT_INLINE void frame(const glm::vec3& nf, float (&un)[3], float (&b1)[3], flo
     b1[i] = static_cast<float>(t1[i]);
     b2[i] = static_cast<float>(t2[i]);
   }
+}
+/// frame_d of a float normal.
+ISECT_INLINE void frame(const glm::vec3& nf, float (&un)[3], float (&b1)[3], float (&b2)[3]) {
+  frame_d(nf.x, nf.y, nf.z, un, b1, b2);
 }
 
 template <int K>

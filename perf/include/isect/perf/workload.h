@@ -52,7 +52,7 @@ inline constexpr Sphere kUnitSphere{{0.5f, 0.5f, 0.5f}, 0.5f};
 /// Rays 0 … n−1 of the workload as a batch.
 RayBatch make_rays(std::size_t n, std::uint64_t seed, PrimitiveType type = PrimitiveType::kBox);
 /// Whether the primitive type has a workload (and so a plain loop and an Embree column): every
-/// type but kDisk and kPlane, which `isect bench` lists as skipped.
+/// type but kDisk, kPlane and kCylinder, which `isect bench` lists as skipped.
 bool has_workload(PrimitiveType type);
 /// The types whose workloads are the same rays: kBox, kObb and kGrid share one (workload_family()
 /// gives kBox for all three); kTriangle, kQuad and kSphere each have their own. Throws

@@ -1,0 +1,115 @@
+// isect/quadric/cylinder_stable.h — `cylinder.stable` (the default for cylinders): the
+// perpendicular problem with the discriminant from the perpendicular distance and the root pair
+// without cancellation, in float (CylinderStable).
+//
+// Algorithm. The side of the cylinder is the sphere problem of quadric/sphere_stable.h in the
+// plane perpendicular to the axis: with f = o − p0 and the parts f⊥ = f − (f·â)·â and
+// d⊥ = d − (d·â)·â perpendicular to the unit axis â, the roots solve |f⊥ + t·d⊥|² = r². As there
+// (E. Haines, J. Günther and T. Akenine-Möller, "Precision Improvements for Ray/Sphere
+// Intersection", Ray Tracing Gems (2019), ch. 7, applied to the projected problem), with
+// a = d⊥·d⊥, b' = f⊥·d⊥ and c' = f⊥·f⊥ − r²:
+//   l = f⊥ − (b'/a)·d⊥            the vector from the axis to the line's closest approach, ⊥ â
+//   Δ' = a·(r² − l·l)              = b'² − a·c', without the cancellation of b'² − a·c'
+//   q = −(b' + sign(b')·√Δ')       no cancellation
+//   roots c'/q and q/a             (the smaller is t0)
+// Projecting first is what removes the textbook cancellation of a = d·d − (d·â)² for rays nearly
+// parallel to the axis: d⊥ is formed component by component and a is a sum of squares. The
+// problem is rescaled by powers of two (exact) as sphere.stable is: the direction by sd so that its
+// largest component is in [1, 4), lengths by 2^-ilogb(r) so that the radius is in [1, 2); 1/a is
+// computed once per ray and cylinder, so the side costs two divisions, as the textbook form does.
+// The caps are the disks of quadric/planar_fast.h in the same units: t = (0 − fa)/da and
+// (len − fa)/da, fa = f·â, da = d·â, the hit point's perpendicular part f⊥ + t·d⊥ against r²
+// (quadric/cylinder_common.h).
+//
+// Conventions: quadric/cylinder_common.h (subs 0, 1 side, 2, 3 caps; unit outward normal, (u, v)).
+// Boundary: the rounded roots are compared with the closed [tnear, tfar], the rounded axial and
+// radial values with the closed ranges; Δ' exactly 0 is a tangent hit; rounding can turn a tangent,
+// near-tangent or rim ray either way (no promise). A ray parallel to the axis has d⊥ = 0 (exactly,
+// for an axis along a coordinate axis; to rounding otherwise): a < 2^-126 misses the side, a
+// nearly parallel ray gets roots far along the axis, which the axial test rejects unless the ray
+// runs within rounding of the side. da exactly 0 misses the caps.
+// NaN/inf: invalid rays miss (RayK::valid). A lane misses the side when b', c', b'/a or Δ' is not
+// finite (origins more than about 2^62 radii from the axis). A root beyond the float range becomes
+// ±inf and fails the segment test; NaN roots fail it too, so no NaN is reported.
+// Error (tested against the exact reference in tests/cylinder_test.cpp): on well-conditioned side
+// and cap hits — origin within 2^7 radii and axis lengths of the cylinder, direction at least 2^-3
+// (relative) away from the axis and the cap planes, the line's distance from the axis at most 7/8
+// of the radius (Δ' ≥ a·r²/4) — t is within 8 ulps of the exact t (tests: the maximum observed is
+// smaller; docs/quadric.md, "Accuracy of cylinders"). There is no general bound (Contract::max_ulp
+// < 0): as for spheres, f = o − p0 is rounded to ulp(|f|), so far origins lose the radius (at about
+// 2^22 radii the decision is rounding), and near-tangent roots are ill-conditioned for any float
+// formula. Exactly scale invariant in the power-of-two sense of sphere.stable.
+// Identical bits at every width (plain IEEE operations, no FMA).
+#pragma once
+
+#include "isect/quadric/cylinder_common.h"
+
+namespace isect {
+
+template <int K>
+struct CylinderStableKernel {
+  using F = vfloat<K>;
+  using B = vbool<K>;
+  struct Ray {
+    SphereRayBase<K> base;
+    F dir[3];  ///< base.dir·sd: largest component in [1, 4)
+    F sd;      ///< the power of two of inv_pow2_floor(max |d_i|)
+  };
+
+  static ISECT_INLINE Ray precompute(const RayK<K>& rk) {
+    Ray r;
+    r.base = sphere_ray_base<K>(rk);
+    const F* d = r.base.dir;
+    r.sd = sphere_detail::inv_pow2_floor<K>(max(max(abs(d[0]), abs(d[1])), abs(d[2])));
+    for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
+    return r;
+  }
+
+  static ISECT_INLINE CylinderTestResult<K> test(const Ray& ray, const CylinderK<K>& s) {
+    const SphereRayBase<K>& r = ray.base;
+    const F* d = ray.dir;
+    const F zero(0.0f);
+    const F rad = s.r_scaled;
+    CylinderLocal<K> c;
+    // f in radius units: exact but for components below 2^-126 of the radius, read as zeros.
+    F f[3];
+    for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.p0[i]) * s.inv_scale);
+    c.fa = f[0] * s.ax[0] + f[1] * s.ax[1] + f[2] * s.ax[2];
+    c.da = d[0] * s.ax[0] + d[1] * s.ax[1] + d[2] * s.ax[2];
+    for (int i = 0; i < 3; ++i) {
+      c.fp[i] = f[i] - c.fa * s.ax[i];
+      c.dp[i] = d[i] - c.da * s.ax[i];
+    }
+    const F* fp = c.fp;
+    const F* dp = c.dp;
+    const F a = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
+    const F b = fp[0] * dp[0] + fp[1] * dp[1] + fp[2] * dp[2];
+    c.r2 = rad * rad;
+    const F cc = (fp[0] * fp[0] + fp[1] * fp[1] + fp[2] * fp[2]) - c.r2;
+    const B usable = a >= F(kMinNormal);
+    const F inv_a = F(1.0f) / select(usable, a, F(1.0f));
+    const F k = b * inv_a;
+    const F l[3] = {fp[0] - k * dp[0], fp[1] - k * dp[1], fp[2] - k * dp[2]};
+    const F disc = a * (c.r2 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
+    const B fb = is_finite(b), fc = is_finite(cc), fk = is_finite(k), fd = is_finite(disc);
+    c.real = usable & fb & fc & fk & fd & (disc >= zero);
+    const F root = sqrt(max(disc, zero));
+    const F q = -(b + copysign(root, b));
+    const F tq = q * inv_a;
+    const F tc = select(q != zero, cc / q, tq);
+    c.tangent = disc == zero;
+    c.t0 = select(c.tangent, tq, min(tq, tc));
+    c.t1 = select(c.tangent, tq, max(tq, tc));
+    c.len = s.len_scaled;
+    return cylinder_hits<K>(r, s, c, ray.sd, s.scale);
+  }
+};
+
+/// Policy: `cylinder.stable` (the default for cylinders).
+struct CylinderStable {
+  template <int K>
+  using Kernel = CylinderStableKernel<K>;
+};
+
+}  // namespace isect
