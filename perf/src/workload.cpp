@@ -47,7 +47,8 @@ bool has_workload(PrimitiveType type) {
     case PrimitiveType::kQuad:
     case PrimitiveType::kSphere:
     case PrimitiveType::kDisk:
-    case PrimitiveType::kPlane: return true;
+    case PrimitiveType::kPlane:
+    case PrimitiveType::kCylinder: return true;
   }
   return false;
 }
@@ -62,6 +63,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kSphere: return PrimitiveType::kSphere;
     case PrimitiveType::kDisk: return PrimitiveType::kDisk;
     case PrimitiveType::kPlane: return PrimitiveType::kPlane;
+    case PrimitiveType::kCylinder: return PrimitiveType::kCylinder;
   }
   throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
@@ -81,14 +83,17 @@ V3 unit_normal() {
   return {n.x / len, n.y / len, n.z / len};
 }
 
-// An orthonormal pair perpendicular to kUnitDisk's normal: b1 = n̂ × x̂ normalized, b2 = n̂ × b1.
-void disk_frame(V3& b1, V3& b2) {
-  const V3 n = unit_normal();
+// An orthonormal pair perpendicular to the unit vector n (whose y or z is non-zero):
+// b1 = n × x̂ normalized, b2 = n × b1.
+void frame_of(const V3& n, V3& b1, V3& b2) {
   V3 a{0.0, n.z, -n.y};
   const double la = std::sqrt(a.y * a.y + a.z * a.z);
   b1 = {a.x / la, a.y / la, a.z / la};
   b2 = {n.y * b1.z - n.z * b1.y, n.z * b1.x - n.x * b1.z, n.x * b1.y - n.y * b1.x};
 }
+
+// The frame of kUnitDisk's plane.
+void disk_frame(V3& b1, V3& b2) { frame_of(unit_normal(), b1, b2); }
 
 // The aim point of a ray built as a hit: a point of the target with margin (workload.h).
 V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
@@ -122,6 +127,20 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       const double x = rho * std::cos(phi), y = rho * std::sin(phi);
       const glm::vec3& c = kUnitDisk.center;
       return {c.x + x * b1.x + y * b2.x, c.y + x * b1.y + y * b2.y, c.z + x * b1.z + y * b2.z};
+    }
+    case PrimitiveType::kCylinder: {
+      // Uniform in the coaxial cylinder of radius 0.8 r between 0.1 and 0.9 of the axis.
+      const V3 p0 = vec(kUnitCylinder.p0), p1 = vec(kUnitCylinder.p1);
+      const V3 a{p1.x - p0.x, p1.y - p0.y, p1.z - p0.z};
+      const double la = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+      const V3 n{a.x / la, a.y / la, a.z / la};
+      V3 b1, b2;
+      frame_of(n, b1, b2);
+      const double s = 0.1 + 0.8 * r3, rho = 0.8 * kUnitCylinder.radius * std::sqrt(r4);
+      const double phi = 2.0 * 3.14159265358979323846 * r5;
+      const double x = rho * std::cos(phi), y = rho * std::sin(phi);
+      return {p0.x + s * a.x + x * b1.x + y * b2.x, p0.y + s * a.y + x * b1.y + y * b2.y,
+              p0.z + s * a.z + x * b1.z + y * b2.z};
     }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
@@ -176,6 +195,7 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kSphere: s.add(kUnitSphere); break;
     case PrimitiveType::kDisk: s.add(kUnitDisk); break;
     case PrimitiveType::kPlane: s.add(kUnitPlane); break;
+    case PrimitiveType::kCylinder: s.add(kUnitCylinder); break;
   }
   return s;
 }
