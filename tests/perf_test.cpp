@@ -915,6 +915,46 @@ TEST(PerfBaseline, PlainDiskAndPlaneLoopsAgreeWithTheStableKernels) {
   }
 }
 
+// Every primitive type benched without a plain loop (Baseline::kNone): its default variant calls
+// a hit exactly the rays built as hits (the aim points keep a margin inside the closed shape, the
+// misses never come within 2 of the box centre), through the registry and through the Embree
+// column (the oracle's user geometry).
+TEST(PerfWorkload, TypesWithoutPlainLoopHitExactlyTheBuiltHits) {
+  const std::uint64_t seed = 29;
+  const std::size_t n = 4000;
+  int types = 0;
+  std::vector<PrimitiveType> seen;
+  for (const Variant& any : variants()) {
+    const PrimitiveType type = any.primitive;
+    if (std::find(seen.begin(), seen.end(), type) != seen.end()) continue;
+    seen.push_back(type);
+    if (!perf::has_workload(type) || perf::baseline_for(type) != perf::Baseline::kNone) continue;
+    ++types;
+    const RayBatch rays = perf::make_rays(n, seed, type);
+    const Scene scene = perf::unit_scene(type);
+    const Variant& v = default_variant(type);
+    const TraceResult r = registry_trace(std::string(v.name).c_str(), scene, rays, kFieldT | kFieldId);
+    const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, perf::EmbreePath::kDirect);
+    perf::EmbreeHits h;
+    if (e.available()) {
+      EXPECT_EQ(e.path(), perf::EmbreePath::kOracle) << primitive_name(type);
+      e.trace(rays, h);
+    }
+    std::size_t hits = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool built = perf::workload_ray_hits(seed, i);
+      ASSERT_EQ(r.hits.status[i] == kHit, built) << v.name << " seed " << seed << " ray " << i << ": "
+                                                 << io::describe(rays.get(i));
+      if (e.available()) ASSERT_EQ(h.status[i] == 1, built) << "Embree, " << v.name << " seed " << seed << " ray " << i;
+      if (built) ASSERT_LT(r.hits.t[i], 4.0f) << v.name << " seed " << seed << " ray " << i;
+      hits += built;
+    }
+    EXPECT_GT(hits, n * 45 / 100) << primitive_name(type);
+    EXPECT_LT(hits, n * 55 / 100) << primitive_name(type);
+  }
+  EXPECT_GE(types, 1);
+}
+
 TEST(PerfBaseline, PlainSphereAgreesWithSphereDouble) {
   const std::uint64_t seed = 0x5e1;
   const RayBatch rays = perf::make_rays(4000, seed, PrimitiveType::kSphere);

@@ -64,7 +64,8 @@ Baseline baseline_for(PrimitiveType type) {
     case PrimitiveType::kSphere: return Baseline::kNaiveSphere;
     case PrimitiveType::kDisk: return Baseline::kDisk;
     case PrimitiveType::kPlane: return Baseline::kPlane;
-    default: return Baseline::kSlab;
+    case PrimitiveType::kBox: return Baseline::kSlab;
+    default: return Baseline::kNone;
   }
 }
 

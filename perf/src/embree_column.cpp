@@ -230,8 +230,11 @@ EmbreeColumn EmbreeColumn::create() { return create(PrimitiveType::kBox, EmbreeP
 EmbreeColumn EmbreeColumn::create(PrimitiveType type, EmbreePath path) {
   EmbreeColumn c;
   const bool box = workload_family(type) == PrimitiveType::kBox;
-  // Embree has no plane geometry: only the oracle's user geometry can hold one.
-  c.path_ = box || type == PrimitiveType::kPlane ? EmbreePath::kOracle : path;
+  // Embree has native triangles, quads, spheres and discs; anything else only the oracle's user
+  // geometry can hold.
+  const bool native = type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad ||
+                      type == PrimitiveType::kSphere || type == PrimitiveType::kDisk;
+  c.path_ = native ? path : EmbreePath::kOracle;
   try {
     if (box) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
     else if (c.path_ == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);

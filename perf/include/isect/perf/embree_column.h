@@ -50,8 +50,9 @@ class EmbreeColumn {
   /// The box family's column: the oracle's one-box scene (the unit box of perf/workload.h).
   static EmbreeColumn create();
   /// The one-primitive scene unit_scene(type) (kTriangle, kQuad, kSphere, kDisk: native geometry;
-  /// kBox, kObb, kGrid: the one-box column, and kPlane: the oracle's user-geometry plane, whatever
-  /// `path` says, since Embree has no box or plane geometry and only the oracle has user geometry).
+  /// kBox, kObb, kGrid: the one-box column; every other type: the oracle's user geometry with the
+  /// library's scalar kernel as callback, whatever `path` says, since Embree has no such geometry
+  /// and only the oracle has user geometry).
   static EmbreeColumn create(PrimitiveType type, EmbreePath path = EmbreePath::kDirect);
   /// A BVH over the given triangles (native triangle geometry; primitive index = position).
   static EmbreeColumn create(const std::vector<Triangle>& triangles, EmbreePath path = EmbreePath::kDirect);
