@@ -423,17 +423,26 @@ void register_plain_row(std::size_t m) {
   })->UseRealTime();
 }
 
-// The registry's triangle block kernel (dispatch.h triangle_block_function) against the plain loop
-// with the same output (perf::plain_moller_block): t per triangle and hit bits.
-void register_triangle_block(const char* variant, Isa isa, std::size_t m) {
-  const std::string name = std::string("BM_TriangleBlock<") + variant + "," + std::string(isa_name(isa)) +
-                           ">/triangles:" + std::to_string(m);
-  const TriangleBlockFn fn = triangle_block_function(variant, isa);
-  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
-    const std::vector<Triangle> tris = perf::triangle_row(m);
-    const perf::TriangleArray arr(tris);
-    const TriangleBlock block(tris);
-    const TriangleBlockView view = block.view();
+// One ray × M primitives: a registry block kernel against the plain loop with the same output (t
+// per primitive and hit bits), on a row of M primitives along perf::box_row_ray(). Shape holds the
+// primitive type, its row, its block and plain-loop arrays: Block(row) and Plain(row) are built from
+// the same primitives, plain(ray, arr, t, words) is the plain loop.
+template <class Block, class PlainArray, class Prim>
+struct BlockShape {
+  std::vector<Prim> (*row)(std::size_t);
+  void (*plain)(const Ray&, const PlainArray&, float*, std::uint32_t*);
+  const char* unit;  // "triangles", "spheres"
+};
+
+template <class Block, class PlainArray, class Prim, class Fn>
+void register_block_kernel(const BlockShape<Block, PlainArray, Prim>& shape, const std::string& label, Fn fn,
+                           std::size_t m) {
+  const std::string name = label + "/" + shape.unit + ":" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [shape, fn, m](benchmark::State& state) {
+    const std::vector<Prim> prims = shape.row(m);
+    const PlainArray arr(prims);
+    const Block block(prims);
+    const auto view = block.view();
     AlignedVector<float> t(std::max(block.padded_size(), arr.padded_size()));
     std::vector<std::uint32_t> words(t.size() / 32 + 1);
     const Ray ray = perf::box_row_ray();
@@ -450,7 +459,7 @@ void register_triangle_block(const char* variant, Isa isa, std::size_t m) {
         [&] {
           Ray r = ray;
           benchmark::DoNotOptimize(r);
-          perf::plain_moller_block(r, arr, t.data(), words.data());
+          shape.plain(r, arr, t.data(), words.data());
           benchmark::ClobberMemory();
         },
         kRatioMinTime, kRatioRepetitions);
@@ -458,73 +467,31 @@ void register_triangle_block(const char* variant, Isa isa, std::size_t m) {
   })->UseRealTime();
 }
 
-void register_plain_triangle_block(std::size_t m) {
-  const std::string name = "BM_PlainMollerBlock/triangles:" + std::to_string(m);
-  benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
-    const perf::TriangleArray arr(perf::triangle_row(m));
+template <class Block, class PlainArray, class Prim>
+void register_plain_block_loop(const BlockShape<Block, PlainArray, Prim>& shape, const std::string& label,
+                               std::size_t m) {
+  const std::string name = label + "/" + shape.unit + ":" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [shape, m](benchmark::State& state) {
+    const PlainArray arr(shape.row(m));
     AlignedVector<float> t(arr.padded_size());
     std::vector<std::uint32_t> words(t.size() / 32 + 1);
     const Ray ray = perf::box_row_ray();
     for (auto _ : state) {
       Ray r = ray;
       benchmark::DoNotOptimize(r);
-      perf::plain_moller_block(r, arr, t.data(), words.data());
+      shape.plain(r, arr, t.data(), words.data());
       benchmark::ClobberMemory();
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
   })->UseRealTime();
 }
 
-// The registry's sphere block kernel (dispatch.h sphere_block_function) against the plain loop
-// with the same output (perf::plain_sphere_block): t per sphere and hit bits.
-void register_sphere_block(const char* variant, Isa isa, std::size_t m) {
-  const std::string name = std::string("BM_SphereBlock<") + variant + "," + std::string(isa_name(isa)) +
-                           ">/spheres:" + std::to_string(m);
-  const SphereBlockFn fn = sphere_block_function(variant, isa);
-  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
-    const std::vector<Sphere> spheres = perf::sphere_row(m);
-    const perf::SphereArray arr(spheres);
-    const SphereBlock block(spheres);
-    const SphereBlockView view = block.view();
-    AlignedVector<float> t(std::max(block.padded_size(), arr.padded_size()));
-    std::vector<std::uint32_t> words(t.size() / 32 + 1);
-    const Ray ray = perf::box_row_ray();
-    auto kernel = [&] {
-      Ray r = ray;
-      benchmark::DoNotOptimize(r);
-      fn(r, view, t.data(), words.data());
-      benchmark::ClobberMemory();
-    };
-    for (auto _ : state) kernel();
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
-    const perf::PairedMeasurement p = perf::measure_paired(
-        kernel,
-        [&] {
-          Ray r = ray;
-          benchmark::DoNotOptimize(r);
-          perf::plain_sphere_block(r, arr, t.data(), words.data());
-          benchmark::ClobberMemory();
-        },
-        kRatioMinTime, kRatioRepetitions);
-    state.counters["x_plain"] = p.ratio.median;
-  })->UseRealTime();
-}
+const BlockShape<TriangleBlock, perf::TriangleArray, Triangle> kTriangleRow{perf::triangle_row, perf::plain_moller_block,
+                                                                           "triangles"};
+const BlockShape<SphereBlock, perf::SphereArray, Sphere> kSphereRow{perf::sphere_row, perf::plain_sphere_block, "spheres"};
 
-void register_plain_sphere_block(std::size_t m) {
-  const std::string name = "BM_PlainSphereBlock/spheres:" + std::to_string(m);
-  benchmark::RegisterBenchmark(name.c_str(), [m](benchmark::State& state) {
-    const perf::SphereArray arr(perf::sphere_row(m));
-    AlignedVector<float> t(arr.padded_size());
-    std::vector<std::uint32_t> words(t.size() / 32 + 1);
-    const Ray ray = perf::box_row_ray();
-    for (auto _ : state) {
-      Ray r = ray;
-      benchmark::DoNotOptimize(r);
-      perf::plain_sphere_block(r, arr, t.data(), words.data());
-      benchmark::ClobberMemory();
-    }
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
-  })->UseRealTime();
+std::string block_label(const char* kind, const char* variant, Isa isa) {
+  return std::string("BM_") + kind + "<" + variant + "," + std::string(isa_name(isa)) + ">";
 }
 
 std::optional<TriangleKernels> triangle_kernels_for(Isa isa) {
@@ -650,17 +617,20 @@ int main(int argc, char** argv) {
       }
     }
   }
-  for (std::size_t m : {4, 8, 16}) register_plain_triangle_block(m);
+  for (std::size_t m : {4, 8, 16}) register_plain_block_loop(kTriangleRow, "BM_PlainMollerBlock", m);
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
     for (const char* variant : kTriangleVariantNames)
-      for (std::size_t m : {4, 8, 16}) register_triangle_block(variant, isa, m);
+      for (std::size_t m : {4, 8, 16})
+        register_block_kernel(kTriangleRow, block_label("TriangleBlock", variant, isa),
+                              triangle_block_function(variant, isa), m);
   }
-  for (std::size_t m : {4, 8, 16, 64}) register_plain_sphere_block(m);
+  for (std::size_t m : {4, 8, 16, 64}) register_plain_block_loop(kSphereRow, "BM_PlainSphereBlock", m);
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
     for (const char* variant : {"sphere.naive", "sphere.stable", "sphere.double"})
-      for (std::size_t m : {4, 8, 16, 64}) register_sphere_block(variant, isa, m);
+      for (std::size_t m : {4, 8, 16, 64})
+        register_block_kernel(kSphereRow, block_label("SphereBlock", variant, isa), sphere_block_function(variant, isa), m);
   }
   std::fflush(stdout);
   benchmark::RunSpecifiedBenchmarks();

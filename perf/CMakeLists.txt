@@ -8,7 +8,10 @@ target_link_libraries(isect_perf PUBLIC isect_dispatch nlohmann_json::nlohmann_j
 
 # The baselines are "what the compiler does on its own": -O3 and every instruction this CPU has.
 # -ffp-contract=off comes from the global options and is repeated here because it must hold.
-set_source_files_properties(src/native.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-ffp-contract=off")
+# -fno-math-errno: without it GCC guards every sqrt with a call that may set errno, which is control
+# flow and keeps the sphere loops scalar; sqrt's result is the same IEEE square root either way.
+set_source_files_properties(src/native.cpp PROPERTIES COMPILE_OPTIONS
+                            "-O3;-march=native;-ffp-contract=off;-fno-math-errno")
 
 # tests/perf_test.cpp is built by tests/CMakeLists.txt, which is read after this directory and
 # does not know isect_perf; link it once the top-level directory has created every target.

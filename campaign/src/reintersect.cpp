@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "isect/mesh_gen.h"
 #include "isect/quadric/sphere_offset.h"
@@ -185,17 +188,24 @@ std::vector<Isa> checked_isas(const ReintersectOptions& options) {
 
 }  // namespace
 
-std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options) {
+namespace {
+
+// Every kernel × ISA × scene case as a cell, run in parallel: `type` is the kernels' primitive
+// type (what `what` names in errors), `cases` the scene cases with their names, run(case, variant,
+// isa, cell) one cell.
+template <class Case, class Run>
+std::vector<ReintersectCell> run_cells(const ReintersectOptions& options, PrimitiveType type, const char* what,
+                                       const std::vector<std::pair<const Case*, std::string>>& cases, Run run) {
   std::vector<const Variant*> kernels = options.kernels;
   if (kernels.empty())
     for (const Variant& v : variants())
-      if (v.primitive == PrimitiveType::kSphere) kernels.push_back(&v);
+      if (v.primitive == type) kernels.push_back(&v);
   for (const Variant* v : kernels)
-    if (v->primitive != PrimitiveType::kSphere)
-      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a sphere kernel");
+    if (v->primitive != type)
+      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a " + what + " kernel");
   const std::vector<Isa> isas = checked_isas(options);
   struct Job {
-    const SphereCase* c;
+    const Case* c;
     const Variant* v;
     Isa isa;
   };
@@ -203,49 +213,37 @@ std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& op
   std::vector<ReintersectCell> cells;
   for (const Variant* v : kernels)
     for (Isa isa : isas)
-      for (const SphereCase& sc : kSphereCases) {
-        jobs.push_back({&sc, v, isa});
-        ReintersectCell c;
-        c.kernel = std::string(v->name);
-        c.isa = std::string(isa_name(isa));
-        c.mesh = sc.name;
-        cells.push_back(c);
+      for (const auto& [c, name] : cases) {
+        jobs.push_back({c, v, isa});
+        ReintersectCell cell;
+        cell.kernel = std::string(v->name);
+        cell.isa = std::string(isa_name(isa));
+        cell.mesh = name;
+        cells.push_back(cell);
       }
-  tbb::parallel_for(std::size_t{0}, jobs.size(),
-                    [&](std::size_t k) { run_sphere_cell(*jobs[k].c, *jobs[k].v, jobs[k].isa, options, cells[k]); });
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t k) { run(*jobs[k].c, *jobs[k].v, jobs[k].isa, cells[k]); });
   return cells;
 }
 
+}  // namespace
+
+std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options) {
+  std::vector<std::pair<const SphereCase*, std::string>> cases;
+  for (const SphereCase& sc : kSphereCases) cases.emplace_back(&sc, sc.name);
+  return run_cells(options, PrimitiveType::kSphere, "sphere", cases,
+                   [&](const SphereCase& c, const Variant& v, Isa isa, ReintersectCell& cell) {
+                     run_sphere_cell(c, v, isa, options, cell);
+                   });
+}
+
 std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes, const ReintersectOptions& options) {
-  std::vector<const Variant*> kernels = options.kernels;
-  if (kernels.empty())
-    for (const Variant& v : variants())
-      if (v.primitive == PrimitiveType::kTriangle) kernels.push_back(&v);
-  for (const Variant* v : kernels)
-    if (v->primitive != PrimitiveType::kTriangle)
-      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a triangle kernel");
-  const std::vector<Isa> isas = checked_isas(options);
-  struct Job {
-    const LeakMesh* mesh;
-    const Variant* v;
-    Isa isa;
-  };
-  std::vector<Job> jobs;
-  std::vector<ReintersectCell> cells;
-  for (const Variant* v : kernels)
-    for (Isa isa : isas)
-      for (const LeakMesh& m : meshes) {
-        if (!m.quads.empty()) continue;
-        jobs.push_back({&m, v, isa});
-        ReintersectCell c;
-        c.kernel = std::string(v->name);
-        c.isa = std::string(isa_name(isa));
-        c.mesh = m.name;
-        cells.push_back(c);
-      }
-  tbb::parallel_for(std::size_t{0}, jobs.size(),
-                    [&](std::size_t k) { run_cell(*jobs[k].mesh, *jobs[k].v, jobs[k].isa, options, cells[k]); });
-  return cells;
+  std::vector<std::pair<const LeakMesh*, std::string>> cases;
+  for (const LeakMesh& m : meshes)
+    if (m.quads.empty()) cases.emplace_back(&m, m.name);
+  return run_cells(options, PrimitiveType::kTriangle, "triangle", cases,
+                   [&](const LeakMesh& m, const Variant& v, Isa isa, ReintersectCell& cell) {
+                     run_cell(m, v, isa, options, cell);
+                   });
 }
 
 nlohmann::json reintersect_to_json(const std::vector<ReintersectCell>& cells, const ReintersectOptions& options) {
