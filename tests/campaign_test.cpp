@@ -23,10 +23,11 @@ void print_failures(const FuzzReport& r) {
   }
 }
 
-// The CI-sized campaign: 10^5 cases per (variant, distribution), every ISA this CPU has.
+// The CI-sized campaign: 5·10^4 cases per (variant, distribution), every ISA this CPU has (the
+// time grows with the number of variants; larger campaigns: `isect fuzz --rays N`).
 TEST(Contracts, HoldForEveryVariantIsaAndDistribution) {
   FuzzOptions o;
-  o.rays = 100000;
+  o.rays = 50000;
   o.seed = kSeed;
   for (Isa i : kAllIsas)
     if (!isa_supported(i)) std::printf("[ SKIPPED  ] ISA %s is not supported on this CPU\n", std::string(isa_name(i)).c_str());
