@@ -17,6 +17,7 @@
 
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
+#include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
@@ -190,6 +191,7 @@ P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Disk>) return gen::disk_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
@@ -201,6 +203,7 @@ Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   else if constexpr (std::is_same_v<P, Sphere>) return gen::sphere_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Disk>) return gen::disk_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
 }
 
@@ -218,9 +221,12 @@ Exact exact_hit(const Ray& r, const P& p) {
     if constexpr (std::is_same_v<P, Triangle>) h = ref::triangle(r, p);
     else h = ref::quad(r, p);
     return Exact{h.status, h.t, h.ng, h.u, h.v};
-  } else if constexpr (std::is_same_v<P, Sphere>) {
-    // The reference has no (u, v) for spheres: the campaign does not compare them (uv_ulp stays empty).
-    const ref::ExactSphereHit h = ref::sphere(r, p);
+  } else if constexpr (std::is_same_v<P, Sphere> || std::is_same_v<P, Ellipsoid>) {
+    // The reference has no (u, v) for spheres and ellipsoids: the campaign does not compare them
+    // (uv_ulp stays empty).
+    ref::ExactSphereHit h;
+    if constexpr (std::is_same_v<P, Sphere>) h = ref::sphere(r, p);
+    else h = ref::ellipsoid(r, p);
     return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
   } else if constexpr (std::is_same_v<P, Disk> || std::is_same_v<P, Plane>) {
     // Nor for disks and planes (uv_ulp stays empty).
@@ -278,7 +284,8 @@ class Campaign {
     for (Isa i : isas_)
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
     for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
-                            PrimitiveType::kQuad, PrimitiveType::kSphere, PrimitiveType::kDisk, PrimitiveType::kPlane}) {
+                            PrimitiveType::kQuad, PrimitiveType::kSphere, PrimitiveType::kDisk, PrimitiveType::kPlane,
+                            PrimitiveType::kEllipsoid}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -320,6 +327,7 @@ class Campaign {
               case PrimitiveType::kSphere: run_block<Sphere>(plan, d, b, cells); break;
               case PrimitiveType::kDisk: run_block<Disk>(plan, d, b, cells); break;
               case PrimitiveType::kPlane: run_block<Plane>(plan, d, b, cells); break;
+              case PrimitiveType::kEllipsoid: run_block<Ellipsoid>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -465,7 +473,8 @@ class Campaign {
               if (rt == 0.0f || std::fabs(rt) >= kUlpFloor) c.ulp.add(ref::ulp_diff(got.hits.t[i], rt));
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
-              if constexpr (!std::is_same_v<P, Sphere> && !std::is_same_v<P, Disk> && !std::is_same_v<P, Plane>)
+              if constexpr (!std::is_same_v<P, Sphere> && !std::is_same_v<P, Disk> && !std::is_same_v<P, Plane> &&
+                            !std::is_same_v<P, Ellipsoid>)
                 c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
                                       std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }

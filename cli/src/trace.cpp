@@ -131,13 +131,14 @@ bool scene_has(const Scene& scene, PrimitiveType t) {
     case PrimitiveType::kSphere: return !scene.spheres.empty();
     case PrimitiveType::kDisk: return !scene.disks.empty();
     case PrimitiveType::kPlane: return !scene.planes.empty();
+    case PrimitiveType::kEllipsoid: return !scene.ellipsoids.empty();
   }
   return false;
 }
 
 constexpr PrimitiveType kPrimitiveTypes[] = {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid,
                                              PrimitiveType::kTriangle, PrimitiveType::kQuad, PrimitiveType::kSphere,
-                                             PrimitiveType::kDisk, PrimitiveType::kPlane};
+                                             PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kEllipsoid};
 
 // Looked up by scanning rather than default_variant(), which has no way to say "none".
 const Variant* registered_default(PrimitiveType t) {

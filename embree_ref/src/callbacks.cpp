@@ -3,6 +3,7 @@
 #include "isect/box.h"
 #include "isect/embree/oracle.h"
 #include "isect/obb.h"
+#include "isect/quadric/ellipsoid.h"
 #include "isect/quadric/planar.h"
 #include "isect/reference.h"
 
@@ -56,6 +57,29 @@ bool kernel_plane(const Ray& ray, const void* p, UserHit& hit) {
   return true;
 }
 
+bool ref_ellipsoid(const Ray& ray, const void* p, UserHit& hit) {
+  const ref::ExactSphereHit e = ref::ellipsoid(ray, *static_cast<const Ellipsoid*>(p));
+  if (e.status != kHit) return false;
+  hit.t = hit.t_exit = e.t;
+  hit.ng = e.ng;
+  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for ellipsoids
+  hit.sub = e.sub;
+  return true;
+}
+
+template <class Policy>
+bool kernel_ellipsoid(const Ray& ray, const void* p, UserHit& hit) {
+  const SphereHitPair h = intersect_ellipsoid<Policy>(ray, *static_cast<const Ellipsoid*>(p));
+  if (!h.hit[0] && !h.hit[1]) return false;
+  const int k = h.hit[0] ? 0 : 1;
+  hit.t = hit.t_exit = h.t[k];
+  hit.ng = h.ng[k];
+  hit.u = h.u[k];
+  hit.v = h.v[k];
+  hit.sub = k;
+  return true;
+}
+
 template <class Policy>
 bool kernel_box(const Ray& ray, const void* p, UserHit& hit) {
   return from_single(intersect_single<Policy>(ray, *static_cast<const Box*>(p)), hit);
@@ -68,21 +92,24 @@ bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
 }  // namespace
 
 PrimitiveFn reference_plane_callback() { return ref_plane; }
+PrimitiveFn reference_ellipsoid_callback() { return ref_ellipsoid; }
 
 const CallbackTable& reference_callbacks() {
-  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane};
+  static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane, ref_ellipsoid};
   return table;
 }
 
 const CallbackTable& kernel_callbacks() {
   static const CallbackTable table{"box.slab",           kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>,
-                                   nullptr,              nullptr,             kernel_plane<PlaneFast>};
+                                   nullptr,              nullptr,             kernel_plane<PlaneFast>,
+                                   kernel_ellipsoid<EllipsoidFast>};
   return table;
 }
 
 const CallbackTable& robust_kernel_callbacks() {
   static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
-                                   kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>};
+                                   kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>,
+                                   kernel_ellipsoid<EllipsoidStable>};
   return table;
 }
 

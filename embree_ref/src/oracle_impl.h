@@ -10,15 +10,18 @@
 
 namespace isect::embree {
 
-/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane).
-inline constexpr int kTypeCount = 8;
+/// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
+/// ellipsoid).
+inline constexpr int kTypeCount = 9;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
-                  static_cast<int>(PrimitiveType::kPlane) == 7,
+                  static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kEllipsoid) == 8,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
 PrimitiveFn reference_plane_callback();
+/// isect::ref::ellipsoid as a callback: ellipsoids of a table without an ellipsoid test use it.
+PrimitiveFn reference_ellipsoid_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -60,6 +63,8 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kSphere: return nullptr;  // always Embree's native RTC_GEOMETRY_TYPE_SPHERE_POINT
       case PrimitiveType::kDisk: return nullptr;    // always RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT
       case PrimitiveType::kPlane: return callbacks.plane != nullptr ? callbacks.plane : reference_plane_callback();
+      case PrimitiveType::kEllipsoid:
+        return callbacks.ellipsoid != nullptr ? callbacks.ellipsoid : reference_ellipsoid_callback();
     }
     return nullptr;
   }
@@ -91,6 +96,7 @@ struct EmbreeScene::Impl {
   std::vector<std::uint8_t> skip[kTypeCount];  ///< per type and index: left out of the Embree scene
   std::vector<RTCBounds> obb_bounds;           ///< exact bounds rounded outward
   std::vector<RTCBounds> plane_bounds;         ///< the cube |x| ≤ kPlaneExtent, flat for axis-aligned normals
+  std::vector<RTCBounds> ellipsoid_bounds;     ///< a box around each ellipsoid, rounded outward
   std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
   std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };

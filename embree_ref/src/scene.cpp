@@ -1,7 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
 // and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT, disks as
-// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes as user geometry), the bounds
+// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes and ellipsoids as user geometry), the bounds
 // Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
@@ -109,6 +109,22 @@ bool plane_bounds(const Plane& p, RTCBounds& out) {
   return true;
 }
 
+// A box around the ellipsoid: centre ± Σ_i (|axes[i][j]| + 1e-4)·radii[i] on axis j, in double and
+// rounded outward. With axes orthonormal to 1e-5 (is_degenerate), the inverse of the axes matrix
+// differs from its transpose by well under 1e-4 per entry, so the box holds every point
+// c + axes⁻¹·diag(radii)·x, |x| = 1.
+RTCBounds ellipsoid_box(const Ellipsoid& e) {
+  float lo[3], hi[3];
+  for (int j = 0; j < 3; ++j) {
+    double ext = 0.0;
+    for (int i = 0; i < 3; ++i) ext += (std::fabs(static_cast<double>(e.axes[i][j])) + 1e-4) * e.radii[i];
+    const double c = e.center[j];
+    lo[j] = std::nextafter(static_cast<float>(c - ext), -std::numeric_limits<float>::infinity());
+    hi[j] = std::nextafter(static_cast<float>(c + ext), std::numeric_limits<float>::infinity());
+  }
+  return padded(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+}
+
 // Bounds Embree ignores (lower > upper: RTC_GEOMETRY_TYPE_USER(3)), for primitives left out.
 constexpr RTCBounds kEmptyBounds{1.0f, 1.0f, 1.0f, 0.0f, -1.0f, -1.0f, -1.0f, 0.0f};
 
@@ -137,6 +153,9 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kSphere:
     case PrimitiveType::kDisk: return;  // native geometry: Embree bounds the points itself
     case PrimitiveType::kPlane: *args->bounds_o = im.skip[7][prim] ? kEmptyBounds : im.plane_bounds[prim]; return;
+    case PrimitiveType::kEllipsoid:
+      *args->bounds_o = im.skip[8][prim] ? kEmptyBounds : im.ellipsoid_bounds[prim];
+      return;
   }
 }
 
@@ -222,6 +241,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.id = scene.planes.ids[prim];
       p.sub = 0;
       p.skip = skip[7][prim] != 0;
+      break;
+    case PrimitiveType::kEllipsoid:
+      // sub is the root (0 entering, 1 exiting), reported by the callback per hit.
+      p.ptr = &scene.ellipsoids.items[prim];
+      p.id = scene.ellipsoids.ids[prim];
+      p.skip = skip[8][prim] != 0;
       break;
   }
   return p;
@@ -361,13 +386,27 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kPlane, i, scene.planes.ids[i], "axis-aligned plane beyond Embree's 1.844e18 range");
     }
   }
+  skip[8].assign(scene.ellipsoids.size(), 0);
+  ellipsoid_bounds.assign(scene.ellipsoids.size(), kEmptyBounds);
+  for (std::size_t i = 0; i < scene.ellipsoids.size(); ++i) {
+    const Ellipsoid& el = scene.ellipsoids.items[i];
+    if (is_degenerate(el)) {
+      skip[8][i] = 1;
+      continue;
+    }
+    ellipsoid_bounds[i] = ellipsoid_box(el);
+    if (!representable(ellipsoid_bounds[i])) {
+      skip[8][i] = 1;
+      leave_out(PrimitiveType::kEllipsoid, i, scene.ellipsoids.ids[i], "bounds exceed Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
                                          scene.quads.size(), scene.spheres.size(), scene.disks.size(),
-                                         scene.planes.size()};
+                                         scene.planes.size(), scene.ellipsoids.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};

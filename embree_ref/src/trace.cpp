@@ -135,12 +135,13 @@ void intersect_fn(const RTCIntersectFunctionNArguments* args) {
       UserHit h;
       if (!fn(r, p.ptr, h)) continue;
       if (!(h.t >= r.tnear && h.t <= r.tfar)) continue;
+      const std::int32_t sub = h.sub >= 0 ? h.sub : p.sub;
       if (ctx->mode == Mode::kAll) {
-        ctx->pending[i] = Pending{h, p.id, p.sub, job_index};
+        ctx->pending[i] = Pending{h, p.id, sub, job_index};
         filter_valid[i] = -1;
         any_pending = true;
       } else {
-        commit(ctx, args, ray, hit, i, job, h, p.id, p.sub);
+        commit(ctx, args, ray, hit, i, job, h, p.id, sub);
       }
     }
     if (!any_pending) return;
@@ -221,7 +222,7 @@ void record_filter_fn(const RTCFilterFunctionNArguments* args) {
     HitRecord rec;
     rec.ray = (*ctx->jobs)[job_index].ray;
     rec.id = p.id;
-    rec.sub = p.sub;
+    rec.sub = pd.sub;  // the callback's part (UserHit::sub) or the primitive's own
     rec.t = pd.h.t;
     rec.t_exit = pd.h.t_exit;
     rec.ng = glm::vec3(RTCHitN_Ng_x(args->hit, args->N, i), RTCHitN_Ng_y(args->hit, args->N, i),

@@ -35,7 +35,14 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 3;
+    const int type = (kind & 0x7f) % 4;
+    if (type == 3) {
+      Ellipsoid e;
+      e.center = in.vec3(lattice);
+      e.radii = in.vec3(lattice);
+      for (int i = 0; i < 3; ++i) e.axes[i] = in.vec3(lattice);
+      return e;
+    }
     if (type == 1) {
       Disk d;
       d.center = in.vec3(lattice);
@@ -137,6 +144,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Plane& pl) {
                           const ref::ExactPlanarHit h = ref::plane(r, pl);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Ellipsoid& e) {
+                          const ref::ExactSphereHit h = ref::ellipsoid(r, e);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -310,7 +321,9 @@ class Checker {
       if (!complete) continue;
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
-        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane) continue;
+        if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
+            type != PrimitiveType::kEllipsoid)
+          continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
         const bool exact_hit = ref_[i].status == kHit;
@@ -376,8 +389,10 @@ class Checker {
       const auto it = std::find_if(a.cells.begin(), a.cells.end(), [&](const ref::ExactCell& e) { return e.cell == sub; });
       exact_hit = it != a.cells.end();
       if (exact_hit) exact_t = it->t_enter;
-    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere) {
-      if (sub != 0 && sub != 1) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere root (0 or 1)");
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid) {
+      if (sub != 0 && sub != 1)
+        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere or ellipsoid root (0 or 1)");
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
@@ -556,6 +571,11 @@ std::string encode_case(Family family, const FamilyCase& c) {
                    [&](const Plane& pl) {
                      put_vec3(out, pl.normal);
                      put_raw_float(out, pl.offset);
+                   },
+                   [&](const Ellipsoid& e) {
+                     put_vec3(out, e.center);
+                     put_vec3(out, e.radii);
+                     for (int i = 0; i < 3; ++i) put_vec3(out, e.axes[i]);
                    },
                },
                p);

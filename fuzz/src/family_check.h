@@ -10,8 +10,9 @@
 //                   box family:      kind % 3 → Box (lo, hi) | Obb (center, half, axes columns) |
 //                                    Grid (lo, hi, then 3 bytes: cells = 1 + b % kMaxGridCells)
 //                   triangle family: kind % 2 → Triangle (v0, v1, v2) | Quad (v0 … v3)
-//                   quadric family:  kind % 3 → Sphere (center, then radius: one value of the same
+//                   quadric family:  kind % 4 → Sphere (center, then radius: one value of the same
 //                                    encoding) | Disk (center, normal, radius) | Plane (normal, offset)
+//                                    | Ellipsoid (center, radii, axes[0], axes[1], axes[2])
 //                 There is always at least one record (a missing one reads as zeros).
 //
 // Invariants (a violation prints one line with every float in hex and aborts):
@@ -25,12 +26,12 @@
 //    contract.isa_identical;
 //  * each variant's contract against the exact reference: never_false_miss, never_false_hit,
 //    max_ulp (only where the exact t is 0 or |t| ≥ 2^-100, as in campaign/src/fuzz.cpp);
-//  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres, 0 for disks and planes,
+//  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres and ellipsoids, 0 for disks and planes,
 //    −1 otherwise;
 //  * Embree (embree/oracle.h) on the same scene: invalid rays kInvalid; records with ids in the
-//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes), the entry point
+//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, ellipsoids), the entry point
 //    the input picks (4, 8, 16, 1M) gives the bits of rtcIntersect1; with the exact reference as the
-//    callback, the boxes, OBBs and planes Embree reports are exactly those the exact segment touches,
+//    callback, the boxes, OBBs, planes and ellipsoids Embree reports are exactly those the exact segment touches,
 //    each at the reference's t (rays Embree cannot represent, or with a direction component below
 //    embree::kEmbreeMinDirection, are not compared; nor are plane hits beyond embree::kPlaneExtent / 2).
 // Mixed scenes (a Box and an Obb, a Triangle and a Quad) run each variant together with the
@@ -55,8 +56,8 @@ namespace isect::fuzz {
 inline constexpr int kMaxPrimitives = 4;
 inline constexpr int kMaxGridCells = 8;
 
-using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane>;
-inline constexpr int kTypeCount = 8;  ///< alternatives of AnyPrimitive, in PrimitiveType order
+using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane, Ellipsoid>;
+inline constexpr int kTypeCount = 9;  ///< alternatives of AnyPrimitive, in PrimitiveType order
 
 /// A decoded input: one ray and its primitives, in id order.
 struct FamilyCase {

@@ -19,6 +19,7 @@
 #include "fuzz_input.h"
 #include "isect/raygen.h"
 #include "isect/raygen_planar.h"
+#include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 
@@ -126,6 +127,15 @@ void quadric_seeds() {
     const Disk dk = gen::disk_for(d, kSeed, 7);
     write_case(Family::kQuadric, "mixed-planar-" + dn, gen::disk_ray(d, kSeed, 7 * gen::kRaysPerPrimitive, dk),
                {dk, gen::plane_for(d, kSeed, 7), gen::sphere_for(d, kSeed, 7)}, kFieldT | kFieldId);
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 11;
+      const Ellipsoid el = gen::ellipsoid_for(d, kSeed, b);
+      write_case(Family::kQuadric, "ellipsoid-" + dn + "-" + std::to_string(b), gen::ellipsoid_ray(d, kSeed, i, el),
+                 {el}, b % 2 == 0 ? kFieldNormal : kFieldUV);
+    }
+    const Ellipsoid el = gen::ellipsoid_for(d, kSeed, 9);
+    write_case(Family::kQuadric, "mixed-ellipsoid-" + dn, gen::ellipsoid_ray(d, kSeed, 9 * gen::kRaysPerPrimitive, el),
+               {el, gen::sphere_for(d, kSeed, 9), gen::plane_for(d, kSeed, 9), el}, kFieldT | kFieldId);
   }
   // Known cases of tests/sphere_kernels_test.cpp: tangent, origin on the surface, inside.
   const Sphere unit{{0, 0, 0}, 1};
@@ -139,6 +149,13 @@ void quadric_seeds() {
   write_case(Family::kQuadric, "frozen-disk-in-plane", Ray{{-9, 0, 0}, {1, 0, 0}, 0, kMaxFloat}, {disk});
   write_case(Family::kQuadric, "frozen-plane-on-surface", Ray{{1, 2, 3}, {0, 1, 0}, 0, kMaxFloat},
              {Plane{{0, 1, 0}, 2}});
+  // Known cases of tests/ellipsoid_test.cpp: tangent, origin on the surface, along an axis.
+  Ellipsoid ell;
+  ell.radii = {4, 1, 0.25f};
+  write_case(Family::kQuadric, "frozen-ellipsoid-tangent", Ray{{4, -3, 0}, {0, 1, 0}, 0, kMaxFloat}, {ell});
+  write_case(Family::kQuadric, "frozen-ellipsoid-on-surface", Ray{{0, 1, 0}, {0, -1, 0}, 0, kMaxFloat}, {ell},
+             kFieldNormal);
+  write_case(Family::kQuadric, "frozen-ellipsoid-axis", Ray{{0, 0, 5}, {0, 0, -2}, 0, kMaxFloat}, {ell}, kFieldUV);
 }
 
 void triangle_seeds() {

@@ -37,6 +37,10 @@ std::string describe(const Sphere& s) { return "sphere center=" + vec(s.center) 
 std::string describe(const Disk& d) {
   return "disk center=" + vec(d.center) + " normal=" + vec(d.normal) + " radius=" + hex(d.radius);
 }
+std::string describe(const Ellipsoid& e) {
+  return "ellipsoid center=" + vec(e.center) + " radii=" + vec(e.radii) + " axes=" + vec(e.axes[0]) + "," +
+         vec(e.axes[1]) + "," + vec(e.axes[2]);
+}
 std::string describe(const Plane& p) { return "plane normal=" + vec(p.normal) + " offset=" + hex(p.offset); }
 
 }  // namespace isect::io

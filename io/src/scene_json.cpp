@@ -215,26 +215,34 @@ void parse_box(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(b);
 }
 
-void parse_obb(const Json& obj, const Reader& r, Scene& scene) {
-  Obb b;
-  b.center = r.vec3(obj, "center");
-  b.half = r.vec3(obj, "half");
-  const Json& axes = r.array_of(r.member(obj, "axes"), 3, r.field_path("axes"));
-  for (int i = 0; i < 3; ++i) b.axes[i] = r.vec3_at(axes[i], r.field_path("axes") + "[" + std::to_string(i) + "]");
+// Three rows (key[i] becomes the i-th column of the result) that are orthonormal to 1e-5.
+glm::mat3 orthonormal_rows(const Json& obj, const Reader& r, const char* key) {
+  glm::mat3 m(1.0f);
+  const Json& rows = r.array_of(r.member(obj, key), 3, r.field_path(key));
+  for (int i = 0; i < 3; ++i) m[i] = r.vec3_at(rows[i], r.field_path(key) + "[" + std::to_string(i) + "]");
+  const std::string k(key);
   // In double so that the check itself adds no float rounding to what it measures.
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
       double dot = 0.0;
-      for (int c = 0; c < 3; ++c) dot += static_cast<double>(b.axes[i][c]) * static_cast<double>(b.axes[j][c]);
+      for (int c = 0; c < 3; ++c) dot += static_cast<double>(m[i][c]) * static_cast<double>(m[j][c]);
       const double err = std::fabs(dot - (i == j ? 1.0 : 0.0));
       if (!(err <= kOrthonormalTolerance)) {
-        const std::string what = i == j ? "axes[" + std::to_string(i) + "] is not unit length (|a|^2 = " +
+        const std::string what = i == j ? k + "[" + std::to_string(i) + "] is not unit length (|a|^2 = " +
                                               std::to_string(dot) + ")"
-                                        : "axes[" + std::to_string(i) + "] and axes[" + std::to_string(j) +
+                                        : k + "[" + std::to_string(i) + "] and " + k + "[" + std::to_string(j) +
                                               "] are not orthogonal (dot = " + std::to_string(dot) + ")";
-        r.fail("axes", what + "; axes must be orthonormal to 1e-5");
+        r.fail(key, what + "; " + k + " must be orthonormal to 1e-5");
       }
     }
+  return m;
+}
+
+void parse_obb(const Json& obj, const Reader& r, Scene& scene) {
+  Obb b;
+  b.center = r.vec3(obj, "center");
+  b.half = r.vec3(obj, "half");
+  b.axes = orthonormal_rows(obj, r, "axes");
   scene.add(b);
 }
 
@@ -304,6 +312,17 @@ void parse_disk(const Json& obj, const Reader& r, Scene& scene) {
   d.normal = nonzero_normal(obj, r);
   d.radius = radius_at_least_zero(obj, r);
   scene.add(d);
+}
+
+// Radii ≥ 0 (0 is a flat ellipsoid, missed by every ray); rotation rows are the semi-axis directions.
+void parse_ellipsoid(const Json& obj, const Reader& r, Scene& scene) {
+  Ellipsoid e;
+  e.center = r.vec3(obj, "center");
+  e.radii = r.vec3(obj, "radii");
+  for (int i = 0; i < 3; ++i)
+    if (e.radii[i] < 0.0f) r.fail("radii", "negative radius radii[" + std::to_string(i) + "]");
+  e.axes = orthonormal_rows(obj, r, "rotation");
+  scene.add(e);
 }
 
 void parse_plane(const Json& obj, const Reader& r, Scene& scene) {
@@ -441,6 +460,7 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"sphere", {"center", "radius"}, parse_sphere},
       {"disk", {"center", "normal", "radius"}, parse_disk},
       {"plane", {"normal", "offset"}, parse_plane},
+      {"ellipsoid", {"center", "radii", "rotation"}, parse_ellipsoid},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -624,6 +644,20 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     s += ", \"offset\": ";
     append_scalar(s, p.offset);
     s += "}";
+  }
+  for (std::size_t i = 0; i < scene.ellipsoids.size(); ++i) {
+    std::string& s = slot(scene.ellipsoids.ids[i]);
+    const Ellipsoid& e = scene.ellipsoids.items[i];
+    s = "{\"type\": \"ellipsoid\", \"center\": ";
+    append_vec3(s, e.center, format);
+    s += ", \"radii\": ";
+    append_vec3(s, e.radii, format);
+    s += ", \"rotation\": [";
+    for (int a = 0; a < 3; ++a) {
+      if (a) s += ", ";
+      append_vec3(s, e.axes[a], format);
+    }
+    s += "]}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
   std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;

@@ -37,7 +37,9 @@ V3 unit_vector(double u, double v) {
 
 bool workload_ray_hits(std::uint64_t seed, std::size_t i) { return uniform(seed, i, 0) < 0.5; }
 
-bool has_workload(PrimitiveType type) { return type != PrimitiveType::kDisk && type != PrimitiveType::kPlane; }
+bool has_workload(PrimitiveType type) {
+  return type != PrimitiveType::kDisk && type != PrimitiveType::kPlane && type != PrimitiveType::kEllipsoid;
+}
 
 PrimitiveType workload_family(PrimitiveType type) {
   switch (type) {
@@ -48,7 +50,8 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kQuad: return PrimitiveType::kQuad;
     case PrimitiveType::kSphere: return PrimitiveType::kSphere;
     case PrimitiveType::kDisk:
-    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
+    case PrimitiveType::kPlane:
+    case PrimitiveType::kEllipsoid: throw std::invalid_argument("disks, planes and ellipsoids have no benchmark workload yet");
   }
   return PrimitiveType::kBox;
 }
@@ -130,7 +133,8 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kQuad: s.add(kUnitQuad); break;
     case PrimitiveType::kSphere: s.add(kUnitSphere); break;
     case PrimitiveType::kDisk:
-    case PrimitiveType::kPlane: throw std::invalid_argument("disks and planes have no benchmark workload yet");
+    case PrimitiveType::kPlane:
+    case PrimitiveType::kEllipsoid: throw std::invalid_argument("disks, planes and ellipsoids have no benchmark workload yet");
   }
   return s;
 }

@@ -111,6 +111,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kSphere: return "sphere";
     case PrimitiveType::kDisk: return "disk";
     case PrimitiveType::kPlane: return "plane";
+    case PrimitiveType::kEllipsoid: return "ellipsoid";
   }
   return "?";
 }
@@ -381,6 +382,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.planes, quadric_table(IsaIdx).plane[k], rays, req, out);
       break;
     }
+    case 22: case 23: {
+      constexpr int k = Which >= 22 && Which <= 23 ? Which - 22 : 0;  // detail::EllipsoidVariant
+      run_variant(s.ellipsoids, quadric_table(IsaIdx).ellipsoid[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -493,6 +499,18 @@ const std::vector<Variant>& registry() {
                 "the same in double on float inputs (exact products), segment test in double, t rounded once; "
                 "within 1 ulp of the exact t when both dot products have condition <= 2^24 (tests)"},
        entries<21>()},
+      // Ellipsoids (quadric/ellipsoid.h); entries 22 + detail::EllipsoidVariant.
+      {"ellipsoid.fast", "quadric", PrimitiveType::kEllipsoid, false,
+       Contract{false, false, -1.0, true,
+                "map to the unit sphere (rows axes/radii), textbook b^2-4ac and (-b +- sqrt)/2a in float; no "
+                "boundary or ulp promise, degrades with origin distance (cancellation)"},
+       entries<22>()},
+      {"ellipsoid.stable", "quadric", PrimitiveType::kEllipsoid, true,
+       Contract{false, false, -1.0, true,
+                "map to the unit sphere, then sphere.stable's roots (RTG ch. 7: discriminant from the perpendicular, "
+                "c/q and q/a) in float; within 8 ulps of the exact t on well-conditioned hits (tests), no general "
+                "bound, no boundary promise"},
+       entries<23>()},
   };
   return v;
 }
@@ -554,7 +572,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kQuad, !scene.quads.empty()},
                                                     {PrimitiveType::kSphere, !scene.spheres.empty()},
                                                     {PrimitiveType::kDisk, !scene.disks.empty()},
-                                                    {PrimitiveType::kPlane, !scene.planes.empty()}};
+                                                    {PrimitiveType::kPlane, !scene.planes.empty()},
+                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

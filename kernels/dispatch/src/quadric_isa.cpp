@@ -1,5 +1,5 @@
 // The quadric family (sphere.naive, sphere.stable, sphere.double, disk.fast, disk.stable, plane.fast,
-// plane.stable) at one ISA. Compiled once per
+// plane.stable, ellipsoid.fast, ellipsoid.stable) at one ISA. Compiled once per
 // ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include <cstring>
 #include <new>
@@ -74,10 +74,26 @@ ISECT_INLINE void emit(RecordBuffer& records, B mask, std::size_t first, std::in
   }
 }
 
-/// Many rays × M spheres for one query mode. Spheres are in id order, so keeping the first of
-/// equal t gives the tie rule of closest hits; within a sphere t0 < t1 (or one tangent root).
-template <class Policy, Query Q, bool kWantFields>
-void trace_spheres_mode(const Job<Sphere>& j) {
+/// The two-root shapes (spheres, ellipsoids) in registers, their test and their fields.
+ISECT_INLINE SphereK<kK> broadcast_two_root(const Sphere& s) { return broadcast_sphere<kK>(s); }
+ISECT_INLINE EllipsoidK<kK> broadcast_two_root(const Ellipsoid& e) { return broadcast_ellipsoid<kK>(e); }
+template <class Policy, class Ray>
+ISECT_INLINE SphereTestResult<kK> test_two_root(const Ray& r, const SphereK<kK>& s) { return sphere_test<Policy, kK>(r, s); }
+template <class Policy, class Ray>
+ISECT_INLINE SphereTestResult<kK> test_two_root(const Ray& r, const EllipsoidK<kK>& e) {
+  return ellipsoid_test<Policy, kK>(r, e);
+}
+ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const SphereK<kK>& s, F t, Fields f) {
+  return sphere_finalize<kK>(r, s, t, f);
+}
+ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const EllipsoidK<kK>& e, F t, Fields f) {
+  return ellipsoid_finalize<kK>(r, e, t, f);
+}
+
+/// Many rays × M spheres or ellipsoids for one query mode. Primitives are in id order, so keeping
+/// the first of equal t gives the tie rule of closest hits; within one t0 < t1 (or one tangent root).
+template <class Policy, class P, Query Q, bool kWantFields>
+void trace_spheres_mode(const Job<P>& j) {
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -94,8 +110,8 @@ void trace_spheres_mode(const Job<Sphere>& j) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
-      const SphereK<kK> s = broadcast_sphere<kK>(j.prims[m]);
-      const SphereTestResult<kK> h = sphere_test<Policy, kK>(p, s);
+      const auto s = broadcast_two_root(j.prims[m]);
+      const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
       const B either = h.hit0 | h.hit1;
       if constexpr (Q == Query::kClosest) {
         const F t = select(h.hit0, h.t0, h.t1);
@@ -105,7 +121,7 @@ void trace_spheres_mode(const Job<Sphere>& j) {
         best_id = select(upd, I(j.ids[m]), best_id);
         best_sub = select(upd, select(h.hit0, I(0), I(1)), best_sub);
         if constexpr (kWantFields) {
-          const SphereFinal<kK> fin = sphere_finalize<kK>(p.base, s, t, f);
+          const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
           if (f & (kFieldNormal | kFieldUV))
             for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
           if (f & kFieldUV) {
@@ -126,11 +142,11 @@ void trace_spheres_mode(const Job<Sphere>& j) {
         hit = hit | either;
         SphereFinal<kK> fin0{}, fin1{};
         if (any(h.hit0)) {
-          if constexpr (kWantFields) fin0 = sphere_finalize<kK>(p.base, s, h.t0, f);
+          if constexpr (kWantFields) fin0 = finalize_two_root(p.base, s, h.t0, f);
           emit(*records, h.hit0, i, j.ids[m], 0, h.t0, fin0, f);
         }
         if (any(h.hit1)) {
-          if constexpr (kWantFields) fin1 = sphere_finalize<kK>(p.base, s, h.t1, f);
+          if constexpr (kWantFields) fin1 = finalize_two_root(p.base, s, h.t1, f);
           emit(*records, h.hit1, i, j.ids[m], 1, h.t1, fin1, f);
         }
       }
@@ -153,17 +169,18 @@ void trace_spheres_mode(const Job<Sphere>& j) {
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
-template <class Policy>
-void trace_spheres(const Job<Sphere>& j) {
+template <class Policy, class P = Sphere>
+void trace_spheres(const Job<P>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
   switch (j.query) {
     case Query::kClosest:
-      return fields ? trace_spheres_mode<Policy, Query::kClosest, true>(j)
-                    : trace_spheres_mode<Policy, Query::kClosest, false>(j);
-    case Query::kAny: return trace_spheres_mode<Policy, Query::kAny, false>(j);
-    case Query::kCount: return trace_spheres_mode<Policy, Query::kCount, false>(j);
+      return fields ? trace_spheres_mode<Policy, P, Query::kClosest, true>(j)
+                    : trace_spheres_mode<Policy, P, Query::kClosest, false>(j);
+    case Query::kAny: return trace_spheres_mode<Policy, P, Query::kAny, false>(j);
+    case Query::kCount: return trace_spheres_mode<Policy, P, Query::kCount, false>(j);
     case Query::kAll:
-      return fields ? trace_spheres_mode<Policy, Query::kAll, true>(j) : trace_spheres_mode<Policy, Query::kAll, false>(j);
+      return fields ? trace_spheres_mode<Policy, P, Query::kAll, true>(j)
+                    : trace_spheres_mode<Policy, P, Query::kAll, false>(j);
   }
 }
 
@@ -248,11 +265,12 @@ void trace_planar(const Job<P>& j) {
   }
 }
 
-// In SphereVariant and PlanarVariant order (quadric_jobs.h).
+// In SphereVariant, PlanarVariant and EllipsoidVariant order (quadric_jobs.h).
 constexpr QuadricKernelTable kTable{
     {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
     {trace_planar<DiskFast, Disk>, trace_planar<DiskStable, Disk>},
     {trace_planar<PlaneFast, Plane>, trace_planar<PlaneStable, Plane>},
+    {trace_spheres<EllipsoidFast, Ellipsoid>, trace_spheres<EllipsoidStable, Ellipsoid>},
 };
 
 }  // namespace

@@ -12,11 +12,15 @@ enum SphereVariant : int { kSphereNaive, kSphereStable, kSphereDouble, kSphereVa
 /// The disk and plane variants, in the order of QuadricKernelTable::disk and ::plane.
 enum PlanarVariant : int { kPlanarFast, kPlanarStable, kPlanarVariantCount };
 
-/// sphere.*, disk.* and plane.* variants, one table per ISA index (defined in quadric_isa.cpp).
+/// The ellipsoid variants, in the order of QuadricKernelTable::ellipsoid.
+enum EllipsoidVariant : int { kEllipsoidFast, kEllipsoidStable, kEllipsoidVariantCount };
+
+/// sphere.*, disk.*, plane.* and ellipsoid.* variants, one table per ISA index (defined in quadric_isa.cpp).
 struct QuadricKernelTable {
   void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
   void (*disk[kPlanarVariantCount])(const Job<Disk>&);
   void (*plane[kPlanarVariantCount])(const Job<Plane>&);
+  void (*ellipsoid[kEllipsoidVariantCount])(const Job<Ellipsoid>&);
 };
 template <int IsaIndex>
 const QuadricKernelTable& quadric_kernel_table();

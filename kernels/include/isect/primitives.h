@@ -101,6 +101,22 @@ struct Plane {
   float offset = 0.0f;
 };
 
+/// Ellipsoid { p : Σ_i (axes[i]·(p − center) / radii[i])² = 1 } with axes[i] the i-th column (the
+/// direction of semi-axis i in world coordinates; the scene JSON's "rotation" rows): a surface, like
+/// a sphere, met at the roots t0 ≤ t1 (sub-indices 0 entering, 1 exiting); a tangent ray (double
+/// root) hits once. The normal is the unit outward normal (the gradient Σ_i axes[i]·x_i/radii[i] at
+/// the local point x_i = axes[i]·(p − center)/radii[i], normalized); (u, v) are the longitude and polar
+/// angle of x about the ellipsoid's own third axis (docs/quadric.md, "Ellipsoids"). Degenerate when a
+/// value is non-finite, a radius is ≤ 0, or the axes are not orthonormal to kEllipsoidAxesTolerance.
+struct Ellipsoid {
+  glm::vec3 center{0.0f};
+  glm::vec3 radii{1.0f};
+  glm::mat3 axes{1.0f};
+};
+
+/// Largest |axes[i]·axes[j] − δij| (in double) of a non-degenerate ellipsoid: the scene JSON's 1e-5.
+inline constexpr double kEllipsoidAxesTolerance = 1e-5;
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -157,6 +173,19 @@ inline bool is_degenerate(const Disk& d) {
          !(d.radius > 0.0f);
 }
 inline bool is_degenerate(const Plane& p) { return !all_finite(p.normal) || is_zero(p.normal) || !std::isfinite(p.offset); }
+inline bool is_degenerate(const Ellipsoid& e) {
+  if (!all_finite(e.center) || !all_finite(e.radii)) return true;
+  if (!(e.radii.x > 0.0f) || !(e.radii.y > 0.0f) || !(e.radii.z > 0.0f)) return true;
+  for (int i = 0; i < 3; ++i)
+    if (!all_finite(e.axes[i])) return true;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      double dot = 0.0;
+      for (int c = 0; c < 3; ++c) dot += static_cast<double>(e.axes[i][c]) * static_cast<double>(e.axes[j][c]);
+      if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= kEllipsoidAxesTolerance)) return true;
+    }
+  return false;
+}
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||
          (is_collinear(quad_half(q, 0)) && is_collinear(quad_half(q, 1)));

@@ -1,8 +1,9 @@
 // isect/quadric.h — the ray–quadric family: spheres (`sphere.naive`, `sphere.stable` (default),
 // `sphere.double`; quadric/sphere.h), disks and planes (`disk.fast`, `disk.stable` (default),
-// `plane.fast`, `plane.stable` (default); quadric/planar.h). Conventions and formulations:
-// docs/quadric.md.
+// `plane.fast`, `plane.stable` (default); quadric/planar.h), ellipsoids (`ellipsoid.fast`,
+// `ellipsoid.stable` (default); quadric/ellipsoid.h). Conventions and formulations: docs/quadric.md.
 #pragma once
 
 #include "isect/quadric/planar.h"
 #include "isect/quadric/sphere.h"
+#include "isect/quadric/ellipsoid.h"

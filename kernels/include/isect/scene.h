@@ -34,6 +34,7 @@ struct Scene {
   PrimitiveArray<Sphere> spheres;
   PrimitiveArray<Disk> disks;
   PrimitiveArray<Plane> planes;
+  PrimitiveArray<Ellipsoid> ellipsoids;
   std::int32_t next_id = 0;
 
   std::int32_t add(const Box& b) { boxes.push(b, next_id); return next_id++; }
@@ -44,6 +45,7 @@ struct Scene {
   std::int32_t add(const Sphere& s) { spheres.push(s, next_id); return next_id++; }
   std::int32_t add(const Disk& d) { disks.push(d, next_id); return next_id++; }
   std::int32_t add(const Plane& p) { planes.push(p, next_id); return next_id++; }
+  std::int32_t add(const Ellipsoid& e) { ellipsoids.push(e, next_id); return next_id++; }
   /// A mesh is one primitive: face f becomes a Triangle with the mesh's id and sub-index f.
   /// Face indices must be in range (loaders check them); out-of-range faces throw std::out_of_range.
   std::int32_t add(const Mesh& m) {

@@ -69,11 +69,14 @@ struct UserHit {
   float t = 0.0f, t_exit = 0.0f;
   glm::vec3 ng{0.0f};
   float u = 0.0f, v = 0.0f;
+  /// The part hit, for primitives with several (ellipsoids: the root, 0 entering, 1 exiting);
+  /// −1 keeps the primitive's own sub-index.
+  std::int32_t sub = -1;
 };
 
 /// One ray against one primitive; true on a hit inside [ray.tnear, ray.tfar]. `primitive` points to
 /// an isect::Box (boxes and grid cells), an isect::Obb, an isect::Triangle, an isect::Quad or an
-/// isect::Plane (spheres and disks have no callback: they are always native).
+/// isect::Plane or an isect::Ellipsoid (spheres and disks have no callback: they are always native).
 using PrimitiveFn = bool (*)(const Ray& ray, const void* primitive, UserHit& hit);
 
 /// The per-primitive-type tests the Embree callbacks run.
@@ -90,16 +93,21 @@ struct CallbackTable {
   PrimitiveFn quad = nullptr;
   /// Planes (always user geometry): nullptr uses the exact reference (isect::ref::plane).
   PrimitiveFn plane = nullptr;
+  /// Ellipsoids (always user geometry, bounded by their box): nullptr uses the exact reference
+  /// (isect::ref::ellipsoid). A callback reports one root per call, the nearest in the segment.
+  PrimitiveFn ellipsoid = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb / isect::ref::plane (exact; cells through ref::box on the cell
+/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::ellipsoid (exact; cells through ref::box on the cell
 /// box); native triangles and quads.
 const CallbackTable& reference_callbacks();
 /// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`),
-/// isect::intersect_plane<isect::PlaneFast> for planes; native triangles and quads.
+/// isect::intersect_plane<isect::PlaneFast> for planes, isect::intersect_ellipsoid<isect::EllipsoidFast>
+/// for ellipsoids; native triangles and quads.
 const CallbackTable& kernel_callbacks();
 /// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`),
-/// isect::intersect_plane<isect::PlaneStable>; native triangles and quads.
+/// isect::intersect_plane<isect::PlaneStable>, isect::intersect_ellipsoid<isect::EllipsoidStable>;
+/// native triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 
 /// Largest coordinate magnitude Embree keeps at commit (rtcCommitScene(3): "values greater than

@@ -27,5 +27,7 @@ std::string describe(const Sphere& s);
 std::string describe(const Disk& d);
 /// "plane normal=(…) offset=…"
 std::string describe(const Plane& p);
+/// "ellipsoid center=(…) radii=(…) axes=(…),(…),(…)"
+std::string describe(const Ellipsoid& e);
 
 }  // namespace isect::io

@@ -9,6 +9,7 @@
 //     {"type": "sphere", "center": [x, y, z], "radius": r},
 //     {"type": "disk", "center": [x, y, z], "normal": [x, y, z], "radius": r},
 //     {"type": "plane", "normal": [x, y, z], "offset": d},
+//     {"type": "ellipsoid", "center": [x, y, z], "radii": [a, b, c], "rotation": [[…], […], […]]},
 //     {"type": "mesh", "file": "bunny.off", "transform": {"scale": 2, "translate": [x, y, z]}},
 //     {"type": "mesh", "vertices": [[x, y, z], …], "faces": [[i, j, k], …], "transform": [[…] × 4]}]}
 //
@@ -17,11 +18,13 @@
 // double); JSON integers are exact or rounded once, and have no negative zero (`-0` reads as +0;
 // write `-0.0` or "-0"). Strict: unknown or duplicate keys, unknown types, missing fields, wrong array sizes,
 // non-finite values, a zero disk or plane normal, a negative disk radius, cells outside 1 … 2^20 per axis (or more than 2^31−1 cells in all) and OBB
-// axes (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 are errors.
+// axes (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 are errors;
+// so are a negative ellipsoid radius and an ellipsoid rotation (row-major; row i is the direction
+// of semi-axis i, radius radii[i], and becomes Ellipsoid::axes[i]) that is not orthonormal to 1e-5.
 // Primitives that are well-formed but degenerate (a box with lo > hi, an OBB with a negative
 // half-extent, a grid with lo ≥ hi) are accepted: every ray misses them (primitives.h); so are
 // collinear triangles and quads, mesh faces with repeated vertices, spheres of radius ≤ 0 and disks
-// of radius 0.
+// of radius 0, and ellipsoids with a zero radius.
 //
 // Triangles and quads follow primitives.h (v0, v1, v2[, v3]). A mesh is one primitive whose faces
 // are its sub-indices: either `file`, an OFF, OBJ or PLY file (mesh_io.h; chosen by extension)

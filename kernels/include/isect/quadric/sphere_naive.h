@@ -23,6 +23,32 @@
 
 namespace isect {
 
+namespace sphere_detail {
+
+/// The textbook roots of |f + t·d|² = r2 (r2 the squared radius), in float. Shared with
+/// ellipsoid.fast, which calls it in the ellipsoid's unit-sphere frame (r2 = 1).
+template <int K>
+ISECT_INLINE SphereRoots<K> naive_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> r2) {
+  using F = vfloat<K>;
+  using B = vbool<K>;
+  const F a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const F b = F(2.0f) * (f[0] * d[0] + f[1] * d[1] + f[2] * d[2]);
+  const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - r2;
+  const F disc = b * b - F(4.0f) * a * c;
+  SphereRoots<K> q;
+  // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
+  const B fa = is_finite(a), fb = is_finite(b), fc = is_finite(c), fd = is_finite(disc);
+  q.real = (a >= F(kMinNormal)) & fa & fb & fc & fd & (disc >= F(0.0f));
+  const F root = sqrt(max(disc, F(0.0f)));
+  const F two_a = F(2.0f) * a;
+  q.t0 = (-b - root) / two_a;
+  q.t1 = (-b + root) / two_a;
+  q.tangent = disc == F(0.0f);
+  return q;
+}
+
+}  // namespace sphere_detail
+
 template <int K>
 struct SphereNaiveKernel {
   using F = vfloat<K>;
@@ -36,20 +62,7 @@ struct SphereNaiveKernel {
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
     const F f[3] = {r.org[0] - s.c[0], r.org[1] - s.c[1], r.org[2] - s.c[2]};
-    const F a = r.dir[0] * r.dir[0] + r.dir[1] * r.dir[1] + r.dir[2] * r.dir[2];
-    const F b = F(2.0f) * (f[0] * r.dir[0] + f[1] * r.dir[1] + f[2] * r.dir[2]);
-    const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - s.r * s.r;
-    const F disc = b * b - F(4.0f) * a * c;
-    SphereRoots<K> q;
-    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
-    const B fa = is_finite(a), fb = is_finite(b), fc = is_finite(c), fd = is_finite(disc);
-    q.real = (a >= F(kMinNormal)) & fa & fb & fc & fd & (disc >= F(0.0f));
-    const F root = sqrt(max(disc, F(0.0f)));
-    const F two_a = F(2.0f) * a;
-    q.t0 = (-b - root) / two_a;
-    q.t1 = (-b + root) / two_a;
-    q.tangent = disc == F(0.0f);
-    return q;
+    return sphere_detail::naive_roots<K>(f, r.dir, s.r * s.r);
   }
 };
 

@@ -46,6 +46,38 @@
 
 namespace isect {
 
+namespace sphere_detail {
+
+/// The roots t'' of |f + t''·d|² = rad² by the formulation above, in the units of the scaled
+/// problem (the caller multiplies them back): a = d·d ≥ 2^-126 where real, inv_a = 1/a. Shared with
+/// ellipsoid.stable, which calls it in the ellipsoid's unit-sphere frame (rad = 1).
+template <int K>
+ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
+                                         vfloat<K> rad) {
+  using F = vfloat<K>;
+  using B = vbool<K>;
+  const F b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+  const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
+  const F k = b * inv_a;
+  const F l[3] = {f[0] - k * d[0], f[1] - k * d[1], f[2] - k * d[2]};
+  const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+  const F zero(0.0f);
+  SphereRoots<K> res;
+  // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
+  const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
+  res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
+  const F root = sqrt(max(disc, zero));
+  const F q = -(b + copysign(root, b));
+  const F tq = q * inv_a;
+  const F tc = select(q != zero, c / q, tq);
+  res.tangent = disc == zero;
+  res.t0 = select(res.tangent, tq, min(tq, tc));
+  res.t1 = select(res.tangent, tq, max(tq, tc));
+  return res;
+}
+
+}  // namespace sphere_detail
+
 template <int K>
 struct SphereStableKernel {
   using F = vfloat<K>;
@@ -73,34 +105,15 @@ struct SphereStableKernel {
 
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
-    const F* d = ray.dir;
-    const F a = ray.a;
-    const F rad = s.r_scaled;
     // f in radius units (times a power of two): exact but for components that fall below 2^-126
     // of the radius, read as zeros.
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.c[i]) * s.inv_scale);
-    const F b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
-    const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
-    const F k = b * ray.inv_a;
-    const F l[3] = {f[0] - k * d[0], f[1] - k * d[1], f[2] - k * d[2]};
-    const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
-    const F zero(0.0f);
-    SphereRoots<K> res;
-    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
-    const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
-    res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
-    const F root = sqrt(max(disc, zero));
-    const F q = -(b + copysign(root, b));
-    const F tq = q * ray.inv_a;
-    const F tc = select(q != zero, c / q, tq);
-    res.tangent = disc == zero;
+    SphereRoots<K> res = sphere_detail::stable_roots<K>(f, ray.dir, ray.a, ray.inv_a, s.r_scaled);
     // Back to the ray's parameter: the scaled line is f + t''·dir with dir = d·sd and f in units
     // of s.scale, so t = t''·sd·scale (two exact power-of-two products unless t leaves the range).
-    const F t0 = select(res.tangent, tq, min(tq, tc));
-    const F t1 = select(res.tangent, tq, max(tq, tc));
-    res.t0 = (t0 * ray.sd) * s.scale;
-    res.t1 = (t1 * ray.sd) * s.scale;
+    res.t0 = (res.t0 * ray.sd) * s.scale;
+    res.t1 = (res.t1 * ray.sd) * s.scale;
     return res;
   }
 };

@@ -1,0 +1,213 @@
+// Exact reference for ellipsoids (see isect/reference.h, docs/quadric.md "Exact reference for
+// ellipsoids").
+//
+// The ellipsoid is the one primitives.h defines from its float values, with nothing rounded: the
+// map M (row i = axes[i]/radii[i]) is a matrix of rationals, and so are the ray's line in the unit
+// frame, g = M·(o − c) and h = M·d (the direction read as the kernels read it, canonical_dir), and
+// the coefficients A = h·h, B = g·h, C = g·g − 1 and the discriminant D = B² − A·C. Every decision
+// is a sign of a rational expression: D itself (D = 0 exactly is tangent), and for each root
+// (−B ± √D)/A the comparisons with tnear and tfar, ±√D ≥ B + A·T decided from the sign of B + A·T
+// and, where needed, D against (B + A·T)² — no root is taken. So the hit/miss decision, the
+// tangency and the sub-index are exact; no tolerance is used anywhere.
+//
+// Reported values: when D is the square of a rational the roots are rational and are rounded
+// exactly. Otherwise no root is a float or a float midpoint, and MPFR evaluates the
+// cancellation-free pair q = −(B + sign(B)·√D), roots q/A and C/q, from 256 bits, checked with
+// mpfr_can_round against 25 bits and the precision doubled until the check passes: t0 and t1 are
+// correctly rounded. The normal Mᵀ·x/|Mᵀ·x| at the exact root (x = g + t·h, |x| = 1) is evaluated
+// at 512 bits from a 512-bit root and rounded to float: accurate far below half an ulp, but not
+// certified as correctly rounded (a component within 2^-480 relative of a float midpoint could
+// round the other way).
+#include <mpfr.h>
+
+#include <stdexcept>
+
+#include "isect/reference.h"
+
+namespace isect::ref {
+namespace {
+
+constexpr mpfr_prec_t kStartPrecision = 256;
+constexpr mpfr_prec_t kMaxPrecision = mpfr_prec_t{1} << 20;
+constexpr mpfr_prec_t kNormalPrecision = 512;
+
+/// An MPFR number of a given precision for the lifetime of a scope.
+class Big {
+ public:
+  explicit Big(mpfr_prec_t p) { mpfr_init2(x_, p); }
+  ~Big() { mpfr_clear(x_); }
+  Big(const Big&) = delete;
+  Big& operator=(const Big&) = delete;
+  mpfr_ptr get() { return x_; }
+
+ private:
+  mpfr_t x_;
+};
+
+struct Problem {
+  mpq_class g[3], h[3], a, b, c, d;
+  mpq_class m[3][3];
+};
+
+bool rational_square(const mpq_class& q, mpq_class& root) {
+  if (sgn(q) < 0) return false;
+  if (mpz_perfect_square_p(q.get_num_mpz_t()) == 0 || mpz_perfect_square_p(q.get_den_mpz_t()) == 0) return false;
+  mpz_class n, d;
+  mpz_sqrt(n.get_mpz_t(), q.get_num_mpz_t());
+  mpz_sqrt(d.get_mpz_t(), q.get_den_mpz_t());
+  root = mpq_class(n, d);
+  root.canonicalize();
+  return true;
+}
+
+/// sign(σ·√D − R) for D ≥ 0, exactly.
+int sign_sqrt_minus(int sigma, const mpq_class& disc, const mpq_class& r) {
+  const mpq_class r2 = r * r;
+  if (sigma > 0) {
+    if (sgn(r) < 0) return 1;
+    return cmp(disc, r2) > 0 ? 1 : cmp(disc, r2) < 0 ? -1 : 0;
+  }
+  if (sgn(r) > 0) return -1;
+  return cmp(r2, disc) > 0 ? 1 : cmp(r2, disc) < 0 ? -1 : 0;
+}
+
+/// sign(root_σ − T), root_σ = (−B + σ√D)/A, A > 0: root ≥ T ⇔ σ√D ≥ B + A·T.
+int compare_root(const Problem& p, int sigma, float t) { return sign_sqrt_minus(sigma, p.d, p.b + p.a * exact(t)); }
+
+/// One root to prec bits (σ = −1: t0, +1: t1) by the cancellation-free pair. Relative error below
+/// 6 units of 2^-prec (D, √, the sum, C and the quotient rounded once each), hence err_bits 3.
+void root_big(const Problem& p, int sigma, mpfr_ptr t, mpfr_prec_t prec) {
+  Big sq(prec), q(prec), c(prec);
+  mpfr_set_q(sq.get(), p.d.get_mpq_t(), MPFR_RNDN);
+  mpfr_sqrt(sq.get(), sq.get(), MPFR_RNDN);
+  const bool b_nonneg = sgn(p.b) >= 0;
+  // B ≥ 0: q = −(B + √D) < 0, t0 = q/A, t1 = C/q.  B < 0: q = √D − B > 0, t1 = q/A, t0 = C/q.
+  if (b_nonneg) {
+    mpfr_add_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
+    mpfr_neg(q.get(), q.get(), MPFR_RNDN);
+  } else {
+    mpfr_sub_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
+  }
+  const bool direct = b_nonneg ? sigma < 0 : sigma > 0;
+  if (direct) {
+    mpfr_div_q(t, q.get(), p.a.get_mpq_t(), MPFR_RNDN);
+  } else {
+    mpfr_set_q(c.get(), p.c.get_mpq_t(), MPFR_RNDN);
+    mpfr_div(t, c.get(), q.get(), MPFR_RNDN);
+  }
+}
+
+float rounded_root(const Problem& p, int sigma) {
+  for (mpfr_prec_t prec = kStartPrecision; prec <= kMaxPrecision; prec *= 2) {
+    Big t(prec);
+    root_big(p, sigma, t.get(), prec);
+    if (mpfr_can_round(t.get(), prec - 3, MPFR_RNDN, MPFR_RNDZ, 25) != 0) return mpfr_get_flt(t.get(), MPFR_RNDN);
+  }
+  throw std::runtime_error("isect::ref::ellipsoid: root rounding undecided at 2^20 bits");
+}
+
+/// Mᵀ·(g + t·h), normalized, at kNormalPrecision from the root t (exact rational or MPFR).
+glm::vec3 normal_at(const Problem& p, mpfr_ptr t) {
+  const mpfr_prec_t prec = kNormalPrecision;
+  Big x[3] = {Big(prec), Big(prec), Big(prec)};
+  Big n[3] = {Big(prec), Big(prec), Big(prec)};
+  Big tmp(prec), len(prec);
+  for (int i = 0; i < 3; ++i) {
+    mpfr_mul_q(x[i].get(), t, p.h[i].get_mpq_t(), MPFR_RNDN);
+    mpfr_add_q(x[i].get(), x[i].get(), p.g[i].get_mpq_t(), MPFR_RNDN);
+  }
+  mpfr_set_zero(len.get(), 1);
+  for (int j = 0; j < 3; ++j) {
+    mpfr_set_zero(n[j].get(), 1);
+    for (int i = 0; i < 3; ++i) {
+      mpfr_mul_q(tmp.get(), x[i].get(), p.m[i][j].get_mpq_t(), MPFR_RNDN);
+      mpfr_add(n[j].get(), n[j].get(), tmp.get(), MPFR_RNDN);
+    }
+    mpfr_sqr(tmp.get(), n[j].get(), MPFR_RNDN);
+    mpfr_add(len.get(), len.get(), tmp.get(), MPFR_RNDN);
+  }
+  glm::vec3 out(0.0f, 0.0f, 1.0f);
+  if (mpfr_zero_p(len.get())) return out;
+  mpfr_sqrt(len.get(), len.get(), MPFR_RNDN);
+  for (int j = 0; j < 3; ++j) {
+    mpfr_div(tmp.get(), n[j].get(), len.get(), MPFR_RNDN);
+    out[j] = mpfr_get_flt(tmp.get(), MPFR_RNDN);
+  }
+  return out;
+}
+
+double gap_of(const Problem& p) {
+  mpq_class g = p.d / p.a;
+  g.canonicalize();
+  return g.get_d();
+}
+
+}  // namespace
+
+ExactSphereHit ellipsoid(const Ray& ray, const Ellipsoid& e) {
+  ExactSphereHit h;
+  if (!is_valid(ray)) {
+    h.status = kInvalid;
+    return h;
+  }
+  if (is_degenerate(e)) return h;
+  const float dir[3] = {canonical_dir(ray.dir.x), canonical_dir(ray.dir.y), canonical_dir(ray.dir.z)};
+  if (dir[0] == 0.0f && dir[1] == 0.0f && dir[2] == 0.0f) return h;  // a = 0: no quadratic
+  Problem p;
+  mpq_class f[3];
+  for (int j = 0; j < 3; ++j) f[j] = exact(ray.org[j]) - exact(e.center[j]);
+  for (int i = 0; i < 3; ++i) {
+    const mpq_class inv_r = 1 / exact(e.radii[i]);
+    p.g[i] = 0;
+    p.h[i] = 0;
+    for (int j = 0; j < 3; ++j) {
+      p.m[i][j] = exact(e.axes[i][j]) * inv_r;
+      p.m[i][j].canonicalize();
+      p.g[i] += p.m[i][j] * f[j];
+      p.h[i] += p.m[i][j] * exact(dir[j]);
+    }
+  }
+  p.a = p.h[0] * p.h[0] + p.h[1] * p.h[1] + p.h[2] * p.h[2];
+  p.b = p.g[0] * p.h[0] + p.g[1] * p.h[1] + p.g[2] * p.h[2];
+  p.c = p.g[0] * p.g[0] + p.g[1] * p.g[1] + p.g[2] * p.g[2] - 1;
+  p.d = p.b * p.b - p.a * p.c;
+  p.a.canonicalize();
+  p.b.canonicalize();
+  p.c.canonicalize();
+  p.d.canonicalize();
+  if (sgn(p.a) == 0) return h;  // the axes span the space, so only a zero direction (handled above)
+  h.gap = gap_of(p);
+  if (sgn(p.d) < 0) return h;
+  h.real_roots = true;
+  h.tangent = sgn(p.d) == 0;
+  mpq_class root;
+  if (rational_square(p.d, root)) {
+    for (int s = 0; s < 2; ++s) {
+      const mpq_class t = (-p.b + (s == 0 ? -root : root)) / p.a;
+      (s == 0 ? h.t0 : h.t1) = round_nearest(t);
+      Big tb(kNormalPrecision);
+      mpfr_set_q(tb.get(), t.get_mpq_t(), MPFR_RNDN);
+      (s == 0 ? h.n0 : h.n1) = normal_at(p, tb.get());
+    }
+  } else {
+    for (int s = 0; s < 2; ++s) {
+      const int sigma = s == 0 ? -1 : 1;
+      (s == 0 ? h.t0 : h.t1) = rounded_root(p, sigma);
+      Big tb(kNormalPrecision);
+      root_big(p, sigma, tb.get(), kNormalPrecision);
+      (s == 0 ? h.n0 : h.n1) = normal_at(p, tb.get());
+    }
+  }
+  auto in_range = [&](int sigma) { return compare_root(p, sigma, ray.tnear) >= 0 && compare_root(p, sigma, ray.tfar) <= 0; };
+  h.in0 = in_range(-1);
+  h.in1 = !h.tangent && in_range(1);
+  h.count = static_cast<int>(h.in0) + static_cast<int>(h.in1);
+  if (h.count == 0) return h;
+  h.status = kHit;
+  h.sub = h.in0 ? 0 : 1;
+  h.t = h.in0 ? h.t0 : h.t1;
+  h.ng = h.in0 ? h.n0 : h.n1;
+  return h;
+}
+
+}  // namespace isect::ref
