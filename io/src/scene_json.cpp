@@ -558,6 +558,16 @@ void append_vec3(std::string& out, const glm::vec3& v, FloatFormat format) {
   out += ']';
 }
 
+// Three rows [[…], […], […]]: m[0], m[1], m[2] (the columns of the glm matrix).
+void append_rows(std::string& out, const glm::mat3& m, FloatFormat format) {
+  out += '[';
+  for (int a = 0; a < 3; ++a) {
+    if (a) out += ", ";
+    append_vec3(out, m[a], format);
+  }
+  out += ']';
+}
+
 }  // namespace
 
 std::string format_scene_json(const Scene& scene, FloatFormat format) {
@@ -580,12 +590,9 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     append_vec3(s, b.center, format);
     s += ", \"half\": ";
     append_vec3(s, b.half, format);
-    s += ", \"axes\": [";
-    for (int a = 0; a < 3; ++a) {
-      if (a) s += ", ";
-      append_vec3(s, b.axes[a], format);
-    }
-    s += "]}";
+    s += ", \"axes\": ";
+    append_rows(s, b.axes, format);
+    s += "}";
   }
   for (std::size_t i = 0; i < scene.grids.size(); ++i) {
     std::string& s = slot(scene.grids.ids[i]);
@@ -652,12 +659,9 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     append_vec3(s, e.center, format);
     s += ", \"radii\": ";
     append_vec3(s, e.radii, format);
-    s += ", \"rotation\": [";
-    for (int a = 0; a < 3; ++a) {
-      if (a) s += ", ";
-      append_vec3(s, e.axes[a], format);
-    }
-    s += "]}";
+    s += ", \"rotation\": ";
+    append_rows(s, e.axes, format);
+    s += "}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
   std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;

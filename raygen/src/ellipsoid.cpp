@@ -138,15 +138,20 @@ Ellipsoid scale_ellipsoid(Rng& r) {
 Ellipsoid degenerate_ellipsoid(Rng& r) {
   Ellipsoid e = r.coin() ? dyadic_ellipsoid(r) : general_ellipsoid(r);
   const int axis = r.below(3);
-  switch (r.below(8)) {
-    case 0: e.radii[axis] = 0.0f; break;
+  switch (r.below(10)) {
+    case 0:
+      if (r.coin()) e.radii[axis] = 0.0f;
+      else e.radii = glm::vec3(0.0f);
+      break;
     case 1: e.radii[axis] = -0.0f; break;
     case 2: e.radii[axis] = -e.radii[axis]; break;
     case 3: e.radii[axis] = bad_float(r); break;
     case 4: e.center[axis] = bad_float(r); break;
     case 5: e.axes[axis][r.below(3)] = bad_float(r); break;
-    case 6: e.axes[axis] = e.axes[axis] * 2.0f; break;  // not orthonormal
-    default: e.radii = glm::vec3(0.0f); break;
+    case 6: e.axes[axis] = e.axes[axis] * 2.0f; break;                // not orthonormal
+    case 7: e.radii[axis] = std::fabs(subnormal(r)); break;            // valid: 1/radius overflows in float
+    case 8: e.radii[axis] = 0x1p120f; break;                           // valid: a flat-out huge axis
+    default: break;                                                    // an ordinary one, for the degenerate rays
   }
   return e;
 }
@@ -348,21 +353,7 @@ void maybe_end_near(Rng& r, Ray& ray, const Shape& s) {
     h[i] = dot(s.axes[i], dw) / s.r[i];
   }
   const double a = dot(h, h), b = dot(g, h), c = dot(g, g) - 1.0;
-  double t = a > 0.0 ? -b / a : 0.0;
-  const double disc = b * b - a * c;
-  if (a > 0.0 && disc >= 0.0) {
-    const double sq = std::sqrt(disc);
-    const double t0 = (-b - sq) / a, t1 = (-b + sq) / a;
-    t = t0 >= 0.0 || r.one_in(4) ? t0 : t1;
-  }
-  if (!std::isfinite(t)) t = 0.0;
-  float tf = detail::round_float(std::clamp(t, 0.0, static_cast<double>(kMaxFloat)));
-  const int nudge = r.below(3) - 1;
-  if (nudge < 0) tf = std::nextafter(tf, -kMaxFloat);
-  if (nudge > 0) tf = std::nextafter(tf, kMaxFloat);
-  tf = std::clamp(tf, ray.tnear, kMaxFloat);
-  ray.tfar = tf;
-  if (r.one_in(4)) ray.tnear = tf;
+  detail::end_near_root(r, ray, a, b, c);
 }
 
 }  // namespace

@@ -396,21 +396,7 @@ void maybe_end_near(Rng& r, Ray& ray, const Shape& s) {
   const DVec d(canonical_dir(ray.dir.x), canonical_dir(ray.dir.y), canonical_dir(ray.dir.z));
   const DVec f = o - s.c;
   const double a = dot(d, d), b = dot(f, d), c = dot(f, f) - s.r * s.r;
-  double t = a > 0.0 ? -b / a : 0.0;
-  const double disc = b * b - a * c;
-  if (a > 0.0 && disc >= 0.0) {
-    const double sq = std::sqrt(disc);
-    const double t0 = (-b - sq) / a, t1 = (-b + sq) / a;
-    t = t0 >= 0.0 || r.one_in(4) ? t0 : t1;
-  }
-  if (!std::isfinite(t)) t = 0.0;
-  float tf = detail::round_float(std::clamp(t, 0.0, static_cast<double>(kMaxFloat)));
-  const int nudge = r.below(3) - 1;
-  if (nudge < 0) tf = std::nextafter(tf, -kMaxFloat);
-  if (nudge > 0) tf = std::nextafter(tf, kMaxFloat);
-  tf = std::clamp(tf, ray.tnear, kMaxFloat);
-  ray.tfar = tf;
-  if (r.one_in(4)) ray.tnear = tf;
+  detail::end_near_root(r, ray, a, b, c);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // values and the ways a ray is made invalid.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -22,6 +23,27 @@ inline float subnormal(Rng& r) {
   const double m = 1.0 + r.unit();
   const float x = round_float(std::ldexp(m, -127 - r.below(23)));
   return r.coin() ? x : -x;
+}
+
+/// The end of a ray at (or one ulp beside) a root in double of a·t² + 2b·t + c = 0 (a = d·d of the
+/// quadric's line): the first root at or after 0 (the other one in four times), the closest
+/// approach −b/a for a line that misses; for a quarter of those tnear = tfar as well.
+inline void end_near_root(Rng& r, Ray& ray, double a, double b, double c) {
+  double t = a > 0.0 ? -b / a : 0.0;
+  const double disc = b * b - a * c;
+  if (a > 0.0 && disc >= 0.0) {
+    const double sq = std::sqrt(disc);
+    const double t0 = (-b - sq) / a, t1 = (-b + sq) / a;
+    t = t0 >= 0.0 || r.one_in(4) ? t0 : t1;
+  }
+  if (!std::isfinite(t)) t = 0.0;
+  float tf = round_float(std::clamp(t, 0.0, static_cast<double>(kMaxFloat)));
+  const int nudge = r.below(3) - 1;
+  if (nudge < 0) tf = std::nextafter(tf, -kMaxFloat);
+  if (nudge > 0) tf = std::nextafter(tf, kMaxFloat);
+  tf = std::clamp(tf, ray.tnear, kMaxFloat);
+  ray.tfar = tf;
+  if (r.one_in(4)) ray.tnear = tf;
 }
 
 /// Makes a ray invalid in one of the ways is_valid() rejects (as the other families do).

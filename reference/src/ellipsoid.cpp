@@ -14,10 +14,11 @@
 // exactly. Otherwise no root is a float or a float midpoint, and MPFR evaluates the
 // cancellation-free pair q = −(B + sign(B)·√D), roots q/A and C/q, from 256 bits, checked with
 // mpfr_can_round against 25 bits and the precision doubled until the check passes: t0 and t1 are
-// correctly rounded. The normal Mᵀ·x/|Mᵀ·x| at the exact root (x = g + t·h, |x| = 1) is evaluated
-// at 512 bits from a 512-bit root and rounded to float: accurate far below half an ulp, but not
-// certified as correctly rounded (a component within 2^-480 relative of a float midpoint could
-// round the other way).
+// correctly rounded. The normal Mᵀ·x/|Mᵀ·x| at the exact root (x = g + t·h, |x| = 1), computed as
+// Mᵀ·g + t·Mᵀ·h from the exact rationals and the root of at least 256 bits that decided t's
+// rounding, is evaluated at 320 bits and rounded to float: accurate far below half an ulp unless
+// the two terms cancel by more than about 200 bits, but not certified as correctly rounded (a
+// component within about 2^-200 relative of a float midpoint could round the other way).
 #include <mpfr.h>
 
 #include <stdexcept>
@@ -29,7 +30,7 @@ namespace {
 
 constexpr mpfr_prec_t kStartPrecision = 256;
 constexpr mpfr_prec_t kMaxPrecision = mpfr_prec_t{1} << 20;
-constexpr mpfr_prec_t kNormalPrecision = 512;
+constexpr mpfr_prec_t kNormalPrecision = 320;
 
 /// An MPFR number of a given precision for the lifetime of a scope.
 class Big {
@@ -46,7 +47,7 @@ class Big {
 
 struct Problem {
   mpq_class g[3], h[3], a, b, c, d;
-  mpq_class m[3][3];
+  mpq_class ng[3], nh[3];  ///< Mᵀ·g and Mᵀ·h: the gradient at g + t·h is ng + t·nh
 };
 
 bool rational_square(const mpq_class& q, mpq_class& root) {
@@ -97,32 +98,25 @@ void root_big(const Problem& p, int sigma, mpfr_ptr t, mpfr_prec_t prec) {
   }
 }
 
-float rounded_root(const Problem& p, int sigma) {
+/// RN of one root, and the root itself at the precision that decided it (≥ kNormalPrecision).
+float rounded_root(const Problem& p, int sigma, Big& t) {
   for (mpfr_prec_t prec = kStartPrecision; prec <= kMaxPrecision; prec *= 2) {
-    Big t(prec);
+    mpfr_set_prec(t.get(), prec);
     root_big(p, sigma, t.get(), prec);
     if (mpfr_can_round(t.get(), prec - 3, MPFR_RNDN, MPFR_RNDZ, 25) != 0) return mpfr_get_flt(t.get(), MPFR_RNDN);
   }
   throw std::runtime_error("isect::ref::ellipsoid: root rounding undecided at 2^20 bits");
 }
 
-/// Mᵀ·(g + t·h), normalized, at kNormalPrecision from the root t (exact rational or MPFR).
+/// Mᵀ·(g + t·h) = ng + t·nh, normalized, at kNormalPrecision from the root t (exact rational or MPFR).
 glm::vec3 normal_at(const Problem& p, mpfr_ptr t) {
   const mpfr_prec_t prec = kNormalPrecision;
-  Big x[3] = {Big(prec), Big(prec), Big(prec)};
   Big n[3] = {Big(prec), Big(prec), Big(prec)};
   Big tmp(prec), len(prec);
-  for (int i = 0; i < 3; ++i) {
-    mpfr_mul_q(x[i].get(), t, p.h[i].get_mpq_t(), MPFR_RNDN);
-    mpfr_add_q(x[i].get(), x[i].get(), p.g[i].get_mpq_t(), MPFR_RNDN);
-  }
   mpfr_set_zero(len.get(), 1);
   for (int j = 0; j < 3; ++j) {
-    mpfr_set_zero(n[j].get(), 1);
-    for (int i = 0; i < 3; ++i) {
-      mpfr_mul_q(tmp.get(), x[i].get(), p.m[i][j].get_mpq_t(), MPFR_RNDN);
-      mpfr_add(n[j].get(), n[j].get(), tmp.get(), MPFR_RNDN);
-    }
+    mpfr_mul_q(n[j].get(), t, p.nh[j].get_mpq_t(), MPFR_RNDN);
+    mpfr_add_q(n[j].get(), n[j].get(), p.ng[j].get_mpq_t(), MPFR_RNDN);
     mpfr_sqr(tmp.get(), n[j].get(), MPFR_RNDN);
     mpfr_add(len.get(), len.get(), tmp.get(), MPFR_RNDN);
   }
@@ -156,30 +150,36 @@ ExactSphereHit ellipsoid(const Ray& ray, const Ellipsoid& e) {
   Problem p;
   mpq_class f[3];
   for (int j = 0; j < 3; ++j) f[j] = exact(ray.org[j]) - exact(e.center[j]);
+  // Row by row: the dyadic dot products first, one division by the radius each.
   for (int i = 0; i < 3; ++i) {
-    const mpq_class inv_r = 1 / exact(e.radii[i]);
-    p.g[i] = 0;
-    p.h[i] = 0;
+    mpq_class gi = 0, hi = 0;
     for (int j = 0; j < 3; ++j) {
-      p.m[i][j] = exact(e.axes[i][j]) * inv_r;
-      p.m[i][j].canonicalize();
-      p.g[i] += p.m[i][j] * f[j];
-      p.h[i] += p.m[i][j] * exact(dir[j]);
+      const mpq_class a = exact(e.axes[i][j]);
+      gi += a * f[j];
+      hi += a * exact(dir[j]);
     }
+    const mpq_class r = exact(e.radii[i]);
+    p.g[i] = gi / r;
+    p.h[i] = hi / r;
   }
   p.a = p.h[0] * p.h[0] + p.h[1] * p.h[1] + p.h[2] * p.h[2];
   p.b = p.g[0] * p.h[0] + p.g[1] * p.h[1] + p.g[2] * p.h[2];
   p.c = p.g[0] * p.g[0] + p.g[1] * p.g[1] + p.g[2] * p.g[2] - 1;
   p.d = p.b * p.b - p.a * p.c;
-  p.a.canonicalize();
-  p.b.canonicalize();
-  p.c.canonicalize();
-  p.d.canonicalize();
   if (sgn(p.a) == 0) return h;  // the axes span the space, so only a zero direction (handled above)
   h.gap = gap_of(p);
   if (sgn(p.d) < 0) return h;
   h.real_roots = true;
   h.tangent = sgn(p.d) == 0;
+  for (int j = 0; j < 3; ++j) {
+    p.ng[j] = 0;
+    p.nh[j] = 0;
+    for (int i = 0; i < 3; ++i) {
+      const mpq_class m = exact(e.axes[i][j]) / exact(e.radii[i]);
+      p.ng[j] += m * p.g[i];
+      p.nh[j] += m * p.h[i];
+    }
+  }
   mpq_class root;
   if (rational_square(p.d, root)) {
     for (int s = 0; s < 2; ++s) {
@@ -192,9 +192,8 @@ ExactSphereHit ellipsoid(const Ray& ray, const Ellipsoid& e) {
   } else {
     for (int s = 0; s < 2; ++s) {
       const int sigma = s == 0 ? -1 : 1;
-      (s == 0 ? h.t0 : h.t1) = rounded_root(p, sigma);
-      Big tb(kNormalPrecision);
-      root_big(p, sigma, tb.get(), kNormalPrecision);
+      Big tb(kStartPrecision);
+      (s == 0 ? h.t0 : h.t1) = rounded_root(p, sigma, tb);
       (s == 0 ? h.n0 : h.n1) = normal_at(p, tb.get());
     }
   }

@@ -29,7 +29,8 @@ namespace isect::gen {
 /// Ellipsoid number prim_index of the distribution: dyadic or rotated around the origin; for
 /// `scale`, radii 2^-20 … 2^20 (≈ 1e-6 … 1e6) with centres up to 2^24 radii from the world origin,
 /// or radii ratios up to 2^20; for `degenerate`, a zero, negative or non-finite radius, non-finite
-/// centre or axes, or axes that are not orthonormal.
+/// centre or axes, axes that are not orthonormal, or valid extremes (a subnormal or 2^120 radius)
+/// and ordinary ellipsoids for the degenerate rays.
 Ellipsoid ellipsoid_for(Dist d, std::uint64_t seed, std::uint64_t prim_index);
 
 /// Ray number `index` of the distribution for the ellipsoid it belongs to

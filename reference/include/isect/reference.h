@@ -121,7 +121,7 @@ ExactSphereHit sphere(const Ray& ray, const Sphere& s);
 /// Exact hit of the closed segment with the ellipsoid surface (primitives.h), in the same fields
 /// as a sphere: with M the rational matrix of rows axes[i]/radii[i], g = M·(o − c) and h = M·d,
 /// the roots t0 ≤ t1 of |g + t·h|² = 1; decisions exact (no tolerance), t0 and t1 correctly
-/// rounded, normals at 512 bits (docs/quadric.md, "Exact reference for ellipsoids"); `gap` is
+/// rounded, normals at 320 bits (docs/quadric.md, "Exact reference for ellipsoids"); `gap` is
 /// RN(D/A) = 1 − |l|² for the perpendicular l in the unit frame. is_degenerate(e) misses.
 ExactSphereHit ellipsoid(const Ray& ray, const Ellipsoid& e);
 

@@ -45,6 +45,15 @@ ISECT_INLINE void map(const EllipsoidK<K>& e, const vfloat<K> (&v)[3], vfloat<K>
   for (int i = 0; i < 3; ++i) y[i] = e.m[i][0] * v[0] + e.m[i][1] * v[1] + e.m[i][2] * v[2];
 }
 
+/// The ray's line in the unit-sphere frame: g = M·(o − c), h = M·d, in float.
+template <int K>
+ISECT_INLINE void unit_frame_line(const SphereRayBase<K>& r, const EllipsoidK<K>& e, vfloat<K> (&g)[3],
+                                  vfloat<K> (&h)[3]) {
+  const vfloat<K> f[3] = {r.org[0] - e.c[0], r.org[1] - e.c[1], r.org[2] - e.c[2]};
+  map<K>(e, f, g);
+  map<K>(e, r.dir, h);
+}
+
 }  // namespace ellipsoid_detail
 
 /// The normal and (u, v) every ellipsoid variant reports at its t, computed in double from the

@@ -40,11 +40,8 @@ struct EllipsoidFastKernel {
   static ISECT_INLINE Ray precompute(const RayK<K>& r) { return Ray{sphere_ray_base<K>(r)}; }
 
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const EllipsoidK<K>& e) {
-    const SphereRayBase<K>& r = ray.base;
-    const F f[3] = {r.org[0] - e.c[0], r.org[1] - e.c[1], r.org[2] - e.c[2]};
     F g[3], h[3];
-    ellipsoid_detail::map<K>(e, f, g);
-    ellipsoid_detail::map<K>(e, r.dir, h);
+    ellipsoid_detail::unit_frame_line<K>(ray.base, e, g, h);
     return sphere_detail::naive_roots<K>(g, h, F(1.0f));
   }
 };

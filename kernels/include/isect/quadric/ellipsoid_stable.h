@@ -57,11 +57,8 @@ struct EllipsoidStableKernel {
   static ISECT_INLINE Ray precompute(const RayK<K>& r) { return Ray{sphere_ray_base<K>(r)}; }
 
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const EllipsoidK<K>& e) {
-    const SphereRayBase<K>& r = ray.base;
-    const F f[3] = {r.org[0] - e.c[0], r.org[1] - e.c[1], r.org[2] - e.c[2]};
     F g[3], h[3];
-    ellipsoid_detail::map<K>(e, f, g);
-    ellipsoid_detail::map<K>(e, r.dir, h);
+    ellipsoid_detail::unit_frame_line<K>(ray.base, e, g, h);
     const F sh = sphere_detail::inv_pow2_floor<K>(max(max(abs(h[0]), abs(h[1])), abs(h[2])));
     for (int i = 0; i < 3; ++i) h[i] = canonical_dir<K>(h[i] * sh);
     const F a = h[0] * h[0] + h[1] * h[1] + h[2] * h[2];
