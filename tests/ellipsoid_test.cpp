@@ -13,10 +13,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "cli_run.h"
 #include "isect/dispatch.h"
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
@@ -671,6 +673,35 @@ TEST(EllipsoidEmbree, AgreesWithTheExactReferenceOnTheDistributions) {
       }
     }
   }
+}
+
+class EllipsoidCli : public testing::CliTest {
+ protected:
+  void write(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
+};
+
+TEST_F(EllipsoidCli, TraceWithAKernelListAndBadScenes) {
+  write("s.json", R"({"primitives": [{"type": "box", "lo": [-16, -1, -1], "hi": [-15, 1, 1]},
+      {"type": "ellipsoid", "center": [0, 0, 0], "radii": [4, 1, 0.25], "rotation": [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]}]})");
+  write("r.csv", "-20,0,0,1,0,0\n");
+  const testing::CliRun r = run({"trace", "--scene", path("s.json"), "--rays", path("r.csv"), "--query", "all", "--kernel",
+                                 "ellipsoid.fast,box.slab", "--fields", "t,id,normal"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "ray,status,t,t_exit,id,sub,ngx,ngy,ngz\n"
+            "0,hit,4,5,0,-1,-1,0,0\n"
+            "0,hit,19,19,1,0,-1,0,0\n"
+            "0,hit,21,21,1,1,1,0,0\n");
+  write("bad.json", R"({"primitives": [{"type": "ellipsoid", "center": [0, 0, 0], "radii": [4, 1, 1],
+      "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 2]]}]})");
+  const testing::CliRun b = run({"trace", "--scene", path("bad.json"), "--rays", path("r.csv")});
+  EXPECT_EQ(b.code, 2);
+  EXPECT_TRUE(b.out.empty());
+  EXPECT_EQ(testing::line_count(b.err), 1u) << b.err;
+  EXPECT_NE(b.err.find("primitives[0].rotation: rotation[2] is not unit length"), std::string::npos) << b.err;
+  const testing::CliRun k = run({"trace", "--scene", path("s.json"), "--rays", path("r.csv"), "--kernel", "ellipsoid.nope"});
+  EXPECT_EQ(k.code, 2);
+  EXPECT_EQ(testing::line_count(k.err), 1u) << k.err;
 }
 
 }  // namespace

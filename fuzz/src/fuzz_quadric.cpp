@@ -1,5 +1,6 @@
-// fuzz_quadric: one ray against up to four spheres (family "quadric"), every variant at every
-// supported ISA in every query mode, checked against the exact reference and Embree's spheres.
+// fuzz_quadric: one ray against up to four spheres, disks, planes and ellipsoids (family
+// "quadric"), every variant at every supported ISA in every query mode, checked against the exact
+// reference and Embree.
 // Input layout and invariants: family_check.h.
 #include <cstddef>
 #include <cstdint>
