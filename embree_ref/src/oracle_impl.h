@@ -11,17 +11,20 @@
 namespace isect::embree {
 
 /// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
-/// cylinder).
-inline constexpr int kTypeCount = 9;
+/// cylinder, ellipsoid).
+inline constexpr int kTypeCount = 10;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
-                  static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8,
+                  static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8 &&
+                  static_cast<int>(PrimitiveType::kEllipsoid) == 9,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
 PrimitiveFn reference_plane_callback();
 /// isect::ref::cylinder as a callback (callbacks.cpp).
 PrimitiveFn reference_cylinder_callback();
+/// isect::ref::ellipsoid as a callback: ellipsoids of a table without an ellipsoid test use it.
+PrimitiveFn reference_ellipsoid_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -65,6 +68,8 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kPlane: return callbacks.plane != nullptr ? callbacks.plane : reference_plane_callback();
       case PrimitiveType::kCylinder:
         return callbacks.cylinder != nullptr ? callbacks.cylinder : reference_cylinder_callback();
+      case PrimitiveType::kEllipsoid:
+        return callbacks.ellipsoid != nullptr ? callbacks.ellipsoid : reference_ellipsoid_callback();
     }
     return nullptr;
   }
@@ -97,6 +102,7 @@ struct EmbreeScene::Impl {
   std::vector<RTCBounds> obb_bounds;           ///< exact bounds rounded outward
   std::vector<RTCBounds> plane_bounds;         ///< the cube |x| ≤ kPlaneExtent, flat for axis-aligned normals
   std::vector<RTCBounds> cylinder_bounds;      ///< min(p0, p1) − r … max(p0, p1) + r rounded outward, padded
+  std::vector<RTCBounds> ellipsoid_bounds;     ///< a box around each ellipsoid, rounded outward
   std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
   std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };

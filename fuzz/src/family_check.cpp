@@ -35,7 +35,7 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 4;
+    const int type = (kind & 0x7f) % 5;
     if (type == 3) {
       Cylinder c;
       c.p0 = in.vec3(lattice);
@@ -43,6 +43,13 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
       c.radius = in.real(lattice);
       c.caps = (in.byte() & 1) != 0;
       return c;
+    }
+    if (type == 4) {
+      Ellipsoid e;
+      e.center = in.vec3(lattice);
+      e.radii = in.vec3(lattice);
+      for (int i = 0; i < 3; ++i) e.axes[i] = in.vec3(lattice);
+      return e;
     }
     if (type == 1) {
       Disk d;
@@ -149,6 +156,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Cylinder& cy) {
                           const ref::ExactCylinderHit h = ref::cylinder(r, cy);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Ellipsoid& e) {
+                          const ref::ExactSphereHit h = ref::ellipsoid(r, e);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -324,6 +335,7 @@ class Checker {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
             type != PrimitiveType::kCylinder)
+            type != PrimitiveType::kEllipsoid)
           continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
@@ -390,8 +402,10 @@ class Checker {
       const auto it = std::find_if(a.cells.begin(), a.cells.end(), [&](const ref::ExactCell& e) { return e.cell == sub; });
       exact_hit = it != a.cells.end();
       if (exact_hit) exact_t = it->t_enter;
-    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere) {
-      if (sub != 0 && sub != 1) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere root (0 or 1)");
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid) {
+      if (sub != 0 && sub != 1)
+        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere or ellipsoid root (0 or 1)");
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
@@ -578,6 +592,11 @@ std::string encode_case(Family family, const FamilyCase& c) {
                      put_vec3(out, cy.p1);
                      put_raw_float(out, cy.radius);
                      put_byte(out, cy.caps ? 1 : 0);
+                   },
+                   [&](const Ellipsoid& e) {
+                     put_vec3(out, e.center);
+                     put_vec3(out, e.radii);
+                     for (int i = 0; i < 3; ++i) put_vec3(out, e.axes[i]);
                    },
                },
                p);

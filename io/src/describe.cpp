@@ -40,6 +40,10 @@ std::string describe(const Disk& d) {
 std::string describe(const Cylinder& c) {
   return "cylinder p0=" + vec(c.p0) + " p1=" + vec(c.p1) + " radius=" + hex(c.radius) + (c.caps ? " caps" : " open");
 }
+std::string describe(const Ellipsoid& e) {
+  return "ellipsoid center=" + vec(e.center) + " radii=" + vec(e.radii) + " axes=" + vec(e.axes[0]) + "," +
+         vec(e.axes[1]) + "," + vec(e.axes[2]);
+}
 std::string describe(const Plane& p) { return "plane normal=" + vec(p.normal) + " offset=" + hex(p.offset); }
 
 }  // namespace isect::io

@@ -48,7 +48,8 @@ bool has_workload(PrimitiveType type) {
     case PrimitiveType::kSphere:
     case PrimitiveType::kDisk:
     case PrimitiveType::kPlane:
-    case PrimitiveType::kCylinder: return true;
+    case PrimitiveType::kCylinder:
+    case PrimitiveType::kEllipsoid: return true;
   }
   return false;
 }
@@ -64,6 +65,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kDisk: return PrimitiveType::kDisk;
     case PrimitiveType::kPlane: return PrimitiveType::kPlane;
     case PrimitiveType::kCylinder: return PrimitiveType::kCylinder;
+    case PrimitiveType::kEllipsoid: return PrimitiveType::kEllipsoid;
   }
   throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
@@ -142,6 +144,21 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       return {p0.x + s * a.x + x * b1.x + y * b2.x, p0.y + s * a.y + x * b1.y + y * b2.y,
               p0.z + s * a.z + x * b1.z + y * b2.z};
     }
+    case PrimitiveType::kEllipsoid: {
+      // Uniform in the ellipsoid scaled by 0.8 about its centre: a point of the ball of radius 0.8
+      // (unit_vector times 0.8 ∛r5) through the semi-axes.
+      const Ellipsoid e = unit_ellipsoid();
+      const V3 u = unit_vector(r3, r4);
+      const double rho = 0.8 * std::cbrt(r5);
+      const double l[3] = {rho * u.x * e.radii.x, rho * u.y * e.radii.y, rho * u.z * e.radii.z};
+      V3 p = vec(e.center);
+      for (int i = 0; i < 3; ++i) {
+        p.x += l[i] * e.axes[i].x;
+        p.y += l[i] * e.axes[i].y;
+        p.z += l[i] * e.axes[i].z;
+      }
+      return p;
+    }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
 }
@@ -196,8 +213,21 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kDisk: s.add(kUnitDisk); break;
     case PrimitiveType::kPlane: s.add(kUnitPlane); break;
     case PrimitiveType::kCylinder: s.add(kUnitCylinder); break;
+    case PrimitiveType::kEllipsoid: s.add(unit_ellipsoid()); break;
   }
   return s;
+}
+
+Ellipsoid unit_ellipsoid() {
+  // Semi-axes along the rows of an exact rotation (a Pythagorean 3-4-5 turn about z, then the axes
+  // permuted): no axis along a coordinate axis but the last.
+  Ellipsoid e;
+  e.center = {0.5f, 0.5f, 0.5f};
+  e.radii = {0.4375f, 0.25f, 0.1875f};
+  e.axes[0] = {0.6f, 0.8f, 0.0f};
+  e.axes[1] = {-0.8f, 0.6f, 0.0f};
+  e.axes[2] = {0.0f, 0.0f, 1.0f};
+  return e;
 }
 
 std::vector<Triangle> crossover_triangles(std::size_t m, std::uint64_t seed) {

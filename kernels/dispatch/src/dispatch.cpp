@@ -113,6 +113,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kDisk: return "disk";
     case PrimitiveType::kPlane: return "plane";
     case PrimitiveType::kCylinder: return "cylinder";
+    case PrimitiveType::kEllipsoid: return "ellipsoid";
   }
   return "?";
 }
@@ -397,6 +398,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.cylinders, quadric_table(IsaIdx).cylinder[k], rays, req, out);
       break;
     }
+    case 24: case 25: {
+      constexpr int k = Which >= 24 && Which <= 25 ? Which - 24 : 0;  // detail::EllipsoidVariant
+      run_variant(s.ellipsoids, quadric_table(IsaIdx).ellipsoid[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -521,6 +527,18 @@ const std::vector<Variant>& registry() {
                 "projected problem), float, power-of-two rescaling; <= 8 ulps on well-conditioned hits (tests), no "
                 "general ulp bound, no boundary promise"},
        entries<23>()},
+      // Ellipsoids (quadric/ellipsoid.h); entries 24 + detail::EllipsoidVariant.
+      {"ellipsoid.fast", "quadric", PrimitiveType::kEllipsoid, false,
+       Contract{false, false, -1.0, true,
+                "map to the unit sphere (rows axes/radii), textbook b^2-4ac and (-b +- sqrt)/2a in float; no "
+                "boundary or ulp promise, degrades with origin distance (cancellation)"},
+       entries<24>()},
+      {"ellipsoid.stable", "quadric", PrimitiveType::kEllipsoid, true,
+       Contract{false, false, -1.0, true,
+                "map to the unit sphere, then sphere.stable's roots (RTG ch. 7: discriminant from the perpendicular, "
+                "c/q and q/a) in float; within 8 ulps of the exact t on well-conditioned hits (tests), no general "
+                "bound, no boundary promise"},
+       entries<25>()},
   };
   return v;
 }
@@ -594,7 +612,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kSphere, !scene.spheres.empty()},
                                                     {PrimitiveType::kDisk, !scene.disks.empty()},
                                                     {PrimitiveType::kPlane, !scene.planes.empty()},
-                                                    {PrimitiveType::kCylinder, !scene.cylinders.empty()}};
+                                                    {PrimitiveType::kCylinder, !scene.cylinders.empty()},
+                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

@@ -15,12 +15,16 @@ enum PlanarVariant : int { kPlanarFast, kPlanarStable, kPlanarVariantCount };
 /// The cylinder variants, in the order of QuadricKernelTable::cylinder.
 enum CylinderVariant : int { kCylinderFast, kCylinderStable, kCylinderVariantCount };
 
-/// sphere.*, disk.* and plane.* variants, one table per ISA index (defined in quadric_isa.cpp).
+/// The ellipsoid variants, in the order of QuadricKernelTable::ellipsoid.
+enum EllipsoidVariant : int { kEllipsoidFast, kEllipsoidStable, kEllipsoidVariantCount };
+
+/// sphere.*, disk.*, plane.*, cylinder.* and ellipsoid.* variants, one table per ISA index (defined in quadric_isa.cpp).
 struct QuadricKernelTable {
   void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
   void (*disk[kPlanarVariantCount])(const Job<Disk>&);
   void (*plane[kPlanarVariantCount])(const Job<Plane>&);
   void (*cylinder[kCylinderVariantCount])(const Job<Cylinder>&);
+  void (*ellipsoid[kEllipsoidVariantCount])(const Job<Ellipsoid>&);
 };
 template <int IsaIndex>
 const QuadricKernelTable& quadric_kernel_table();

@@ -29,5 +29,7 @@ std::string describe(const Disk& d);
 std::string describe(const Plane& p);
 /// "cylinder p0=(…) p1=(…) radius=… caps|open"
 std::string describe(const Cylinder& c);
+/// "ellipsoid center=(…) radii=(…) axes=(…),(…),(…)"
+std::string describe(const Ellipsoid& e);
 
 }  // namespace isect::io
