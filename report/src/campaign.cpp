@@ -11,9 +11,7 @@
 #include "isect/campaign/reintersect.h"
 #include "isect/campaign/sphere_sweep.h"
 #include "isect/perf/bench.h"
-#include "isect/perf/timer.h"
 #include "isect/perf/workload.h"
-#include "isect/raygen_planar.h"
 #include "isect/raygen_sphere.h"
 #include "isect/report/report.h"
 
@@ -71,61 +69,11 @@ bool is_swept(const Variant& v) {
          v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane;
 }
 bool is_benched(const Variant& v) { return perf::has_workload(v.primitive); }
-bool is_timed_alone(const Variant& v) { return !is_benched(v); }
 
 // A part computed directly, or through the checkpoint directory when there is one.
 nlohmann::json unit(const std::optional<std::string>& dir, const std::string& name,
                     const std::function<nlohmann::json()>& compute) {
   return dir ? campaign::cached_unit(*dir, name, compute) : compute();
-}
-
-/// One `targeted` disk or plane (raygen_planar.h) in a scene, and the first n of its rays in batch.
-Scene targeted_case(PrimitiveType type, std::uint64_t seed, std::size_t n, RayBatch& batch) {
-  Scene scene;
-  if (type == PrimitiveType::kDisk) {
-    const Disk disk = gen::disk_for(gen::Dist::kTargeted, seed, 0);
-    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::disk_ray(gen::Dist::kTargeted, seed, i, disk));
-    scene.add(disk);
-  } else {
-    const Plane plane = gen::plane_for(gen::Dist::kTargeted, seed, 0);
-    for (std::size_t i = 0; i < n; ++i) batch.set(i, gen::plane_ray(gen::Dist::kTargeted, seed, i, plane));
-    scene.add(plane);
-  }
-  return scene;
-}
-
-/// Disks and planes have no `isect bench` workload yet (perf::has_workload), so their kernels alone
-/// are timed here with perf::measure (no plain loop, no Embree column) on targeted_case(), with the
-/// same query, batches and repetitions as the benchmark; rows in the benchmark's row format.
-nlohmann::json time_alone(const std::vector<const Variant*>& kernels, const std::vector<Isa>& isas, Isa widest,
-                          const ReportOptions& o, int reps, double min_time) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const std::size_t n : {std::size_t{2048}, std::size_t{1} << 22}) {
-    const bool dram = n > 2048;
-    RayBatch batch(n);
-    for (const Variant* v : kernels) {
-      const Scene scene = targeted_case(v->primitive, o.seed, n, batch);
-      for (Isa isa : isas) {
-        if ((dram && o.quick && isa != widest) || v->trace[static_cast<int>(isa)] == nullptr) continue;
-        const Variant* chosen[] = {v};
-        TraceResult out;
-        const perf::Measurement m = perf::measure(
-            [&] { trace_scene(scene, batch, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, out); }, min_time,
-            reps);
-        const perf::Rate r = m.scaled(static_cast<double>(n));
-        rows.push_back({{"variant", std::string(v->name)},
-                        {"isa", std::string(isa_name(isa))},
-                        {"rays", n},
-                        {"query", "closest"},
-                        {"dram", dram},
-                        {"kernel_rays_per_s", {{"median", r.median}, {"p10", r.p10}, {"p90", r.p90}}},
-                        {"ratio_plain", nullptr},
-                        {"ratio_embree", nullptr},
-                        {"bandwidth_fraction", nullptr}});
-      }
-    }
-  }
-  return {{"format", "isect-kernel-timing-1"}, {"repetitions", reps}, {"min_time", min_time}, {"rows", rows}};
 }
 
 }  // namespace
@@ -283,12 +231,6 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       j["options"]["batches"] = {2048, std::size_t{1} << 22};
       j["options"]["dram_isas"] = dram["options"]["isas"];
       return j;
-    });
-  const auto alone_kernels = kernels_of(o, is_timed_alone);
-  if (o.bench && !alone_kernels.empty())
-    parts["own_timing"] = unit(dir, "own-timing" + tag + (o.quick ? "-quick" : "") + ".json", [&] {
-      if (o.progress) o.progress(5, "throughput", 2, 3);
-      return time_alone(alone_kernels, isas, widest, o, reps, min_time);
     });
   if (o.progress) o.progress(kStages, "done", 1, 1);
 

@@ -67,7 +67,7 @@ const std::vector<Measure>& measures() {
 }
 
 json derive(const json& parts, const json& header) {
-  const json bench = null_if_missing(parts, "bench"), own_timing = null_if_missing(parts, "own_timing");
+  const json bench = null_if_missing(parts, "bench");
   // Per (kernel, isa): accuracy from the fuzz cells.
   std::map<std::pair<std::string, std::string>, json> rows;
   for (const json& c : parts["fuzz"]["cells"]) {
@@ -140,7 +140,6 @@ json derive(const json& parts, const json& header) {
     row["group"] = group_of(*v);
     for (const bool dram : {false, true}) {
       json t = throughput(bench, key.first, key.second, dram);
-      if (t.is_null()) t = throughput(own_timing, key.first, key.second, dram);
       row[dram ? "dram" : "l1"] = t;
     }
     Worst fm, fh, p50, p99, umax, dis;
