@@ -1,4 +1,4 @@
-// Box-, triangle-, disk- and plane extremes sweeps (see isect/campaign/extremes.h).
+// Extremes sweeps of every family but spheres and grids (see isect/campaign/extremes.h).
 #include "isect/campaign/extremes.h"
 
 #include <tbb/parallel_for.h>
@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "isect/raygen.h"
+#include "isect/raygen_cylinder.h"
+#include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
@@ -102,6 +104,34 @@ struct PlaneKind {
   static ref::ExactPlanarHit exact(const Ray& r, const Prim& p) { return ref::plane(r, p); }
 };
 
+struct CylinderKind {
+  using Prim = Cylinder;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::cylinder_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::cylinder_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) { return (d3(p.p0) + d3(p.p1)) * 0.5; }
+  static double size(const Prim& p) { return len(d3(p.p1) - d3(p.p0)) + 2.0 * static_cast<double>(p.radius); }
+  static Prim scaled(const Prim& p, double s) {
+    return {f3(d3(p.p0) * s), f3(d3(p.p1) * s), static_cast<float>(static_cast<double>(p.radius) * s), p.caps};
+  }
+  static ref::ExactCylinderHit exact(const Ray& r, const Prim& p) { return ref::cylinder(r, p); }
+};
+struct EllipsoidKind {
+  using Prim = Ellipsoid;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::ellipsoid_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::ellipsoid_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) { return d3(p.center); }
+  static double size(const Prim& p) {
+    return 2.0 * std::fmax(static_cast<double>(p.radii.x), std::fmax(static_cast<double>(p.radii.y), static_cast<double>(p.radii.z)));
+  }
+  static Prim scaled(const Prim& p, double s) {
+    Prim q = p;
+    q.center = f3(d3(p.center) * s);
+    q.radii = f3(d3(p.radii) * s);
+    return q;
+  }
+  static ref::ExactSphereHit exact(const Ray& r, const Prim& p) { return ref::ellipsoid(r, p); }
+};
+
 /// Ray i of the block, transformed for the row.
 template <class K>
 Ray transformed(const Ray& base, const typename K::Prim& prim, const Axis& axis, double x) {
@@ -158,13 +188,14 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
   auto swept = [](const Variant& v) {
     return v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
            v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad ||
-           v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane;
+           v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
+           v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid;
   };
   if (kernels.empty())
     for (const Variant& v : variants())
       if (swept(v)) kernels.push_back(&v);
   for (const Variant* v : kernels)
-    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk or plane kernel");
+    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk, plane, cylinder or ellipsoid kernel");
   if (!isa_supported(options.isa))
     throw std::invalid_argument("extremes sweep: ISA " + std::string(isa_name(options.isa)) + " is not supported");
   std::vector<SweepRow> rows;
@@ -192,6 +223,8 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
       case PrimitiveType::kTriangle: run_row<TriangleKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kDisk: run_row<DiskKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kPlane: run_row<PlaneKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kCylinder: run_row<CylinderKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kEllipsoid: run_row<EllipsoidKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       default: run_row<QuadKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
     }
   });
