@@ -266,11 +266,11 @@ TEST(CylinderKernels, FrozenAxisRoundingAtEveryIsa) {
   }
 }
 
-// The stable variant's bound (cylinder_stable.h): on well-conditioned hits — origin within 2^7
-// sizes, direction at least 2^-3 (relative) away from the axis and from the cap planes, line at
-// most 7/8 of the radius from the axis — every piece's t is within kStableBound ulps of the exact
-// t. Cases are drawn here with a fixed seed: oblique and axis-aligned cylinders, radii 2^-20 … 2^20,
-// aimed rays. The fast variant's errors on the same cases, and both on far origins, are printed.
+// The stable variant's bound (cylinder_stable.h): on well-conditioned hits — the whole ray, origin
+// within 2^7·max(r, length) of the centre, 2^-3 ≤ |d̂·â| ≤ 1 − 2^-3, line at most 7/8 of the radius
+// from the axis — every piece's t is within kStableBound ulps of the exact t. Cases come from the
+// targeted and scale distributions with a fixed seed (oblique and axis-aligned cylinders, radii
+// 2^-20 … 2^20), kept when the conditions hold. The fast variant's errors on the same cases, and both on far origins, are printed.
 constexpr std::int64_t kStableBound = 8;
 
 struct Worst {
@@ -300,8 +300,6 @@ void compare_pieces(const TraceResult& got, const ref::ExactCylinderHit& e, Wors
 TEST(CylinderKernels, StableWithinItsBoundOfTheExactReference) {
   Worst stable, fast, stable_far, fast_far;
   for (std::uint64_t k = 0; k < 1500; ++k) {
-    // The case generator of raygen (counter-based) is internal; draw from the targeted distribution
-    // and keep the well-conditioned ones, measured exactly.
     const Cylinder c = gen::cylinder_for(k % 3 == 0 ? gen::Dist::kScale : gen::Dist::kTargeted, kSeed, k / 4);
     const gen::Dist rd = k % 3 == 0 ? gen::Dist::kScale : gen::Dist::kTargeted;
     const Ray r = gen::cylinder_ray(rd, kSeed, (k / 4) * gen::kRaysPerPrimitive + k % 4 + 8 * (k % 7), c);
@@ -377,8 +375,9 @@ TEST(CylinderReference, ExactDecisionsAndRounding) {
   ASSERT_EQ(irr.count, 2);
   EXPECT_EQ(irr.ts[0], static_cast<float>(2.0L - std::sqrt(0.75L)));
   EXPECT_EQ(irr.ts[1], static_cast<float>(2.0L + std::sqrt(0.75L)));
-  EXPECT_EQ(irr.ns[0].x, static_cast<float>(-std::sqrt(0.75L)));
-  EXPECT_EQ(irr.ns[0].y, 0.5f);
+  EXPECT_EQ(irr.sub, 0);
+  EXPECT_EQ(irr.ng.x, static_cast<float>(-std::sqrt(0.75L)));
+  EXPECT_EQ(irr.ng.y, 0.5f);
   // An oblique axis with an irrational length: the cap normal is RN(±A/|A|) per component.
   const Cylinder ob{{0, 0, 0}, {1, 1, 0}, 0.25f, true};
   const ref::ExactCylinderHit cap = ref::cylinder(Ray{{-1, -1, 0}, {1, 1, 0}}, ob);

@@ -161,12 +161,11 @@ struct ExactCylinderHit {
   bool tangent = false;     ///< Δ = 0 exactly: one side root, reported as sub 0
   bool in[4] = {false, false, false, false};  ///< piece hit (root in [tnear, tfar] and on the piece)
   float ts[4] = {0.0f, 0.0f, 0.0f, 0.0f};     ///< RN of each hit piece's root (0 elsewhere)
-  glm::vec3 ns[4] = {glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};  ///< its unit normal, RN per component
   bool on_rim = false;      ///< some hit point lies exactly on a rim (axial 0 or |A|² on the side, radius r on a cap)
   int count = 0;            ///< pieces hit
   int sub = -1;             ///< the reported (closest) piece: smallest exact root, the lower sub on ties; −1 on a miss
   float t = 0.0f;           ///< ts[sub]
-  glm::vec3 ng{0.0f};       ///< ns[sub]
+  glm::vec3 ng{0.0f};       ///< RN per component of the unit outward normal of piece `sub` at its exact root
   double gap = 0.0;         ///< RN (double) of Δ/(a·r²·|A|²) = 1 − h²/r² (h the line's distance from the axis); 0 when a = 0
 };
 

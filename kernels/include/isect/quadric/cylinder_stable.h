@@ -32,10 +32,10 @@
 // finite (origins more than about 2^62 radii from the axis). A root beyond the float range becomes
 // ±inf and fails the segment test; NaN roots fail it too, so no NaN is reported.
 // Error (tested against the exact reference in tests/cylinder_test.cpp): on well-conditioned side
-// and cap hits — origin within 2^7 radii and axis lengths of the cylinder, direction at least 2^-3
-// (relative) away from the axis and the cap planes, the line's distance from the axis at most 7/8
-// of the radius (Δ' ≥ a·r²/4) — t is within 8 ulps of the exact t (tests: the maximum observed is
-// smaller; docs/quadric.md, "Accuracy of cylinders"). There is no general bound (Contract::max_ulp
+// and cap hits — the whole ray [0, FLT_MAX], origin within 2^7·max(r, |p1 − p0|) of the centre,
+// 2^-3 ≤ |d̂·â| ≤ 1 − 2^-3 (away from the axis direction and from the cap planes), the line's
+// distance from the axis at most 7/8 of the radius (Δ' ≥ (15/64)·a·r²) — every piece's t is within
+// 8 ulps of the exact t (the test prints the maximum it observes; docs/quadric.md, "Cylinders"). There is no general bound (Contract::max_ulp
 // < 0): as for spheres, f = o − p0 is rounded to ulp(|f|), so far origins lose the radius (at about
 // 2^22 radii the decision is rounding), and near-tangent roots are ill-conditioned for any float
 // formula. Exactly scale invariant in the power-of-two sense of sphere.stable.
