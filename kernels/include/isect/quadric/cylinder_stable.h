@@ -43,6 +43,7 @@
 #pragma once
 
 #include "isect/quadric/cylinder_common.h"
+#include "isect/quadric/sphere_stable.h"
 
 namespace isect {
 
@@ -50,20 +51,11 @@ template <int K>
 struct CylinderStableKernel {
   using F = vfloat<K>;
   using B = vbool<K>;
-  struct Ray {
-    SphereRayBase<K> base;
-    F dir[3];  ///< base.dir·sd: largest component in [1, 4)
-    F sd;      ///< the power of two of inv_pow2_floor(max |d_i|)
-  };
+  /// The ray as sphere.stable prepares it: the direction scaled by the power of two sd into [1, 4)
+  /// (its a = dir·dir and 1/a, once per ray, are not used here).
+  using Ray = typename SphereStableKernel<K>::Ray;
 
-  static ISECT_INLINE Ray precompute(const RayK<K>& rk) {
-    Ray r;
-    r.base = sphere_ray_base<K>(rk);
-    const F* d = r.base.dir;
-    r.sd = sphere_detail::inv_pow2_floor<K>(max(max(abs(d[0]), abs(d[1])), abs(d[2])));
-    for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
-    return r;
-  }
+  static ISECT_INLINE Ray precompute(const RayK<K>& rk) { return SphereStableKernel<K>::precompute(rk); }
 
   static ISECT_INLINE CylinderTestResult<K> test(const Ray& ray, const CylinderK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
