@@ -3,24 +3,24 @@
 // (EllipsoidStable).
 //
 // Algorithm. The map of quadric/ellipsoid_fast.h, g = M·(o − c), h = M·d (the same float
-// operations), then h scaled by the power of two sh that brings its largest component into
-// [1, 4) (exact), and the roots of |g + t''·h'|² = 1 by E. Haines, J. Günther and T.
-// Akenine-Möller, "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems (2019),
-// ch. 7 — the same code as sphere.stable (sphere_detail::stable_roots, quadric/sphere_stable.h):
-// Δ' = a·(1 − l·l) from the perpendicular l = g − (b'/a)·h' instead of b'² − a·c', and the
-// cancellation-free pair q = −(b' + sign(b')·√Δ'), roots c'/q and q/a; t = t''·sh (exact). The
-// unit-sphere frame already has radius 1, so no radius scaling is needed. Cost over
-// ellipsoid.fast: the exponent read of sh, the perpendicular vector and the same two divisions
-// (1/a and c'/q instead of the two quotients by 2a).
+// operations), then the roots of |g + t·h|² = 1 by E. Haines, J. Günther and T. Akenine-Möller,
+// "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems (2019), ch. 7 — the same
+// code as sphere.stable (sphere_detail::stable_roots, quadric/sphere_stable.h): Δ' = a·(1 − l·l)
+// from the perpendicular l = g − (b'/a)·h instead of b'² − a·c', and the cancellation-free pair
+// q = −(b' + sign(b')·√Δ'), roots c'/q and q/a. The unit-sphere frame already has radius 1, so no
+// radius scaling is needed; unlike sphere.stable, h is not rescaled by a power of two either (it
+// would cost a tenth of the kernel, and a = h·h stays in range unless |d|/radius leaves about
+// 2^±63, where the lane misses). Cost over ellipsoid.fast: the perpendicular vector and the same
+// two divisions (1/a and c'/q instead of the two quotients by 2a).
 //
 // Conventions: quadric/ellipsoid_common.h (t0 ≤ t1 are subs 0 and 1, tangent = one root, unit
 // outward normal Mᵀ·x/|Mᵀ·x|, (u, v) on the local unit sphere). Boundary: the rounded roots are
 // compared with the closed [tnear, tfar]; Δ' exactly 0 is a tangent hit; rounding can turn a
 // near-tangent ray either way (no promise).
-// NaN/inf: invalid rays miss. A zero direction misses (a = 0 after the scaling, which is exact but
-// for components below 2^-126 of the largest, read as zeros). A lane also misses when b', c', b'/a
-// or Δ' is not finite: an origin more than about 2^63 of the smallest radius from the centre. A
-// root beyond the float range becomes ±inf and fails the segment test; a NaN root fails it too.
+// NaN/inf: invalid rays miss. A lane misses when a < 2^-126 (a zero direction, or one so short in
+// ellipsoid units that h·h underflows) or when b', c', b'/a or Δ' is not finite: an origin more
+// than about 2^63 of the smallest radius from the centre. A root beyond the float range becomes
+// ±inf and fails the segment test; a NaN root fails it too.
 // Error bound (asserted in tests/ellipsoid_test.cpp against the exact reference): on
 // well-conditioned hits — the line's gap 1 − |l|² ≥ 1/4 in the unit frame (not near tangent), the
 // origin outside at 2 largest radii … 2^20 smallest radii from the centre, radii within a factor
@@ -59,13 +59,8 @@ struct EllipsoidStableKernel {
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const EllipsoidK<K>& e) {
     F g[3], h[3];
     ellipsoid_detail::unit_frame_line<K>(ray.base, e, g, h);
-    const F sh = sphere_detail::inv_pow2_floor<K>(max(max(abs(h[0]), abs(h[1])), abs(h[2])));
-    for (int i = 0; i < 3; ++i) h[i] = canonical_dir<K>(h[i] * sh);
     const F a = h[0] * h[0] + h[1] * h[1] + h[2] * h[2];
-    SphereRoots<K> res = sphere_detail::stable_roots<K>(g, h, a, F(1.0f) / a, F(1.0f));
-    res.t0 = res.t0 * sh;
-    res.t1 = res.t1 * sh;
-    return res;
+    return sphere_detail::stable_roots<K>(g, h, a, F(1.0f) / a, F(1.0f));
   }
 };
 
