@@ -334,8 +334,7 @@ class Checker {
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
-            type != PrimitiveType::kCylinder)
-            type != PrimitiveType::kEllipsoid)
+            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid)
           continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
