@@ -1,29 +1,4 @@
 #!/usr/bin/env bash
-# Regenerates the generated cylinder section of docs/quadric.md: the agreement campaign of
-# cylinder.fast and cylinder.stable (exact reference, every ISA, Embree).
+# Regenerates the generated cylinder accuracy section of docs/quadric.md (scripts/update-shape-doc.sh).
 # usage: scripts/update-cylinder-doc.sh [--rays N] [--build-dir DIR]
-#   --rays        cases per variant and distribution (default 100000)
-#   --build-dir   a configured build directory (default: the release preset's build/release)
-set -euo pipefail
-cd "$(dirname "$0")/.."
-rays=100000
-build=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --rays) rays=$2; shift 2 ;;
-    --build-dir) build=$2; shift 2 ;;
-    *) echo "update-cylinder-doc.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-if [ -z "$build" ]; then
-  bash scripts/install-deps.sh
-  cmake --preset release >/dev/null
-  build=build/release
-fi
-cmake --build "$build" --target isect -j2
-mkdir -p out
-"$build/cli/isect" fuzz --kernel cylinder.fast,cylinder.stable --rays "$rays" \
-  --json out/fuzz-cylinder.json >/dev/null || true
-python3 scripts/render_tables.py --fuzz out/fuzz-cylinder.json --doc docs/quadric.md --section "CYLINDER ACCURACY" \
-  --command "scripts/update-cylinder-doc.sh --rays $rays"
-echo "docs/quadric.md updated"
+exec bash "$(dirname "$0")/update-shape-doc.sh" cylinder "$@"

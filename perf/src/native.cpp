@@ -298,7 +298,7 @@ void sphere_rays_loop(std::size_t n, const float* __restrict ox, const float* __
     const float root = std::sqrt(std::max(disc, 0.0f));
     const float t0 = (-b - root) / (2.0f * a), t1 = (-b + root) / (2.0f * a);
     const float th = t0 >= tn[i] ? t0 : t1;
-    const bool hit = disc >= 0.0f && th >= tn[i] && th <= tf[i];
+    const bool hit = (disc >= 0.0f) & (th >= tn[i]) & (th <= tf[i]);  // & as in planar_rays_loop
     status[i] = hit ? 1 : 0;
     if constexpr (Mode != kSphereStatus) t[i] = hit ? th : kInf;
     if constexpr (Mode == kSphereNormal) {
@@ -344,7 +344,7 @@ namespace {
     const float root = std::sqrt(std::max(disc, 0.0f));
     const float t0 = (-b - root) / (2.0f * a), t1 = (-b + root) / (2.0f * a);
     const float th = t0 >= tn ? t0 : t1;
-    const bool h = disc >= 0.0f && th >= tn && th <= tf;
+    const bool h = (disc >= 0.0f) & (th >= tn) & (th <= tf);
     out[k] = h ? th : 0.0f;
     hit[k] = h ? 1 : 0;
   }
