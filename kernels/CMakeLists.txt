@@ -18,6 +18,13 @@ set(ISECT_ISA_FLAGS_3 -march=x86-64-v4 -mprefer-vector-width=512 -Wno-uninitiali
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND ISECT_ISA_FLAGS_3 -Wno-maybe-uninitialized)
 endif()
+# GCC scalarizes a local aggregate (a precomputed ray, a broadcast primitive) into registers only
+# up to a size that K = 8 and 16 lanes exceed; beyond it the structs go through memory, with a
+# `rep movs` per packet of rays. The trace loops hold a handful of them, so the limit is raised.
+set(ISECT_ISA_COMMON_FLAGS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(ISECT_ISA_COMMON_FLAGS --param=sra-max-scalarization-size-Ospeed=4096)
+endif()
 set(ISECT_FAMILIES box triangle quadric sphere_block)
 set(isa_objects)
 foreach(isa RANGE 0 3)
@@ -25,7 +32,7 @@ foreach(isa RANGE 0 3)
     set(obj isect_dispatch_${family}_${isa})
     add_library(${obj} OBJECT dispatch/src/${family}_isa.cpp)
     target_compile_definitions(${obj} PRIVATE ISECT_TARGET_ISA=${isa})
-    target_compile_options(${obj} PRIVATE ${ISECT_ISA_FLAGS_${isa}})
+    target_compile_options(${obj} PRIVATE ${ISECT_ISA_FLAGS_${isa}} ${ISECT_ISA_COMMON_FLAGS})
     target_include_directories(${obj} PRIVATE dispatch/include dispatch/src)
     target_link_libraries(${obj} PRIVATE isect_kernels)
     set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON)

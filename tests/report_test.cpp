@@ -273,6 +273,51 @@ TEST(Reintersect, SpheresRecommendedOffsetHasNoSelfHitsAndTheHitPointHasSome) {
   EXPECT_THROW(campaign::run_sphere_reintersect(opt), std::invalid_argument);
 }
 
+// Disks, planes, capped cylinders, ellipsoids: every variant × ISA × case is there, with no offset
+// count; the cylinder's and ellipsoid's transmitted rays legitimately hit the far side, so not every
+// hit of a continued ray is a self-hit there; the counts do not depend on the thread count.
+TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
+  campaign::ReintersectOptions opt;
+  opt.rays = 512;
+  opt.seed = kSeed;
+  opt.isas = {best_isa()};
+  opt.kernels = {find_variant("disk.stable"), find_variant("plane.fast"), find_variant("cylinder.stable"),
+                 find_variant("ellipsoid.stable")};
+  const auto cells = campaign::run_shape_reintersect(opt);
+  ASSERT_EQ(cells.size(), 16u);  // 4 variants × 4 cases
+  std::map<std::string, std::uint64_t> leaving, self;
+  for (const auto& c : cells) {
+    EXPECT_FALSE(c.has_offset);
+    EXPECT_EQ(c.incoming, opt.rays);
+    EXPECT_LE(c.leaving, 2 * c.incoming);
+    EXPECT_LE(c.self_plain, c.leaving) << c.kernel << " " << c.mesh;
+    EXPECT_GT(c.leaving, opt.rays / 4) << c.kernel << " " << c.mesh << ": the aimed rays mostly miss (seed " << kSeed << ")";
+    leaving[c.kernel] += c.leaving;
+    self[c.kernel] += c.self_plain;
+  }
+  for (const auto& [k, n] : leaving) std::printf("%s: %llu of %llu continued rays self-hit\n", k.c_str(),
+                                                 static_cast<unsigned long long>(self[k]), static_cast<unsigned long long>(n));
+  // A rounded hit point lies on either side of the surface about equally often, so about half the
+  // continued rays self-hit. Half of them go inwards and every one of those meets the far side:
+  // counting the exit as a self-hit would give about three quarters.
+  for (const char* k : {"cylinder.stable", "ellipsoid.stable"})
+    EXPECT_LT(self[k], leaving[k] * 5 / 8) << k << ": exits counted as self-hits (seed " << kSeed << ")";
+  const nlohmann::json j = campaign::reintersect_to_json(cells, opt);
+  EXPECT_TRUE(j["cells"][0]["self_offset"].is_null());
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const auto again = campaign::run_shape_reintersect(opt);
+    ASSERT_EQ(again.size(), cells.size());
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      EXPECT_EQ(again[k].mesh, cells[k].mesh) << k;
+      EXPECT_EQ(again[k].self_plain, cells[k].self_plain) << k;
+      EXPECT_EQ(again[k].leaving, cells[k].leaving) << k;
+    }
+  }
+  opt.kernels = {find_variant("sphere.stable")};
+  EXPECT_THROW(campaign::run_shape_reintersect(opt), std::invalid_argument);
+}
+
 TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {
   campaign::SweepOptions opt;
   opt.rays = 256;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -314,6 +315,38 @@ TEST(SphereKernels, HugeAndTinyRadii) {
     EXPECT_EQ(closest(n, kUnit, Ray{{0, 0, -3}, {0, 0, 0x1p100f}, 0, kMaxFloat}).t, 0x1p-99f) << n;
   }
   EXPECT_EQ(closest("sphere.naive", kUnit, Ray{{0, 0, -3}, {0, 0, 0x1p-100f}, 0, kMaxFloat}).status, kMiss);
+}
+
+// radius_scale() reads the exponent from the float's bits; it must agree exactly with ilogb and
+// ldexp (what it replaced) on every kind of radius: subnormal, normal, powers of two and their
+// neighbours, the largest float, and the values that have no scale.
+TEST(SphereKernels, RadiusScaleMatchesIlogbAndLdexp) {
+  std::vector<float> radii = {0x1p-149f, 0x1.8p-140f, 0x1.fffffcp-127f, 0x1p-126f, 0x1.000002p-126f, 0x1p-1f,
+                              0x1.fffffep-1f, 1.0f, 0x1.000002p+0f, 3.0f, 0x1p+126f, 0x1.fffffep+126f, 0x1p+127f,
+                              kMaxFloat};
+  std::mt19937 rng(20261218);
+  std::uniform_int_distribution<std::uint32_t> bits(1u, 0x7f7fffffu);
+  for (int i = 0; i < 10000; ++i) {
+    const std::uint32_t b = bits(rng);
+    float r;
+    std::memcpy(&r, &b, sizeof r);
+    radii.push_back(r);
+  }
+  for (const float r : radii) {
+    int e = std::ilogb(r);
+    e = e < -126 ? -126 : e > 126 ? 126 : e;
+    const RadiusScale rs = radius_scale(r);
+    ASSERT_EQ(rs.e, e) << std::hexfloat << r << " (seed 20261218)";
+    ASSERT_EQ(rs.inv_scale, std::ldexp(1.0f, -e)) << std::hexfloat << r;
+    ASSERT_EQ(rs.scale, std::ldexp(1.0f, e)) << std::hexfloat << r;
+    ASSERT_EQ(r * rs.inv_scale, std::ldexp(r, -e)) << std::hexfloat << r;
+  }
+  for (const float r : {0.0f, -0.0f, -1.0f, -0x1p-149f, kInf, -kInf, std::numeric_limits<float>::quiet_NaN()}) {
+    const RadiusScale rs = radius_scale(r);
+    EXPECT_EQ(rs.e, 0) << r;
+    EXPECT_EQ(rs.inv_scale, 1.0f);
+    EXPECT_EQ(rs.scale, 1.0f);
+  }
 }
 
 TEST(SphereKernels, StableAndDoubleAreExactlyScaleInvariant) {

@@ -3,7 +3,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "isect/mesh_gen.h"
+#include "isect/reference.h"
 #include "isect/quadric/sphere_offset.h"
 #include "isect/triangle/offset.h"
 
@@ -176,6 +179,118 @@ void run_sphere_cell(const SphereCase& sc, const Variant& v, Isa isa, const Rein
   }
 }
 
+// --- Disks, planes, cylinders, ellipsoids ---------------------------------------------------------
+
+struct ShapeCase {
+  const char* name;
+  int exponent;     // size in [2^e, 2^(e+1))
+  double distance;  // centre distance from the coordinate origin, in sizes
+};
+constexpr ShapeCase kShapeCases[] = {{"r=1", 0, 2.0}, {"r=2^-30", -30, 2.0}, {"r=2^30", 30, 2.0}, {"far", 0, 0x1p20}};
+
+/// One case's primitive: flat (a disk, a plane: a line meets it once, so every hit of a continued
+/// ray is a self-hit) or convex and closed (a capped cylinder, an ellipsoid: a continued ray going
+/// inwards has one legitimate hit, where it exits), and the exact last root of a ray, for the latter.
+struct ShapeInstance {
+  Scene scene;
+  glm::dvec3 centre{0.0};
+  double size = 0.0;
+  bool flat = false;
+  std::function<double(const Ray&)> exit;  ///< largest exact root in [0, tfar] (0 when none)
+};
+
+ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64_t seed) {
+  ShapeInstance in;
+  in.size = std::ldexp(1.0 + draw(seed, 0, 100), c.exponent);
+  in.centre = c.distance * in.size * unit_from(draw(seed, 0, 101), draw(seed, 0, 102));
+  const glm::dvec3 a = unit_from(draw(seed, 0, 103), draw(seed, 0, 104));
+  const glm::vec3 centre(in.centre), axis(a);
+  const float size = static_cast<float>(in.size);
+  switch (type) {
+    case PrimitiveType::kDisk:
+      in.scene.add(Disk{centre, axis, size});
+      in.flat = true;
+      break;
+    case PrimitiveType::kPlane:
+      in.scene.add(Plane{axis, static_cast<float>(glm::dot(a, glm::dvec3(centre)))});
+      in.flat = true;
+      break;
+    case PrimitiveType::kCylinder: {
+      const Cylinder cyl{glm::vec3(in.centre - in.size * a), glm::vec3(in.centre + in.size * a), 0.5f * size, true};
+      in.scene.add(cyl);
+      in.exit = [cyl](const Ray& r) {
+        const ref::ExactCylinderHit h = ref::cylinder(r, cyl);
+        double t = 0.0;
+        for (int k = 0; k < 4; ++k)
+          if (h.in[k]) t = std::max(t, static_cast<double>(h.ts[k]));
+        return t;
+      };
+      break;
+    }
+    case PrimitiveType::kEllipsoid: {
+      // Semi-axes size, size/2, size/4 along an orthonormal frame around `a`.
+      const glm::dvec3 helper = std::fabs(a.x) < 0.5 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+      const glm::dvec3 b = glm::normalize(glm::cross(a, helper)), c2 = glm::cross(a, b);
+      Ellipsoid e{centre, glm::vec3(size, 0.5f * size, 0.25f * size), glm::mat3(glm::vec3(a), glm::vec3(b), glm::vec3(c2))};
+      in.scene.add(e);
+      in.exit = [e](const Ray& r) {
+        const ref::ExactSphereHit h = ref::ellipsoid(r, e);
+        return h.in1 ? static_cast<double>(h.t1) : h.in0 ? static_cast<double>(h.t0) : 0.0;
+      };
+      break;
+    }
+    default: throw std::invalid_argument("reintersect: no shape case for this primitive type");
+  }
+  return in;
+}
+
+void run_shape_cell(PrimitiveType type, const ShapeCase& sc, const Variant& v, Isa isa, const ReintersectOptions& opt,
+                    ReintersectCell& cell) {
+  const std::uint64_t seed =
+      mix(opt.seed ^ mix(static_cast<std::uint64_t>(&sc - kShapeCases) + 1) ^ mix(static_cast<std::uint64_t>(type) + 17));
+  const ShapeInstance shape = shape_instance(type, sc, seed);
+  const Variant* chosen[] = {&v};
+  const double s = shape.size;
+  RayBatch incoming(opt.rays);
+  for (std::uint64_t i = 0; i < opt.rays; ++i) {
+    const glm::dvec3 o = shape.centre + 4.0 * s * unit_from(draw(seed, i + 1, 0), draw(seed, i + 1, 1));
+    const glm::dvec3 aim =
+        shape.centre + 0.9 * s * std::cbrt(draw(seed, i + 1, 4)) * unit_from(draw(seed, i + 1, 2), draw(seed, i + 1, 3));
+    incoming.set(i, Ray{glm::vec3(o), glm::vec3(glm::normalize(aim - o)), 0.0f, kMaxFloat});
+  }
+  cell.incoming = opt.rays;
+  cell.has_offset = false;
+  TraceResult first;
+  trace_scene(shape.scene, incoming, TraceRequest{Query::kClosest, kFieldT | kFieldNormal}, isa, chosen, first);
+  std::vector<bool> inwards;
+  std::vector<Ray> rays;
+  for (std::uint64_t i = 0; i < opt.rays; ++i) {
+    if (first.hits.status[i] != kHit) continue;
+    const Ray in = incoming.get(i);
+    const glm::dvec3 d(in.dir), p = glm::dvec3(in.org) + static_cast<double>(first.hits.t[i]) * d;
+    const glm::dvec3 n(first.hits.ng[0][i], first.hits.ng[1][i], first.hits.ng[2][i]);
+    const double dn = glm::dot(d, n);
+    if (!(std::fabs(dn) >= 0x1p-10)) continue;  // near the tangent plane (or no usable normal)
+    // Every incoming ray starts outside: the reflected one leaves outwards, the transmitted one inwards.
+    const glm::vec3 dirs[2] = {glm::vec3(d - 2.0 * dn * n), in.dir};
+    for (int k = 0; k < 2; ++k) {
+      inwards.push_back(k == 1);
+      rays.push_back(Ray{glm::vec3(p), dirs[k], 0.0f, kMaxFloat});
+    }
+  }
+  cell.leaving = rays.size();
+  RayBatch batch(rays.size());
+  for (std::size_t j = 0; j < rays.size(); ++j) batch.set(j, rays[j]);
+  TraceResult next;
+  trace_scene(shape.scene, batch, TraceRequest{Query::kClosest, kFieldT}, isa, chosen, next);
+  std::uint64_t self = 0;
+  for (std::size_t j = 0; j < rays.size(); ++j) {
+    if (next.hits.status[j] != kHit) continue;
+    self += shape.flat || !inwards[j] || static_cast<double>(next.hits.t[j]) < 0.5 * shape.exit(rays[j]);
+  }
+  cell.self_plain = self;
+}
+
 std::vector<Isa> checked_isas(const ReintersectOptions& options) {
   std::vector<Isa> isas = options.isas;
   if (isas.empty())
@@ -246,6 +361,31 @@ std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes
                    });
 }
 
+std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& options) {
+  std::vector<ReintersectCell> cells;
+  for (const PrimitiveType type :
+       {PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder, PrimitiveType::kEllipsoid}) {
+    ReintersectOptions o = options;
+    o.kernels.clear();
+    for (const Variant* v : options.kernels)
+      if (v->primitive == type) o.kernels.push_back(v);
+    if (!options.kernels.empty() && o.kernels.empty()) continue;
+    std::vector<std::pair<const ShapeCase*, std::string>> cases;
+    const std::string what(primitive_name(type));
+    for (const ShapeCase& sc : kShapeCases) cases.emplace_back(&sc, what + " " + sc.name);
+    const std::vector<ReintersectCell> part =
+        run_cells(o, type, what.c_str(), cases, [&](const ShapeCase& c, const Variant& v, Isa isa, ReintersectCell& cell) {
+          run_shape_cell(type, c, v, isa, o, cell);
+        });
+    cells.insert(cells.end(), part.begin(), part.end());
+  }
+  for (const Variant* v : options.kernels)
+    if (v->primitive != PrimitiveType::kDisk && v->primitive != PrimitiveType::kPlane &&
+        v->primitive != PrimitiveType::kCylinder && v->primitive != PrimitiveType::kEllipsoid)
+      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a disk, plane, cylinder or ellipsoid kernel");
+  return cells;
+}
+
 nlohmann::json reintersect_to_json(const std::vector<ReintersectCell>& cells, const ReintersectOptions& options) {
   nlohmann::json out = nlohmann::json::array();
   for (const ReintersectCell& c : cells)
@@ -255,7 +395,7 @@ nlohmann::json reintersect_to_json(const std::vector<ReintersectCell>& cells, co
                    {"incoming", c.incoming},
                    {"leaving", c.leaving},
                    {"self_plain", c.self_plain},
-                   {"self_offset", c.self_offset}});
+                   {"self_offset", c.has_offset ? nlohmann::json(c.self_offset) : nlohmann::json(nullptr)}});
   return {{"format", "isect-reintersect-1"}, {"seed", options.seed}, {"rays_per_mesh", options.rays}, {"cells", out}};
 }
 

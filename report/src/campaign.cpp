@@ -64,6 +64,10 @@ std::vector<const Variant*> kernels_of(const ReportOptions& o, bool (*keep)(cons
 bool is_mesh(const Variant& v) { return v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad; }
 bool is_triangle(const Variant& v) { return v.primitive == PrimitiveType::kTriangle; }
 bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere; }
+bool is_reshape(const Variant& v) {  // the shapes of campaign::run_shape_reintersect
+  return v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
+         v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid;
+}
 bool is_swept(const Variant& v) {
   return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
          v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
@@ -161,27 +165,29 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       return campaign::to_json(campaign::run_leaks(meshes, l));
     });
 
-  // 3. Self-hits after reintersection: triangle meshes, then spheres (one part, cells of both).
+  // 3. Self-hits after reintersection: triangle meshes, spheres, the other shapes (one part).
   const auto tri_kernels = kernels_of(o, is_triangle);
   const auto sphere_kernels = kernels_of(o, is_sphere);
-  if (!tri_kernels.empty() || !sphere_kernels.empty())
+  const auto shape_kernels = kernels_of(o, is_reshape);
+  if (!tri_kernels.empty() || !sphere_kernels.empty() || !shape_kernels.empty())
     parts["reintersect"] = unit(dir, "self-hits" + mesh_tag + ".json", [&] {
       campaign::ReintersectOptions r;
       r.isas = isas;
       r.rays = reint_rays;
       r.seed = o.seed;
-      if (o.progress) o.progress(3, "self-hits", 0, 2);
       std::vector<campaign::ReintersectCell> cells;
-      if (!tri_kernels.empty()) {
-        r.kernels = tri_kernels;
-        cells = campaign::run_reintersect(meshes, r);
-      }
-      if (o.progress) o.progress(3, "self-hits", 1, 2);
-      if (!sphere_kernels.empty()) {
-        r.kernels = sphere_kernels;
-        const std::vector<campaign::ReintersectCell> sc = campaign::run_sphere_reintersect(r);
-        cells.insert(cells.end(), sc.begin(), sc.end());
-      }
+      auto add = [&](const std::vector<const Variant*>& kernels, auto run) {
+        if (kernels.empty()) return;
+        r.kernels = kernels;
+        const std::vector<campaign::ReintersectCell> part = run(r);
+        cells.insert(cells.end(), part.begin(), part.end());
+      };
+      if (o.progress) o.progress(3, "self-hits", 0, 3);
+      add(tri_kernels, [&](const campaign::ReintersectOptions& x) { return campaign::run_reintersect(meshes, x); });
+      if (o.progress) o.progress(3, "self-hits", 1, 3);
+      add(sphere_kernels, campaign::run_sphere_reintersect);
+      if (o.progress) o.progress(3, "self-hits", 2, 3);
+      add(shape_kernels, campaign::run_shape_reintersect);
       r.kernels.clear();
       return campaign::reintersect_to_json(cells, r);
     });

@@ -99,10 +99,11 @@ json derive(const json& parts, const json& header) {
   if (parts.contains("reintersect"))
     for (const json& c : parts["reintersect"]["cells"]) {
       auto& p = self_plain[{c["kernel"], c["isa"]}];
-      auto& q = self_offset[{c["kernel"], c["isa"]}];
       p.first += c["self_plain"].get<std::uint64_t>();
-      q.first += c["self_offset"].get<std::uint64_t>();
       p.second += c["leaving"].get<std::uint64_t>();
+      if (c["self_offset"].is_null()) continue;  // no recommended offset for this variant
+      auto& q = self_offset[{c["kernel"], c["isa"]}];
+      q.first += c["self_offset"].get<std::uint64_t>();
       q.second += c["leaving"].get<std::uint64_t>();
     }
   // Extremes per kernel (one ISA).

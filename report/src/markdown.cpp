@@ -172,7 +172,7 @@ std::string markdown(const json& report) {
   s += "; " + std::to_string(z["agreement_cases_per_variant_and_distribution"].get<std::uint64_t>()) +
        " agreement cases per variant and distribution, " + std::to_string(z["leak_rays_per_mesh"].get<std::uint64_t>()) +
        " leak rays and " + std::to_string(z["reintersect_incoming_rays_per_mesh"].get<std::uint64_t>()) +
-       " reintersection rays per mesh and sphere case, " + std::to_string(z["sweep_cases_per_row"].get<std::uint64_t>()) +
+       " reintersection rays per mesh and shape case, " + std::to_string(z["sweep_cases_per_row"].get<std::uint64_t>()) +
        " cases per extremes row.  \n";
   s += "Meshes: " + report["meshes"].get<std::string>() + ".\n";
   if (!report["parts"].contains("bench"))
@@ -187,7 +187,9 @@ std::string markdown(const json& report) {
        "give the worst distribution, the distribution tables each one. Leaks are misses of rays from inside closed "
        "meshes (`isect leaks`); self-hits are continued rays (reflected and transmitted, origin at the hit point "
        "rounded to float, tnear 0) that hit the face they leave, or on spheres (`campaign::run_sphere_reintersect`) "
-       "leave outwards and hit the sphere again, or inwards and hit it nearer than half the chord. Cost is the fastest variant's L1 rays/s at the widest "
+       "leave outwards and hit the sphere again, or inwards and hit it nearer than half the chord; on disks and planes "
+       "any hit of a continued ray, on capped cylinders and ellipsoids as on spheres with the exact exit root for the "
+       "chord (`campaign::run_shape_reintersect`). Cost is the fastest variant's L1 rays/s at the widest "
        "ISA over this variant's: 1× is the fastest of its group. A variant is on the frontier of an error measure when "
        "every cheaper variant has a larger error. Groups are the primitive types: a box kernel and an OBB kernel do not "
        "answer the same question, so they are not ranked against each other.\n";

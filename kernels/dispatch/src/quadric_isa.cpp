@@ -5,6 +5,7 @@
 #include <cstring>
 #include <new>
 #include <type_traits>
+#include <utility>
 
 #include "isect/quadric.h"
 #include "quadric_jobs.h"
@@ -92,6 +93,39 @@ ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const
   return ellipsoid_finalize<kK>(r, e, t, f);
 }
 
+/// Every shape's broadcast to K lanes, by primitive type.
+ISECT_INLINE PlanarK<kK> broadcast_prim(const Disk& d) { return broadcast_planar<kK>(d); }
+ISECT_INLINE PlanarK<kK> broadcast_prim(const Plane& p) { return broadcast_planar<kK>(p); }
+ISECT_INLINE CylinderK<kK> broadcast_prim(const Cylinder& c) { return broadcast_cylinder<kK>(c); }
+template <class P>
+ISECT_INLINE auto broadcast_prim(const P& p) -> decltype(broadcast_two_root(p)) {
+  return broadcast_two_root(p);
+}
+
+/// A job's primitives in registers' form: the first kCached broadcast once, before the ray loop,
+/// the others where they are tested. A broadcast does scalar work (a radius's power of two, a
+/// cylinder's frame) that would otherwise repeat for every packet of rays, and most jobs of many
+/// rays hold one or a few primitives.
+template <class P>
+class Broadcasts {
+ public:
+  using PK = decltype(broadcast_prim(std::declval<const P&>()));
+  static constexpr std::size_t kCached = 4;
+  explicit Broadcasts(const Job<P>& j) : prims_(j.prims) {
+    for (std::size_t m = 0; m < j.count && m < kCached; ++m) cached_[m] = broadcast_prim(prims_[m]);
+  }
+  ISECT_INLINE const PK& operator[](std::size_t m) {
+    if (m < kCached) return cached_[m];
+    other_ = broadcast_prim(prims_[m]);
+    return other_;
+  }
+
+ private:
+  const P* prims_;
+  PK cached_[kCached];
+  PK other_;
+};
+
 /// Many rays × M spheres or ellipsoids for one query mode. Primitives are in id order, so keeping
 /// the first of equal t gives the tie rule of closest hits; within one t0 < t1 (or one tangent root).
 template <class Policy, class P, Query Q, bool kWantFields>
@@ -105,6 +139,7 @@ void trace_spheres_mode(const Job<P>& j) {
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  Broadcasts<P> prims(j);
   for (std::size_t i = 0; i < n; i += kK) {
     const RayK<kK> rk = load_rays<kK>(rays, i);
     const typename Kernel::Ray p = Kernel::precompute(rk);
@@ -112,7 +147,7 @@ void trace_spheres_mode(const Job<P>& j) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
-      const auto s = broadcast_two_root(j.prims[m]);
+      const auto& s = prims[m];
       const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
       const B either = h.hit0 | h.hit1;
       if constexpr (Q == Query::kClosest) {
@@ -171,9 +206,55 @@ void trace_spheres_mode(const Job<P>& j) {
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
+/// Many rays × one sphere or ellipsoid, for the closest, any and count queries: the same results
+/// as trace_spheres_mode with one primitive, without the loop over primitives and the running
+/// closest hit, so that the packet's work is the kernel's and nothing else.
+template <class Policy, class P, Query Q, bool kWantFields>
+void trace_one_sphere_mode(const Job<P>& j) {
+  static_assert(Q != Query::kAll);
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  const auto s = broadcast_prim(j.prims[0]);
+  const I id(j.ids[0]);
+  for (std::size_t i = 0; i < n; i += kK) {
+    const RayK<kK> rk = load_rays<kK>(rays, i);
+    const typename Kernel::Ray p = Kernel::precompute(rk);
+    const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
+    const B hit = h.hit0 | h.hit1;
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(h.hit0, h.t0, select(h.hit1, h.t1, zero));
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, select(hit, id, I(-1)));
+      store_i(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))));
+      if constexpr (kWantFields) {
+        const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(hit, fin.ng[a], zero));
+        store_f(out.u, i, select(hit, fin.u, zero));
+        store_f(out.v, i, select(hit, fin.v, zero));
+      }
+    }
+    if constexpr (Q == Query::kCount)
+      store_i(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)));
+  }
+}
+
 template <class Policy, class P = Sphere>
 void trace_spheres(const Job<P>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  if (j.count == 1) switch (j.query) {
+      case Query::kClosest:
+        return fields ? trace_one_sphere_mode<Policy, P, Query::kClosest, true>(j)
+                      : trace_one_sphere_mode<Policy, P, Query::kClosest, false>(j);
+      case Query::kAny: return trace_one_sphere_mode<Policy, P, Query::kAny, false>(j);
+      case Query::kCount: return trace_one_sphere_mode<Policy, P, Query::kCount, false>(j);
+      case Query::kAll: break;
+    }
   switch (j.query) {
     case Query::kClosest:
       return fields ? trace_spheres_mode<Policy, P, Query::kClosest, true>(j)
@@ -199,6 +280,7 @@ void trace_planar_mode(const Job<P>& j) {
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  Broadcasts<P> prims(j);
   for (std::size_t i = 0; i < n; i += kK) {
     const RayK<kK> rk = load_rays<kK>(rays, i);
     const typename Kernel::Ray p = Kernel::precompute(rk);
@@ -206,7 +288,7 @@ void trace_planar_mode(const Job<P>& j) {
     I best_id(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
-      const PlanarK<kK> s = broadcast_planar<kK>(j.prims[m]);
+      const PlanarK<kK>& s = prims[m];
       const PlanarTestResult<kK> h = Kernel::test(p, s);
       if constexpr (Q == Query::kClosest) {
         const B upd = h.hit & (h.t < best_t);
@@ -281,6 +363,7 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  Broadcasts<Cylinder> prims(j);
   for (std::size_t i = 0; i < n; i += kK) {
     const RayK<kK> rk = load_rays<kK>(rays, i);
     const typename Kernel::Ray p = Kernel::precompute(rk);
@@ -288,7 +371,7 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
-      const CylinderK<kK> s = broadcast_cylinder<kK>(j.prims[m]);
+      const CylinderK<kK>& s = prims[m];
       const CylinderTestResult<kK> h = Kernel::test(p, s);
       for (int piece = 0; piece < kCylPieces; ++piece) {
         const B hp = h.hit[piece];

@@ -33,6 +33,7 @@ struct ReintersectCell {
   std::uint64_t leaving = 0;        ///< continued rays (two per incoming hit)
   std::uint64_t self_plain = 0;     ///< continued rays from the rounded hit point that hit their own face
   std::uint64_t self_offset = 0;    ///< … from the recommended offset origin
+  bool has_offset = true;           ///< false: the variant has no recommended offset (self_offset unused)
 };
 
 /// Runs every variant × ISA over the triangle meshes among `meshes` (quad meshes are skipped),
@@ -54,8 +55,23 @@ std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes
 /// sphere_offset.h's promise is asserted). Ray i depends only on (case, seed, i).
 std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options);
 
+/// The plain count on disks, planes, capped cylinders and ellipsoids, per variant × ISA × case
+/// (`options.kernels`: disk.*, plane.*, cylinder.*, ellipsoid.* variants, others are an error; empty:
+/// all of them). These variants have no recommended origin offset, so only the plain origin is
+/// counted (has_offset false). Cases, named "<shape> r=1", "<shape> r=2^-30", "<shape> r=2^30" and
+/// "<shape> far" as for spheres, with size s in [2^e, 2^(e+1)) and a random orientation: a disk of
+/// radius s, a plane through the centre, a capped cylinder of radius s/2 and length 2s, an ellipsoid
+/// with semi-axes s, s/2, s/4. Incoming rays as for spheres (4 s from the centre, aimed within 0.9 s
+/// of it; some miss the disk, cylinder and ellipsoid); a hit is continued reflected about the
+/// kernel's normal and transmitted, from the hit point rounded to float, tnear 0, skipping
+/// directions within 2^-10 in cosine of the tangent plane. A continued ray is a self-hit when it
+/// hits a disk or plane at all (a line meets them once), leaves a cylinder or ellipsoid outwards and
+/// hits it, or goes inwards and its closest hit is nearer than half the exact reference's last root
+/// (where it leaves the solid). Ray i depends only on (type, case, seed, i).
+std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& options);
+
 /// {"format": "isect-reintersect-1", "seed", "rays_per_mesh", "cells": [{kernel, isa, mesh,
-/// incoming, leaving, self_plain, self_offset}]}.
+/// incoming, leaving, self_plain, self_offset (null without a recommended offset)}]}.
 nlohmann::json reintersect_to_json(const std::vector<ReintersectCell>& cells, const ReintersectOptions& options);
 
 }  // namespace isect::campaign

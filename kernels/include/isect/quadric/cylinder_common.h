@@ -58,12 +58,11 @@ ISECT_INLINE CylinderK<K> broadcast_cylinder(const Cylinder& c) {
   }
   k.len = vfloat<K>(static_cast<float>(len));
   k.r = vfloat<K>(c.radius);
-  int e = c.radius > 0.0f && c.radius <= kMaxFloat ? __builtin_ilogbf(c.radius) : 0;
-  e = e < -126 ? -126 : e > 126 ? 126 : e;
-  k.inv_scale = vfloat<K>(__builtin_ldexpf(1.0f, -e));
-  k.scale = vfloat<K>(__builtin_ldexpf(1.0f, e));
-  k.r_scaled = vfloat<K>(__builtin_ldexpf(c.radius, -e));
-  k.len_scaled = vfloat<K>(static_cast<float>(__builtin_ldexp(len, -e)));
+  const RadiusScale rs = radius_scale(c.radius);
+  k.inv_scale = vfloat<K>(rs.inv_scale);
+  k.scale = vfloat<K>(rs.scale);
+  k.r_scaled = vfloat<K>(c.radius * rs.inv_scale);  // exact (power-of-two scaling, as in broadcast_sphere)
+  k.len_scaled = vfloat<K>(static_cast<float>(len * double(rs.inv_scale)));
   k.caps = c.caps;
   return k;
 }

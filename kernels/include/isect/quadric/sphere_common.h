@@ -36,18 +36,37 @@ struct SphereK {
   vfloat<K> inv_scale, scale, r_scaled;
 };
 
+/// The power of two that brings a radius near 1, as the stable sphere and cylinder kernels use it:
+/// e = ilogb(radius) clamped to [−126, 126] (0 for a radius that is not positive and finite), and
+/// inv_scale = 2^-e, scale = 2^e, both normal floats. Plain integer code on the float's bits, the same
+/// at every width and with no library call (a subnormal radius has ilogb < −126 and clamps to −126).
+struct RadiusScale {
+  int e;
+  float inv_scale, scale;
+};
+
+ISECT_INLINE float pow2f(int e) {  // 2^e for e in [−126, 127]
+  return __builtin_bit_cast(float, static_cast<std::uint32_t>(e + 127) << 23);
+}
+
+ISECT_INLINE RadiusScale radius_scale(float radius) {
+  int e = 0;
+  if (radius > 0.0f && radius <= kMaxFloat) {
+    e = static_cast<int>((__builtin_bit_cast(std::uint32_t, radius) >> 23) & 0xffu) - 127;
+    e = e < -126 ? -126 : e > 126 ? 126 : e;
+  }
+  return RadiusScale{e, pow2f(-e), pow2f(e)};
+}
+
 template <int K>
 ISECT_INLINE SphereK<K> broadcast_sphere(const Sphere& s) {
   SphereK<K> k;
   for (int a = 0; a < 3; ++a) k.c[a] = vfloat<K>(s.center[a]);
   k.r = vfloat<K>(s.radius);
-  // Scalar code, the same at every width: ilogb and ldexp are exact. The builtins rather than
-  // std:: wrappers, so that no inline library function is emitted from an ISA unit (jobs.h).
-  int e = s.radius > 0.0f && s.radius <= kMaxFloat ? __builtin_ilogbf(s.radius) : 0;
-  e = e < -126 ? -126 : e > 126 ? 126 : e;
-  k.inv_scale = vfloat<K>(__builtin_ldexpf(1.0f, -e));
-  k.scale = vfloat<K>(__builtin_ldexpf(1.0f, e));
-  k.r_scaled = vfloat<K>(__builtin_ldexpf(s.radius, -e));
+  const RadiusScale rs = radius_scale(s.radius);
+  k.inv_scale = vfloat<K>(rs.inv_scale);
+  k.scale = vfloat<K>(rs.scale);
+  k.r_scaled = vfloat<K>(s.radius * rs.inv_scale);  // exact: a power of two, result in [2^-23, 4)
   return k;
 }
 
