@@ -20,7 +20,9 @@
 // triangles (M = 4, 8, 16): BM_TriangleBlock<variant,isa>/triangles:M (dispatch.h
 // triangle_block_function) and BM_PlainMollerBlock/triangles:M; one ray × M spheres (M = 4, 8,
 // 16, 64): BM_SphereBlock<variant,isa>/spheres:M (dispatch.h sphere_block_function) and
-// BM_PlainSphereBlock/spheres:M (the textbook quadratic, perf::plain_sphere_block). The sphere
+// BM_PlainSphereBlock/spheres:M (the textbook quadratic, perf::plain_sphere_block); one ray × M
+// disks, planes, cylinders or ellipsoids (M = 4, 8, 16, 64): BM_ShapeBlock<variant,isa>/disks:M …
+// (dispatch.h shape_block_function; no plain loop for these shapes). The sphere
 // variants' many-rays rows are `isect bench --kernel sphere.naive,…` (perf/bench.h).
 // Rates are items (rays, boxes, triangles or spheres) per second via SetItemsProcessed. The counters
 // x_plain, x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process
@@ -38,6 +40,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <tuple>
 #include <string>
 #include <vector>
@@ -490,6 +493,56 @@ const BlockShape<TriangleBlock, perf::TriangleArray, Triangle> kTriangleRow{perf
                                                                            "triangles"};
 const BlockShape<SphereBlock, perf::SphereArray, Sphere> kSphereRow{perf::sphere_row, perf::plain_sphere_block, "spheres"};
 
+// One ray × M disks, planes, cylinders or ellipsoids: a row along +x like perf::sphere_row, every
+// even primitive in the path of perf::box_row_ray(), every odd one beside it (the odd planes face
+// away along z, so the ray meets them behind its origin). No plain loop: these shapes have no
+// textbook baseline to pair with (perf::Baseline::kNone).
+template <class P>
+std::vector<P> shape_row(std::size_t m) {
+  std::vector<P> out(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const float x = 0.5f + 2.0f * static_cast<float>(j);
+    const float y = j % 2 == 1 ? 2.5f : 0.5f;
+    if constexpr (std::is_same_v<P, Disk>) out[j] = Disk{{x, y, 0.5f}, {1.0f, 0.0f, 0.0f}, 0.5f};
+    if constexpr (std::is_same_v<P, Plane>)
+      out[j] = j % 2 == 1 ? Plane{{0.0f, 0.0f, 1.0f}, 5.0f} : Plane{{1.0f, 0.0f, 0.0f}, x};
+    if constexpr (std::is_same_v<P, Cylinder>) out[j] = Cylinder{{x, y, 0.0f}, {x, y, 1.0f}, 0.5f, true};
+    if constexpr (std::is_same_v<P, Ellipsoid>) out[j] = Ellipsoid{{x, y, 0.5f}, {0.5f, 0.4f, 0.3f}, glm::mat3(1.0f)};
+  }
+  return out;
+}
+
+template <class P>
+void register_shape_block(const char* label, const char* unit, ShapeBlockFn fn, std::size_t m) {
+  const std::string name = std::string(label) + "/" + unit + ":" + std::to_string(m);
+  benchmark::RegisterBenchmark(name.c_str(), [fn, m](benchmark::State& state) {
+    const ShapeBlock<P> block(shape_row<P>(m));
+    const ShapeBlockView view = block.view();
+    AlignedVector<float> t(block.padded_size());
+    std::vector<std::uint32_t> words(t.size() / 32 + 1);
+    const Ray ray = perf::box_row_ray();
+    for (auto _ : state) {
+      Ray r = ray;
+      benchmark::DoNotOptimize(r);
+      fn(r, view, t.data(), words.data());
+      benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(m));
+  })->UseRealTime();
+}
+
+template <class P>
+void register_shape_blocks(PrimitiveType type, const char* unit) {
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    for (const Variant& v : variants()) {
+      if (v.primitive != type) continue;
+      const std::string label = "BM_ShapeBlock<" + std::string(v.name) + "," + std::string(isa_name(isa)) + ">";
+      for (std::size_t m : {4, 8, 16, 64}) register_shape_block<P>(label.c_str(), unit, shape_block_function(v.name, type, isa), m);
+    }
+  }
+}
+
 std::string block_label(const char* kind, const char* variant, Isa isa) {
   return std::string("BM_") + kind + "<" + variant + "," + std::string(isa_name(isa)) + ">";
 }
@@ -632,6 +685,10 @@ int main(int argc, char** argv) {
       for (std::size_t m : {4, 8, 16, 64})
         register_block_kernel(kSphereRow, block_label("SphereBlock", variant, isa), sphere_block_function(variant, isa), m);
   }
+  register_shape_blocks<Disk>(PrimitiveType::kDisk, "disks");
+  register_shape_blocks<Plane>(PrimitiveType::kPlane, "planes");
+  register_shape_blocks<Cylinder>(PrimitiveType::kCylinder, "cylinders");
+  register_shape_blocks<Ellipsoid>(PrimitiveType::kEllipsoid, "ellipsoids");
   std::fflush(stdout);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -273,7 +273,26 @@ def gbench_block_tables(gb):
             x = b.get("x_plain")
             out.append(f"| `{m.group(2)}` | {m.group(3)} | {m.group(4)} | {grate(rate)} | "
                        f"{'–' if x is None else f'{x:.2f}×'} |")
-    return out if found else []
+    if not found:
+        return []
+    shapes = ["", "The other shapes (`shape_block_function`, the same SIMD-across-primitives form) on a row like "
+              "`perf::sphere_row` of disks, planes, capped cylinders or ellipsoids (benchmarks/main.cpp `shape_row`, "
+              "every other one hit); they have no plain loop to pair with. Rates are primitives tested per second; "
+              "`stable / fast` is the fast variant's median rate over the stable one's (the cost of stability).", "",
+              "| kernel | ISA | primitives | primitives/s | stable / fast |", "|---|---|---:|---:|---:|"]
+    rates = {}
+    for name, b in med_rows.items():
+        m = re.match(r"BM_ShapeBlock<([^,]+),([^>]+)>/([a-z]+):(\d+)", name)
+        if m:
+            rates[(m.group(1), m.group(2), m.group(3), int(m.group(4)))] = b.get("items_per_second")
+    for (variant, isa, unit, n), rate in rates.items():
+        cost = "–"
+        if variant.endswith(".stable"):
+            fast = rates.get((variant[: -len(".stable")] + ".fast", isa, unit, n))
+            if fast and rate:
+                cost = f"{fast / rate:.2f}×"
+        shapes.append(f"| `{variant}` | {isa} | {n} {unit} | {grate(rate)} | {cost} |")
+    return out + (shapes if rates else [])
 
 
 def sphere_summary(bn):

@@ -11,6 +11,7 @@
 
 #include "jobs.h"
 #include "quadric_jobs.h"
+#include "shape_block_jobs.h"
 #include "sphere_block_jobs.h"
 
 namespace isect {
@@ -586,6 +587,25 @@ SphereBlockFn sphere_block_function(std::string_view variant, Isa isa) {
   if (k < 0) throw std::invalid_argument("'" + std::string(variant) + "' is not a sphere kernel (see 'isect list')");
   if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
   return sphere_block_table(static_cast<int>(isa)).block[k];
+}
+
+ShapeBlockFn shape_block_function(std::string_view variant, PrimitiveType type, Isa isa) {
+  const Variant* v = find_variant(variant);
+  if (v == nullptr || v->primitive != type)
+    throw std::invalid_argument("'" + std::string(variant) + "' is not a " + std::string(primitive_name(type)) +
+                                " kernel (see 'isect list')");
+  if (!isa_supported(isa)) throw std::invalid_argument("ISA " + std::string(isa_name(isa)) + " is not supported on this CPU");
+  const detail::ShapeBlockTable& table = [&]() -> const detail::ShapeBlockTable& {
+    switch (static_cast<int>(isa)) {
+      case 0: return detail::shape_block_table<0>();
+      case 1: return detail::shape_block_table<1>();
+      case 2: return detail::shape_block_table<2>();
+      default: return detail::shape_block_table<3>();
+    }
+  }();
+  for (const auto& e : table.entries)
+    if (e.variant == variant) return e.fn;
+  throw std::invalid_argument("'" + std::string(variant) + "' has no one-ray block kernel");
 }
 
 void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& req, Isa isa,

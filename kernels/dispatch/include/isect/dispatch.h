@@ -16,6 +16,7 @@
 #include "isect/hit.h"
 #include "isect/ray.h"
 #include "isect/scene.h"
+#include "isect/quadric/shape_block.h"
 #include "isect/quadric/sphere_block.h"
 #include "isect/triangle_block.h"
 
@@ -103,5 +104,14 @@ TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa);
 /// unsupported ISA.
 using SphereBlockFn = void (*)(const Ray&, const SphereBlockView&, float* t, std::uint32_t* hit_words);
 SphereBlockFn sphere_block_function(std::string_view variant, Isa isa);
+
+/// One ray × M disks, planes, cylinders or ellipsoids (a ShapeBlock<P> of the variant's primitive
+/// type), SIMD across primitives at the given ISA, with the kernel of a variant ("disk.stable",
+/// "cylinder.fast", …): per padded slot the primitive's nearest hit in [tnear, tfar] (0 where
+/// missed) and hit bits (bit m of words[m / 32]), bit-identical to the variant's scalar entry point.
+/// `type` is the block's primitive type. Throws std::invalid_argument for a name that is not such a
+/// variant of `type` or an unsupported ISA.
+using ShapeBlockFn = void (*)(const Ray&, const ShapeBlockView&, float* t, std::uint32_t* hit_words);
+ShapeBlockFn shape_block_function(std::string_view variant, PrimitiveType type, Isa isa);
 
 }  // namespace isect
