@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,17 @@ TEST_F(CliReport, BadUsageIsOneLineExitTwoAndCreatesNothing) {
   EXPECT_EQ(f.code, 2) << f.err;
   EXPECT_NE(f.err.find("not a directory"), std::string::npos) << f.err;
   expect_one_line_error(run({"tradeoff", "--json", ""}), 2, "--json", "o");
+  // --meshes: a malformed list, a mesh the cache lacks, and no cache at all.
+  const fs::path cache = path("cache");
+  fs::create_directories(cache / "data" / "meshes");
+  std::ofstream(cache / "data" / "meshes" / "tiny.off") << "OFF\n0 0 0\n";
+  const std::string env = "ISECT_MESH_CACHE=" + cache.string();
+  expect_one_line_error(run({"report", "--out", path("o"), "--meshes", "tiny,,x"}, env), 2, "--meshes", "o");
+  expect_one_line_error(run({"report", "--out", path("o"), "--meshes", "../tiny"}, env), 2, "--meshes", "o");
+  expect_one_line_error(run({"report", "--out", path("o"), "--meshes", "bunny00"}, env), 2, "no mesh 'bunny00.off'", "o");
+  expect_one_line_error(run({"tradeoff", "--meshes", "nosuch"}, env), 2, "nosuch", "o");
+  expect_one_line_error(run({"report", "--out", path("o"), "--meshes", "tiny"}, "ISECT_MESH_CACHE=" + path("none")), 2,
+                        "no cached CGAL demo meshes", "o");
 }
 
 TEST_F(CliReport, MissingMatplotlibIsOneLineExitOneAndCreatesNothing) {

@@ -40,6 +40,8 @@ constexpr OptionSpec kReportOptions[] = {
     {"--seed", "S", "campaign seed (default: 1)"},
     {"--threads", "T", "worker threads, 0 = all cores (default: 0); results do not depend on it"},
     {"--no-bench", "", "leave out the timings (no cost axis)"},
+    {"--meshes", "M[,M...]", "the cached CGAL demo meshes to use beside the generated ones, by file stem, or all "
+                             "(default: bunny00, the Stanford bunny)"},
     {"--resume", "", "continue the interrupted campaign whose checkpoint is in DIR/cells"},
 };
 
@@ -51,6 +53,7 @@ constexpr OptionSpec kTradeoffOptions[] = {
     {"--seed", "S", "campaign seed (default: 1)"},
     {"--threads", "T", "worker threads, 0 = all cores (default: 0)"},
     {"--no-bench", "", "leave out the timings (no cost axis)"},
+    {"--meshes", "M[,M...]", "the cached CGAL demo meshes to use, by file stem, or all (default: bunny00)"},
     {"--json", "FILE", "write the report JSON here (replaced only on success)"},
 };
 
@@ -77,9 +80,29 @@ Setup parse_common(const Args& args, std::string_view name) {
         throw UsageError("--isa: kernel " + std::string(v->name) + " is not built for " + std::string(isa_name(isa)) +
                          " (see 'isect list')");
   o.mesh_dir = io::cgal_mesh_dir();
+  if (args.has("--meshes")) {
+    const std::string list(*args.value("--meshes"));
+    o.mesh_names.clear();
+    if (list != "all") {
+      std::size_t start = 0;
+      for (;;) {
+        const std::size_t comma = list.find(',', start);
+        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (name.empty() || name.find('/') != std::string::npos)
+          throw UsageError("--meshes: '" + list + "' is not a comma-separated list of mesh names or all");
+        o.mesh_names.push_back(name);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+    }
+    if (!o.mesh_dir) throw UsageError("--meshes: no cached CGAL demo meshes (run scripts/fetch-meshes.sh)");
+    for (const std::string& n : o.mesh_names)
+      if (!std::filesystem::is_regular_file(std::filesystem::path(*o.mesh_dir) / (n + ".off")))
+        throw UsageError("--meshes: no mesh '" + n + ".off' in " + *o.mesh_dir);
+  }
   // The command as it reproduces this report.
   o.command = "isect " + std::string(name);
-  for (const char* opt : {"--rays", "--kernel", "--isa", "--seed"})
+  for (const char* opt : {"--rays", "--kernel", "--isa", "--seed", "--meshes"})
     if (args.has(opt)) o.command += " " + std::string(opt) + " " + std::string(*args.value(opt));
   if (o.quick) o.command += " --quick";
   if (!o.bench) o.command += " --no-bench";
@@ -218,11 +241,12 @@ const Command kReportCommand = {
     "report",
     "the speed-accuracy report: every variant x ISA timed and checked, frontiers, plots",
     "isect report [--out DIR] [--rays N] [--quick] [--kernel K[,K...]] [--isa ISA] [--seed S]\n"
-    "                    [--threads T] [--no-bench] [--resume]",
+    "                    [--threads T] [--no-bench] [--meshes M[,M...]] [--resume]",
     "Runs the default campaign over every chosen variant and ISA: the agreement campaign on every ray\n"
-    "distribution (exact reference and Embree), leaks from inside closed meshes (the cached CGAL demo\n"
-    "meshes too when scripts/fetch-meshes.sh has run), self-hits after reintersection, error versus\n"
-    "origin distance and scale, and throughput on L1- and DRAM-sized batches. Writes DIR/report.md,\n"
+    "distribution (exact reference and Embree), leaks from inside closed meshes (the Stanford bunny of\n"
+    "the CGAL demo meshes too when scripts/fetch-meshes.sh has cached them; --meshes chooses others),\n"
+    "self-hits after reintersection, error versus origin distance and scale, and throughput on L1-\n"
+    "and DRAM-sized batches. Writes DIR/report.md,\n"
     "DIR/report.json and DIR/plots/ (PNG and SVG, drawn with python3-matplotlib), prints the\n"
     "recommendation and frontier tables. Finished parts are kept in DIR/cells; --resume continues an\n"
     "interrupted run. Exit 0, 1 when a contract is broken or the work failed, 2 on bad usage.",
@@ -235,7 +259,7 @@ const Command kTradeoffCommand = {
     "tradeoff",
     "the speed-accuracy tables of 'report' on stdout, without files or plots",
     "isect tradeoff [--rays N] [--quick] [--kernel K[,K...]] [--isa ISA] [--seed S] [--threads T]\n"
-    "                      [--no-bench] [--json FILE]",
+    "                      [--no-bench] [--meshes M[,M...]] [--json FILE]",
     "Runs the campaign of 'isect report' and prints, per family and primitive type, the\n"
     "recommendation table (need X -> use Y, costs Z x the fastest) and the Pareto frontier of cost\n"
     "against every error measure. --json writes the report JSON. Exit codes as for 'report'.",

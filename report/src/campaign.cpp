@@ -1,5 +1,6 @@
 // The report's campaign: runs the parts (see isect/report/report.h) and stores them.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 #include <stdexcept>
@@ -99,6 +100,10 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       if (o.progress) o.progress(stage, name, done, total);
     };
   };
+  if (o.mesh_dir)  // a named mesh that is not there is an error before anything runs
+    for (const std::string& n : o.mesh_names)
+      if (!std::filesystem::is_regular_file(std::filesystem::path(*o.mesh_dir) / (n + ".off")))
+        throw std::invalid_argument("--meshes: no mesh '" + n + ".off' in " + *o.mesh_dir);
   // The sizes of the other parts follow the agreement campaign's.
   const std::uint64_t leak_rays = std::max<std::uint64_t>(64, o.rays / 2);
   const std::uint64_t reint_rays = std::clamp<std::uint64_t>(o.rays / 4, 256, 8192);
@@ -144,14 +149,18 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
   // 2. Leaks on closed meshes (generated, and the CGAL demo meshes when cached).
   std::vector<campaign::LeakMesh> meshes = campaign::generated_leak_meshes();
   std::vector<std::string> skipped;
+  std::string names;  // the chosen demo meshes, in words and in the checkpoint tag
+  for (const std::string& n : o.mesh_names) names += (names.empty() ? "" : ", ") + n;
   if (o.mesh_dir)
-    for (auto& m : campaign::real_leak_meshes(*o.mesh_dir, skipped)) meshes.push_back(std::move(m));
-  header["meshes"] = o.mesh_dir ? "generated and the closed CGAL demo meshes of " + *o.mesh_dir
-                                : std::string("generated only (no cached CGAL demo meshes; scripts/fetch-meshes.sh)");
+    for (auto& m : campaign::real_leak_meshes(*o.mesh_dir, skipped, o.mesh_names)) meshes.push_back(std::move(m));
+  header["meshes"] = !o.mesh_dir ? std::string("generated only (no cached CGAL demo meshes; scripts/fetch-meshes.sh)")
+                     : o.mesh_names.empty() ? "generated and the closed CGAL demo meshes of " + *o.mesh_dir
+                                            : "generated and the CGAL demo mesh(es) " + names + " of " + *o.mesh_dir;
   header["meshes_skipped"] = skipped;
   header["mesh_names"] = nlohmann::json::array();
   for (const auto& m : meshes) header["mesh_names"].push_back(m.name);
-  const std::string mesh_tag = tag + (o.mesh_dir ? "-real" : "-generated");
+  const std::string mesh_tag =
+      tag + (!o.mesh_dir ? "-generated" : o.mesh_names.empty() ? "-real" : "-real-" + fingerprint(names));
   const auto mesh_kernels = kernels_of(o, is_mesh);
   if (!mesh_kernels.empty())
     parts["leaks"] = unit(dir, "leaks" + mesh_tag + ".json", [&] {

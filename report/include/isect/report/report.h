@@ -22,11 +22,17 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "isect/dispatch.h"
 
 namespace isect::report {
+
+/// The CGAL demo mesh the default report uses beside the generated ones: the Stanford bunny
+/// (75,408 triangles). Every closed mesh of the cache is one `--meshes all` away; the leak and
+/// reintersection rays are traced by brute force, so their cost grows with the triangle count.
+inline constexpr std::string_view kDefaultReportMesh = "bunny00";
 
 struct ReportOptions {
   std::uint64_t rays = 20000;            ///< agreement cases per (variant, distribution); the other parts scale with it
@@ -37,6 +43,7 @@ struct ReportOptions {
   std::vector<const Variant*> kernels;   ///< empty: every variant
   std::vector<Isa> isas;                 ///< empty: every supported ISA
   std::optional<std::string> mesh_dir;   ///< CGAL demo meshes (scripts/fetch-meshes.sh); none: generated meshes only
+  std::vector<std::string> mesh_names = {std::string(kDefaultReportMesh)};  ///< which of them (file stems); empty: all
   std::string command;                   ///< the command line, recorded in the report
   /// (stage number 1…5, stage name, done, total) now and then; may be empty.
   std::function<void(int, const std::string&, std::uint64_t, std::uint64_t)> progress;
