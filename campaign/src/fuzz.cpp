@@ -17,6 +17,7 @@
 
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
+#include "isect/raygen_cone.h"
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_planar.h"
@@ -194,6 +195,7 @@ P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Cylinder>) return gen::cylinder_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Cone>) return gen::cone_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
@@ -207,6 +209,7 @@ Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Cylinder>) return gen::cylinder_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Cone>) return gen::cone_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
 }
 
@@ -237,9 +240,11 @@ Exact exact_hit(const Ray& r, const P& p) {
     if constexpr (std::is_same_v<P, Disk>) h = ref::disk(r, p);
     else h = ref::plane(r, p);
     return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
-  } else if constexpr (std::is_same_v<P, Cylinder>) {
-    // Nor for cylinders (uv_ulp stays empty).
-    const ref::ExactCylinderHit h = ref::cylinder(r, p);
+  } else if constexpr (std::is_same_v<P, Cylinder> || std::is_same_v<P, Cone>) {
+    // Nor for cylinders and cones (uv_ulp stays empty).
+    ref::ExactCylinderHit h;
+    if constexpr (std::is_same_v<P, Cylinder>) h = ref::cylinder(r, p);
+    else h = ref::cone(r, p);
     return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
   } else {
     ref::ExactHit h;
@@ -292,7 +297,7 @@ class Campaign {
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
     for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
                             PrimitiveType::kQuad, PrimitiveType::kSphere, PrimitiveType::kDisk, PrimitiveType::kPlane,
-                            PrimitiveType::kCylinder, PrimitiveType::kEllipsoid}) {
+                            PrimitiveType::kCylinder, PrimitiveType::kEllipsoid, PrimitiveType::kCone}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -336,6 +341,7 @@ class Campaign {
               case PrimitiveType::kPlane: run_block<Plane>(plan, d, b, cells); break;
               case PrimitiveType::kCylinder: run_block<Cylinder>(plan, d, b, cells); break;
               case PrimitiveType::kEllipsoid: run_block<Ellipsoid>(plan, d, b, cells); break;
+              case PrimitiveType::kCone: run_block<Cone>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -482,7 +488,7 @@ class Campaign {
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
               if constexpr (!std::is_same_v<P, Sphere> && !std::is_same_v<P, Disk> && !std::is_same_v<P, Plane> &&
-                            !std::is_same_v<P, Cylinder> && !std::is_same_v<P, Ellipsoid>)
+                            !std::is_same_v<P, Cylinder> && !std::is_same_v<P, Ellipsoid> && !std::is_same_v<P, Cone>)
                 c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
                                       std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }

@@ -3,6 +3,7 @@
 #include "isect/box.h"
 #include "isect/embree/oracle.h"
 #include "isect/obb.h"
+#include "isect/quadric/cone.h"
 #include "isect/quadric/cylinder.h"
 #include "isect/quadric/ellipsoid.h"
 #include "isect/quadric/planar.h"
@@ -58,15 +59,19 @@ bool kernel_plane(const Ray& ray, const void* p, UserHit& hit) {
   return true;
 }
 
-bool ref_cylinder(const Ray& ray, const void* p, UserHit& hit) {
-  const ref::ExactCylinderHit e = ref::cylinder(ray, *static_cast<const Cylinder*>(p));
+/// Cylinders and cones: the closest piece of the exact reference (Exact: ref::cylinder, ref::cone).
+template <class P, ref::ExactCylinderHit (*Exact)(const Ray&, const P&)>
+bool ref_axial(const Ray& ray, const void* p, UserHit& hit) {
+  const ref::ExactCylinderHit e = Exact(ray, *static_cast<const P*>(p));
   if (e.status != kHit) return false;
   hit.t = hit.t_exit = e.t;
   hit.ng = e.ng;
-  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for cylinders
+  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for cylinders and cones
   hit.sub = e.sub;
   return true;
 }
+constexpr PrimitiveFn ref_cylinder = ref_axial<Cylinder, ref::cylinder>;
+constexpr PrimitiveFn ref_cone = ref_axial<Cone, ref::cone>;
 
 bool ref_ellipsoid(const Ray& ray, const void* p, UserHit& hit) {
   const ref::ExactSphereHit e = ref::ellipsoid(ray, *static_cast<const Ellipsoid*>(p));
@@ -78,9 +83,10 @@ bool ref_ellipsoid(const Ray& ray, const void* p, UserHit& hit) {
   return true;
 }
 
-template <class Policy>
-bool kernel_cylinder(const Ray& ray, const void* p, UserHit& hit) {
-  const CylinderHit h = intersect_cylinder<Policy>(ray, *static_cast<const Cylinder*>(p));
+/// Cylinders and cones: the closest piece of a scalar kernel (Fn: intersect_cylinder<…>, intersect_cone<…>).
+template <class P, CylinderHit (*Fn)(const Ray&, const P&)>
+bool kernel_axial(const Ray& ray, const void* p, UserHit& hit) {
+  const CylinderHit h = Fn(ray, *static_cast<const P*>(p));
   if (!h.hit) return false;
   hit.t = hit.t_exit = h.t;
   hit.ng = h.ng;
@@ -117,24 +123,27 @@ bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
 PrimitiveFn reference_plane_callback() { return ref_plane; }
 PrimitiveFn reference_cylinder_callback() { return ref_cylinder; }
 PrimitiveFn reference_ellipsoid_callback() { return ref_ellipsoid; }
+PrimitiveFn reference_cone_callback() { return ref_cone; }
 
 const CallbackTable& reference_callbacks() {
   static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane, ref_cylinder,
-                                   ref_ellipsoid};
+                                   ref_ellipsoid, ref_cone};
   return table;
 }
 
 const CallbackTable& kernel_callbacks() {
   static const CallbackTable table{"box.slab",           kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>,
                                    nullptr,              nullptr,             kernel_plane<PlaneFast>,
-                                   kernel_cylinder<CylinderFast>, kernel_ellipsoid<EllipsoidFast>};
+                                   kernel_axial<Cylinder, intersect_cylinder<CylinderFast>>,
+                                   kernel_ellipsoid<EllipsoidFast>, kernel_axial<Cone, intersect_cone<ConeFast>>};
   return table;
 }
 
 const CallbackTable& robust_kernel_callbacks() {
   static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
                                    kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>,
-                                   kernel_cylinder<CylinderStable>, kernel_ellipsoid<EllipsoidStable>};
+                                   kernel_axial<Cylinder, intersect_cylinder<CylinderStable>>,
+                                   kernel_ellipsoid<EllipsoidStable>, kernel_axial<Cone, intersect_cone<ConeStable>>};
   return table;
 }
 

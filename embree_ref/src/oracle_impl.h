@@ -11,12 +11,12 @@
 namespace isect::embree {
 
 /// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
-/// cylinder, ellipsoid).
-inline constexpr int kTypeCount = 10;
+/// cylinder, ellipsoid, cone).
+inline constexpr int kTypeCount = 11;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
                   static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8 &&
-                  static_cast<int>(PrimitiveType::kEllipsoid) == 9,
+                  static_cast<int>(PrimitiveType::kEllipsoid) == 9 && static_cast<int>(PrimitiveType::kCone) == 10,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
@@ -25,6 +25,8 @@ PrimitiveFn reference_plane_callback();
 PrimitiveFn reference_cylinder_callback();
 /// isect::ref::ellipsoid as a callback: ellipsoids of a table without an ellipsoid test use it.
 PrimitiveFn reference_ellipsoid_callback();
+/// isect::ref::cone as a callback: cones of a table without a cone test use it.
+PrimitiveFn reference_cone_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -70,6 +72,7 @@ struct EmbreeScene::Impl {
         return callbacks.cylinder != nullptr ? callbacks.cylinder : reference_cylinder_callback();
       case PrimitiveType::kEllipsoid:
         return callbacks.ellipsoid != nullptr ? callbacks.ellipsoid : reference_ellipsoid_callback();
+      case PrimitiveType::kCone: return callbacks.cone != nullptr ? callbacks.cone : reference_cone_callback();
     }
     return nullptr;
   }
@@ -103,6 +106,7 @@ struct EmbreeScene::Impl {
   std::vector<RTCBounds> plane_bounds;         ///< the cube |x| ≤ kPlaneExtent, flat for axis-aligned normals
   std::vector<RTCBounds> cylinder_bounds;      ///< min(p0, p1) − r … max(p0, p1) + r rounded outward, padded
   std::vector<RTCBounds> ellipsoid_bounds;     ///< a box around each ellipsoid, rounded outward
+  std::vector<RTCBounds> cone_bounds;          ///< the cylinder bounds of the larger radius
   std::vector<std::int64_t> cell_offset;       ///< grids: first primID of each grid, then the total
   std::vector<QuadHalf> quad_halves;           ///< primIDs of the quad-half geometry
 };

@@ -172,6 +172,7 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kEllipsoid:
       *args->bounds_o = im.skip[9][prim] ? kEmptyBounds : im.ellipsoid_bounds[prim];
       return;
+    case PrimitiveType::kCone: *args->bounds_o = im.skip[10][prim] ? kEmptyBounds : im.cone_bounds[prim]; return;
   }
 }
 
@@ -269,6 +270,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.ptr = &scene.ellipsoids.items[prim];
       p.id = scene.ellipsoids.ids[prim];
       p.skip = skip[9][prim] != 0;
+      break;
+    case PrimitiveType::kCone:
+      p.ptr = &scene.cones.items[prim];
+      p.id = scene.cones.ids[prim];
+      p.sub = -1;  // the callback names the piece (UserHit::sub)
+      p.skip = skip[10][prim] != 0;
       break;
   }
   return p;
@@ -436,13 +443,28 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kEllipsoid, i, scene.ellipsoids.ids[i], "bounds exceed Embree's 1.844e18 range");
     }
   }
+  skip[10].assign(scene.cones.size(), 0);
+  cone_bounds.assign(scene.cones.size(), kEmptyBounds);
+  for (std::size_t i = 0; i < scene.cones.size(); ++i) {
+    const Cone& co = scene.cones.items[i];
+    if (is_degenerate(co)) {
+      skip[10][i] = 1;
+      continue;
+    }
+    cone_bounds[i] = isect::embree::cylinder_bounds(Cylinder{co.p0, co.p1, std::max(co.r0, co.r1), co.caps});
+    if (!representable(cone_bounds[i])) {
+      skip[10][i] = 1;
+      leave_out(PrimitiveType::kCone, i, scene.cones.ids[i], "p0, p1 ± radius exceed Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
                                          scene.quads.size(), scene.spheres.size(), scene.disks.size(),
-                                         scene.planes.size(), scene.cylinders.size(), scene.ellipsoids.size()};
+                                         scene.planes.size(), scene.cylinders.size(), scene.ellipsoids.size(),
+                                         scene.cones.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};

@@ -40,6 +40,10 @@ std::string describe(const Disk& d) {
 std::string describe(const Cylinder& c) {
   return "cylinder p0=" + vec(c.p0) + " p1=" + vec(c.p1) + " radius=" + hex(c.radius) + (c.caps ? " caps" : " open");
 }
+std::string describe(const Cone& c) {
+  return "cone p0=" + vec(c.p0) + " r0=" + hex(c.r0) + " p1=" + vec(c.p1) + " r1=" + hex(c.r1) +
+         (c.caps ? " caps" : " open");
+}
 std::string describe(const Ellipsoid& e) {
   return "ellipsoid center=" + vec(e.center) + " radii=" + vec(e.radii) + " axes=" + vec(e.axes[0]) + "," +
          vec(e.axes[1]) + "," + vec(e.axes[2]);

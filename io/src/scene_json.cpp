@@ -332,17 +332,38 @@ void parse_plane(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(p);
 }
 
-// A cylinder's axis must have a non-zero length that float can hold; caps is a JSON boolean.
-void parse_cylinder(const Json& obj, const Reader& r, Scene& scene) {
-  Cylinder c;
-  c.p0 = r.vec3(obj, "p0");
-  c.p1 = r.vec3(obj, "p1");
-  if (c.p0 == c.p1) r.fail("p1", "p1 equals p0 (zero-length axis)");
-  c.radius = radius_at_least_zero(obj, r);
-  if (is_degenerate(Cylinder{c.p0, c.p1, 1.0f, true})) r.fail("p1", "the axis p1 - p0 is longer than the float range");
+// The axis p0 → p1 of a cylinder or cone: a non-zero length that float can hold.
+void parse_axis(const Json& obj, const Reader& r, glm::vec3& p0, glm::vec3& p1) {
+  p0 = r.vec3(obj, "p0");
+  p1 = r.vec3(obj, "p1");
+  if (p0 == p1) r.fail("p1", "p1 equals p0 (zero-length axis)");
+  if (is_degenerate(Cylinder{p0, p1, 1.0f, true})) r.fail("p1", "the axis p1 - p0 is longer than the float range");
+}
+
+// caps is a JSON boolean.
+bool parse_caps(const Json& obj, const Reader& r) {
   const Json& caps = r.member(obj, "caps");
   if (!caps.is_boolean()) r.fail("caps", "expected true or false, got " + Reader::kind(caps));
-  c.caps = caps.get<bool>();
+  return caps.get<bool>();
+}
+
+void parse_cylinder(const Json& obj, const Reader& r, Scene& scene) {
+  Cylinder c;
+  parse_axis(obj, r, c.p0, c.p1);
+  c.radius = radius_at_least_zero(obj, r);
+  c.caps = parse_caps(obj, r);
+  scene.add(c);
+}
+
+// A cone: the cylinder's axis and caps, radii r0 and r1 ≥ 0 (both 0 is a degenerate cone).
+void parse_cone(const Json& obj, const Reader& r, Scene& scene) {
+  Cone c;
+  parse_axis(obj, r, c.p0, c.p1);
+  c.r0 = r.to_float(r.member(obj, "r0"), r.field_path("r0"));
+  if (c.r0 < 0.0f) r.fail("r0", "negative radius");
+  c.r1 = r.to_float(r.member(obj, "r1"), r.field_path("r1"));
+  if (c.r1 < 0.0f) r.fail("r1", "negative radius");
+  c.caps = parse_caps(obj, r);
   scene.add(c);
 }
 
@@ -476,6 +497,7 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"plane", {"normal", "offset"}, parse_plane},
       {"cylinder", {"p0", "p1", "radius", "caps"}, parse_cylinder},
       {"ellipsoid", {"center", "radii", "rotation"}, parse_ellipsoid},
+      {"cone", {"p0", "r0", "p1", "r1", "caps"}, parse_cone},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -688,6 +710,19 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     s += ", \"rotation\": ";
     append_rows(s, e.axes, format);
     s += "}";
+  }
+  for (std::size_t i = 0; i < scene.cones.size(); ++i) {
+    std::string& s = slot(scene.cones.ids[i]);
+    const Cone& c = scene.cones.items[i];
+    s = "{\"type\": \"cone\", \"p0\": ";
+    append_vec3(s, c.p0, format);
+    s += ", \"r0\": ";
+    append_scalar(s, c.r0);
+    s += ", \"p1\": ";
+    append_vec3(s, c.p1, format);
+    s += ", \"r1\": ";
+    append_scalar(s, c.r1);
+    s += c.caps ? ", \"caps\": true}" : ", \"caps\": false}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.
   std::map<std::int32_t, std::vector<std::pair<std::int32_t, std::size_t>>> meshes;

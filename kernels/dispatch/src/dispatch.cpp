@@ -114,6 +114,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kPlane: return "plane";
     case PrimitiveType::kCylinder: return "cylinder";
     case PrimitiveType::kEllipsoid: return "ellipsoid";
+    case PrimitiveType::kCone: return "cone";
   }
   return "?";
 }
@@ -403,6 +404,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.ellipsoids, quadric_table(IsaIdx).ellipsoid[k], rays, req, out);
       break;
     }
+    case 26: case 27: {
+      constexpr int k = Which >= 26 && Which <= 27 ? Which - 26 : 0;  // detail::ConeVariant
+      run_variant(s.cones, quadric_table(IsaIdx).cone[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -539,6 +545,18 @@ const std::vector<Variant>& registry() {
                 "c/q and q/a) in float; within 8 ulps of the exact t on well-conditioned hits (tests), no general "
                 "bound, no boundary promise"},
        entries<25>()},
+      // Cones (quadric/cone.h); entries 26 + detail::ConeVariant.
+      {"cone.fast", "quadric", PrimitiveType::kCone, false,
+       Contract{false, false, -1.0, true,
+                "textbook quadratic of the infinite cone relative to p0, (-b -+ sqrt)/a, clipped to the axial "
+                "range, caps as planes, float; no boundary or ulp promise, degrades with origin distance"},
+       entries<26>()},
+      {"cone.stable", "quadric", PrimitiveType::kCone, true,
+       Contract{false, false, -1.0, true,
+                "origin moved near the axis midpoint, perpendicular components, discriminant |g|^2-|h|^2, roots "
+                "c/q and q/a, linear case explicit, float, power-of-two rescaling; <= 8 ulps on well-conditioned "
+                "hits (tests), no general ulp bound, no boundary promise"},
+       entries<27>()},
   };
   return v;
 }
@@ -613,7 +631,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kDisk, !scene.disks.empty()},
                                                     {PrimitiveType::kPlane, !scene.planes.empty()},
                                                     {PrimitiveType::kCylinder, !scene.cylinders.empty()},
-                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()}};
+                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()},
+                                                    {PrimitiveType::kCone, !scene.cones.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

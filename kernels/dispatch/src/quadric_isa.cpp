@@ -1,6 +1,6 @@
 // The quadric family (sphere.naive, sphere.stable, sphere.double, disk.fast, disk.stable, plane.fast,
 // plane.stable, cylinder.fast, cylinder.stable,
-// ellipsoid.fast, ellipsoid.stable) at one ISA. Compiled once per
+// ellipsoid.fast, ellipsoid.stable, cone.fast, cone.stable) at one ISA. Compiled once per
 // ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include <cstring>
 #include <new>
@@ -267,11 +267,22 @@ void trace_planar(const Job<P>& j) {
   }
 }
 
-/// Many rays × M cylinders for one query mode: up to four pieces per cylinder (sub 0, 1 side
-/// roots, 2, 3 caps), cylinders in id order and pieces in sub order, the first of equal t kept
-/// for closest hits.
-template <class Policy, Query Q, bool kWantFields>
-void trace_cylinders_mode(const Job<Cylinder>& j) {
+/// The shapes around an axis (cylinders, cones) in registers and their fields.
+ISECT_INLINE CylinderK<kK> broadcast_axial(const Cylinder& c) { return broadcast_cylinder<kK>(c); }
+ISECT_INLINE ConeK<kK> broadcast_axial(const Cone& c) { return broadcast_cone<kK>(c); }
+ISECT_INLINE CylinderFinal<kK> finalize_axial(const SphereRayBase<kK>& r, const CylinderK<kK>& s, F t, int piece,
+                                              Fields f) {
+  return cylinder_finalize<kK>(r, s, t, piece, f);
+}
+ISECT_INLINE CylinderFinal<kK> finalize_axial(const SphereRayBase<kK>& r, const ConeK<kK>& s, F t, int piece, Fields f) {
+  return cone_finalize<kK>(r, s, t, piece, f);
+}
+
+/// Many rays × M cylinders or cones for one query mode: up to four pieces per primitive (sub 0, 1
+/// side roots, 2, 3 caps), primitives in id order and pieces in sub order, the first of equal t
+/// kept for closest hits.
+template <class Policy, class P, Query Q, bool kWantFields>
+void trace_cylinders_mode(const Job<P>& j) {
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -288,7 +299,7 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
-      const CylinderK<kK> s = broadcast_cylinder<kK>(j.prims[m]);
+      const auto s = broadcast_axial(j.prims[m]);
       const CylinderTestResult<kK> h = Kernel::test(p, s);
       for (int piece = 0; piece < kCylPieces; ++piece) {
         const B hp = h.hit[piece];
@@ -300,7 +311,7 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
           best_id = select(upd, I(j.ids[m]), best_id);
           best_sub = select(upd, I(piece), best_sub);
           if constexpr (kWantFields) {
-            const CylinderFinal<kK> fin = cylinder_finalize<kK>(p.base, s, h.t[piece], piece, f);
+            const CylinderFinal<kK> fin = finalize_axial(p.base, s, h.t[piece], piece, f);
             for (int a = 0; a < 3; ++a) ng[a] = select(upd, fin.ng[a], ng[a]);
             u = select(upd, fin.u, u);
             v = select(upd, fin.v, v);
@@ -314,7 +325,7 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
         } else {
           hit = hit | hp;
           CylinderFinal<kK> fin{};
-          if constexpr (kWantFields) fin = cylinder_finalize<kK>(p.base, s, h.t[piece], piece, f);
+          if constexpr (kWantFields) fin = finalize_axial(p.base, s, h.t[piece], piece, f);
           emit(*records, hp, i, j.ids[m], piece, h.t[piece], fin, f);
         }
       }
@@ -339,28 +350,29 @@ void trace_cylinders_mode(const Job<Cylinder>& j) {
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
-template <class Policy>
-void trace_cylinders(const Job<Cylinder>& j) {
+template <class Policy, class P>
+void trace_cylinders(const Job<P>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
   switch (j.query) {
     case Query::kClosest:
-      return fields ? trace_cylinders_mode<Policy, Query::kClosest, true>(j)
-                    : trace_cylinders_mode<Policy, Query::kClosest, false>(j);
-    case Query::kAny: return trace_cylinders_mode<Policy, Query::kAny, false>(j);
-    case Query::kCount: return trace_cylinders_mode<Policy, Query::kCount, false>(j);
+      return fields ? trace_cylinders_mode<Policy, P, Query::kClosest, true>(j)
+                    : trace_cylinders_mode<Policy, P, Query::kClosest, false>(j);
+    case Query::kAny: return trace_cylinders_mode<Policy, P, Query::kAny, false>(j);
+    case Query::kCount: return trace_cylinders_mode<Policy, P, Query::kCount, false>(j);
     case Query::kAll:
-      return fields ? trace_cylinders_mode<Policy, Query::kAll, true>(j)
-                    : trace_cylinders_mode<Policy, Query::kAll, false>(j);
+      return fields ? trace_cylinders_mode<Policy, P, Query::kAll, true>(j)
+                    : trace_cylinders_mode<Policy, P, Query::kAll, false>(j);
   }
 }
 
-// In SphereVariant, PlanarVariant, CylinderVariant and EllipsoidVariant order (quadric_jobs.h).
+// In SphereVariant, PlanarVariant, CylinderVariant, EllipsoidVariant and ConeVariant order (quadric_jobs.h).
 constexpr QuadricKernelTable kTable{
     {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
     {trace_planar<DiskFast, Disk>, trace_planar<DiskStable, Disk>},
     {trace_planar<PlaneFast, Plane>, trace_planar<PlaneStable, Plane>},
-    {trace_cylinders<CylinderFast>, trace_cylinders<CylinderStable>},
+    {trace_cylinders<CylinderFast, Cylinder>, trace_cylinders<CylinderStable, Cylinder>},
     {trace_spheres<EllipsoidFast, Ellipsoid>, trace_spheres<EllipsoidStable, Ellipsoid>},
+    {trace_cylinders<ConeFast, Cone>, trace_cylinders<ConeStable, Cone>},
 };
 
 }  // namespace

@@ -134,6 +134,24 @@ struct Ellipsoid {
 /// Largest |axes[i]·axes[j] − δij| (in double) of a non-degenerate ellipsoid: the scene JSON's 1e-5.
 inline constexpr double kEllipsoidAxesTolerance = 1e-5;
 
+/// Cone frustum around the segment p0 → p1 with radius r0 at p0 and r1 at p1, linear in between
+/// (r0 or r1 may be 0: an apex): the side { p : distance(p, line) = r0 + (r1 − r0)·s,
+/// s = (p − p0)·(p1 − p0)/|p1 − p0|² ∈ [0, 1] } and, when `caps`, the closed discs of radius r0 at
+/// p0 (cap 0) and r1 at p1 (cap 1); a cap of radius 0 is no disc. A surface like the cylinder: the
+/// side's roots t0 ≤ t1 (sub 0, 1; a tangent ray has one root, sub 0), the caps sub 2, 3, rims on
+/// both pieces. A ray along a line of the side (a generator) misses the side. The normal is the
+/// unit outward normal of the side (at the apex the one of the generator in the direction of the
+/// frame vector b1), ∓axis on the caps; (u, v) as the cylinder's (docs/quadric.md, "Cones").
+/// Degenerate when a value is non-finite, p0 == p1, |p1 − p0| exceeds the float range, a radius is
+/// negative or both are 0.
+struct Cone {
+  glm::vec3 p0{0.0f};
+  float r0 = 1.0f;
+  glm::vec3 p1{0.0f, 0.0f, 1.0f};
+  float r1 = 0.0f;
+  bool caps = true;
+};
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -208,6 +226,11 @@ inline bool is_degenerate(const Ellipsoid& e) {
       if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= kEllipsoidAxesTolerance)) return true;
     }
   return false;
+}
+inline bool is_degenerate(const Cone& c) {
+  if (!std::isfinite(c.r0) || !std::isfinite(c.r1) || !(c.r0 >= 0.0f) || !(c.r1 >= 0.0f)) return true;
+  if (c.r0 == 0.0f && c.r1 == 0.0f) return true;
+  return is_degenerate(Cylinder{c.p0, c.p1, 1.0f, c.caps});
 }
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||

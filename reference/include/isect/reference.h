@@ -179,6 +179,20 @@ struct ExactCylinderHit {
 /// Exact hit of the closed segment with the cylinder's pieces; is_degenerate(cylinder) misses.
 ExactCylinderHit cylinder(const Ray& ray, const Cylinder& c);
 
+/// The exact answer for one ray against one cone frustum (primitives.h: the cylinder's pieces and
+/// sub-indices), in ExactCylinderHit's fields: with F = o − p0, A = p1 − p0, s = |A|², δ = r1 − r0
+/// and ρ0 = r0·s + δ·(F·A), the side's quadratic has a = s·|d×A|² − δ²·(d·A)²,
+/// b = s·(F×A)·(d×A) − ρ0·δ·(d·A), c = s·|F×A|² − ρ0², Δ = b² − a·c. `parallel`: a = 0 exactly (a
+/// line parallel to a generator), whose one root −c/(2b) is rational (none when b = 0: the line lies
+/// on the cone or misses it); `real_roots`: Δ ≥ 0 (a ≠ 0) or b ≠ 0 (a = 0); `gap`: RN (double) of
+/// Δ/(b² + |a·c|) ∈ [−1, 1] (0 at tangency). Decisions are exact (no tolerance, no undecided case),
+/// roots correctly rounded; the normal is evaluated at 1024 bits, at the apex the kernels'
+/// convention (docs/quadric.md, "Exact reference for cones").
+using ExactConeHit = ExactCylinderHit;
+
+/// Exact hit of the closed segment with the cone's pieces; is_degenerate(cone) misses.
+ExactConeHit cone(const Ray& ray, const Cone& c);
+
 /// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
 /// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.
 /// Throws std::invalid_argument for a non-finite coordinate.

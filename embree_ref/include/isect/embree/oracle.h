@@ -33,6 +33,7 @@
 //   * cylinders are user geometry (CallbackTable::cylinder, the exact reference when it is nullptr)
 //     bounded by min(p0, p1) − r … max(p0, p1) + r; the callback reports the closest piece in the
 //     segment (UserHit::sub), so Embree's all-hits list has one record per cylinder and ray;
+//   * cones likewise (CallbackTable::cone), bounded as the cylinder of the larger radius;
 //   * primitives Embree would drop at commit (non-finite or |x| > 1.844e18 bounds or vertices,
 //     unbounded OBBs, grids with too many cells) are left out and listed in
 //     EmbreeScene::unrepresentable(); degenerate ones (is_degenerate) are left out silently;
@@ -101,18 +102,22 @@ struct CallbackTable {
   /// Ellipsoids (always user geometry, bounded by their box): nullptr uses the exact reference
   /// (isect::ref::ellipsoid). A callback reports one root per call, the nearest in the segment.
   PrimitiveFn ellipsoid = nullptr;
+  /// Cones (always user geometry, like cylinders): nullptr uses the exact reference (isect::ref::cone).
+  PrimitiveFn cone = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::cylinder / isect::ref::ellipsoid (exact; cells through ref::box on the cell
+/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::cylinder / isect::ref::ellipsoid /
+/// isect::ref::cone (exact; cells through ref::box on the cell
 /// box); native triangles and quads.
 const CallbackTable& reference_callbacks();
 /// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`),
 /// isect::intersect_plane<isect::PlaneFast> for planes, isect::intersect_cylinder<isect::CylinderFast>,
-/// isect::intersect_ellipsoid<isect::EllipsoidFast> for ellipsoids; native triangles and quads.
+/// isect::intersect_ellipsoid<isect::EllipsoidFast> for ellipsoids, isect::intersect_cone<isect::ConeFast>;
+/// native triangles and quads.
 const CallbackTable& kernel_callbacks();
 /// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`),
 /// isect::intersect_plane<isect::PlaneStable>, isect::intersect_cylinder<isect::CylinderStable>,
-/// isect::intersect_ellipsoid<isect::EllipsoidStable>;
+/// isect::intersect_ellipsoid<isect::EllipsoidStable>, isect::intersect_cone<isect::ConeStable>;
 /// native triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 

@@ -31,5 +31,7 @@ std::string describe(const Plane& p);
 std::string describe(const Cylinder& c);
 /// "ellipsoid center=(…) radii=(…) axes=(…),(…),(…)"
 std::string describe(const Ellipsoid& e);
+/// "cone p0=(…) r0=… p1=(…) r1=… caps|open"
+std::string describe(const Cone& c);
 
 }  // namespace isect::io

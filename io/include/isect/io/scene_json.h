@@ -11,6 +11,7 @@
 //     {"type": "plane", "normal": [x, y, z], "offset": d},
 //     {"type": "cylinder", "p0": [x, y, z], "p1": [x, y, z], "radius": r, "caps": true},
 //     {"type": "ellipsoid", "center": [x, y, z], "radii": [a, b, c], "rotation": [[…], […], […]]},
+//     {"type": "cone", "p0": [x, y, z], "r0": r0, "p1": [x, y, z], "r1": r1, "caps": true},
 //     {"type": "mesh", "file": "bunny.off", "transform": {"scale": 2, "translate": [x, y, z]}},
 //     {"type": "mesh", "vertices": [[x, y, z], …], "faces": [[i, j, k], …], "transform": [[…] × 4]}]}
 //
@@ -18,8 +19,8 @@
 // hex float ("0x1.8p+1"); JSON numbers are rounded to float directly from their text (never via
 // double); JSON integers are exact or rounded once, and have no negative zero (`-0` reads as +0;
 // write `-0.0` or "-0"). Strict: unknown or duplicate keys, unknown types, missing fields, wrong array sizes,
-// non-finite values, a zero disk or plane normal, a negative disk, cylinder or ellipsoid radius, a
-// cylinder axis of zero length (p0 == p1) or beyond the float range, a `caps` that is not a
+// non-finite values, a zero disk or plane normal, a negative disk, cylinder, ellipsoid or cone radius, a
+// cylinder or cone axis of zero length (p0 == p1) or beyond the float range, a `caps` that is not a
 // boolean, cells outside 1 … 2^20 per axis (or more than 2^31−1 cells in all), OBB axes
 // (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 and an ellipsoid
 // rotation (row-major; row i is the direction of semi-axis i, radius radii[i], and becomes
@@ -27,7 +28,7 @@
 // Primitives that are well-formed but degenerate (a box with lo > hi, an OBB with a negative
 // half-extent, a grid with lo ≥ hi) are accepted: every ray misses them (primitives.h); so are
 // collinear triangles and quads, mesh faces with repeated vertices, spheres of radius ≤ 0, disks
-// and cylinders of radius 0, and ellipsoids with a zero radius.
+// and cylinders of radius 0, ellipsoids with a zero radius, and cones with both radii 0.
 //
 // Triangles and quads follow primitives.h (v0, v1, v2[, v3]). A mesh is one primitive whose faces
 // are its sub-indices: either `file`, an OFF, OBJ or PLY file (mesh_io.h; chosen by extension)

@@ -26,6 +26,17 @@
 
 namespace isect {
 
+namespace cylinder_detail {
+
+/// ilogb(r) clamped to [−126, 126], 0 for a radius that is not positive and finite: the exponent
+/// of the scale 2^e of the stable variants' units.
+inline int scale_exponent(float r) {
+  const int e = r > 0.0f && r <= kMaxFloat ? __builtin_ilogbf(r) : 0;
+  return e < -126 ? -126 : e > 126 ? 126 : e;
+}
+
+}  // namespace cylinder_detail
+
 /// One cylinder broadcast to K lanes, with what every kernel reads precomputed in scalar code.
 /// `scale` = 2^e, e = ilogb(radius) clamped to [−126, 126], and inv_scale = 2^-e (cylinder.stable
 /// works in these units: r_scaled ∈ [1, 2), len_scaled = RN(len·inv_scale)).
@@ -58,8 +69,7 @@ ISECT_INLINE CylinderK<K> broadcast_cylinder(const Cylinder& c) {
   }
   k.len = vfloat<K>(static_cast<float>(len));
   k.r = vfloat<K>(c.radius);
-  int e = c.radius > 0.0f && c.radius <= kMaxFloat ? __builtin_ilogbf(c.radius) : 0;
-  e = e < -126 ? -126 : e > 126 ? 126 : e;
+  const int e = cylinder_detail::scale_exponent(c.radius);
   k.inv_scale = vfloat<K>(__builtin_ldexpf(1.0f, -e));
   k.scale = vfloat<K>(__builtin_ldexpf(1.0f, e));
   k.r_scaled = vfloat<K>(__builtin_ldexpf(c.radius, -e));
@@ -88,35 +98,49 @@ struct CylinderLocal {
   vfloat<K> t0, t1;
 };
 
-/// Roots → hits: side roots in the segment with axial parameter fa + t·da in [0, len]; caps
-/// (when present and da ≠ 0) at t = (0 − fa)/da and (len − fa)/da with |f⊥ + t·d⊥|² ≤ r². The
-/// local t is taken back to the ray's parameter by (t·m1)·m2 (two exact powers of two for
-/// cylinder.stable, ones for cylinder.fast). A NaN root fails every comparison.
+namespace cylinder_detail {
+
+/// t in the closed [tnear, tfar].
 template <int K>
-ISECT_INLINE CylinderTestResult<K> cylinder_hits(const SphereRayBase<K>& r, const CylinderK<K>& s,
-                                                 const CylinderLocal<K>& c, vfloat<K> m1, vfloat<K> m2) {
+ISECT_INLINE vbool<K> in_segment(const SphereRayBase<K>& r, vfloat<K> t) {
+  const vbool<K> ge = t >= r.tnear;
+  const vbool<K> le = t <= r.tfar;
+  return ge & le;
+}
+
+}  // namespace cylinder_detail
+
+/// Roots → hits for the shapes around an axis (cylinders, cones): side roots τ with axial parameter
+/// fa + τ·da in [0, len]; caps (cap0, cap1 when present and da ≠ 0) at τ = (0 − fa)/da and
+/// (len − fa)/da with |f⊥ + τ·d⊥|² ≤ r2_0, r2_1. The local τ is taken back to the ray's parameter by
+/// ((shift + τ)·m1)·m2 when kShifted (the kernel moved the origin to o + shift·d), (τ·m1)·m2
+/// otherwise (two exact powers of two for the stable variants, ones for the fast ones). A NaN root
+/// fails every comparison.
+template <int K, bool kShifted>
+ISECT_INLINE CylinderTestResult<K> axial_hits(const SphereRayBase<K>& r, bool cap0, bool cap1, const CylinderLocal<K>& c,
+                                              vfloat<K> r2_0, vfloat<K> r2_1, vfloat<K> shift, vfloat<K> m1,
+                                              vfloat<K> m2) {
   using F = vfloat<K>;
   using B = vbool<K>;
   const F zero(0.0f);
   CylinderTestResult<K> h;
-  auto in_segment = [&](F t) -> B {
-    const B ge = t >= r.tnear;
-    const B le = t <= r.tfar;
-    return ge & le;
+  auto to_ray = [&](F tau) -> F {
+    if constexpr (kShifted) return ((shift + tau) * m1) * m2;
+    else return (tau * m1) * m2;
   };
   const F ts[2] = {c.t0, c.t1};
   for (int i = 0; i < 2; ++i) {
-    const F t = (ts[i] * m1) * m2;
+    const F t = to_ray(ts[i]);
     const F axial = c.fa + ts[i] * c.da;
     const B lo = axial >= zero;
     const B hi = axial <= c.len;
-    B hit = r.valid & c.real & in_segment(t) & lo & hi;
+    B hit = r.valid & c.real & cylinder_detail::in_segment<K>(r, t) & lo & hi;
     if (i == 1) hit = hit & !c.tangent;
     h.hit[i] = hit;
     h.t[i] = select(hit, t, zero);
   }
   for (int i = 2; i < 4; ++i) {
-    if (!s.caps) {
+    if (!(i == 2 ? cap0 : cap1)) {
       h.hit[i] = splat_mask<K>(false);
       h.t[i] = zero;
       continue;
@@ -128,13 +152,20 @@ ISECT_INLINE CylinderTestResult<K> cylinder_hits(const SphereRayBase<K>& r, cons
       const F w = c.fp[a] + tl * c.dp[a];
       w2 = w2 + w * w;
     }
-    const F t = (tl * m1) * m2;
-    const B inside = w2 <= c.r2;
-    const B hit = r.valid & crossing & in_segment(t) & inside;
+    const F t = to_ray(tl);
+    const B inside = w2 <= (i == 2 ? r2_0 : r2_1);
+    const B hit = r.valid & crossing & cylinder_detail::in_segment<K>(r, t) & inside;
     h.hit[i] = hit;
     h.t[i] = select(hit, t, zero);
   }
   return h;
+}
+
+/// Roots → hits of a cylinder: axial_hits with the one radius on both caps and no shift.
+template <int K>
+ISECT_INLINE CylinderTestResult<K> cylinder_hits(const SphereRayBase<K>& r, const CylinderK<K>& s,
+                                                 const CylinderLocal<K>& c, vfloat<K> m1, vfloat<K> m2) {
+  return axial_hits<K, false>(r, s.caps, s.caps, c, c.r2, c.r2, vfloat<K>(0.0f), m1, m2);
 }
 
 /// Fields of one piece's hit: the unit outward normal and (u, v).
@@ -144,13 +175,14 @@ struct CylinderFinal {
   vfloat<K> u, v;
 };
 
-/// The requested fields of piece `piece` hit at the reported t, identical for both variants:
-/// w = (o − p0) + t·d in double from the float inputs, its axial part wa = w·â and perpendicular
-/// part w⊥ = w − wa·â. Side: n = w⊥/|w⊥| rounded per component (+b1 when w⊥ = 0 exactly), v = wa/len
-/// clamped to [0, 1]; caps: n = ∓â, v = |w⊥|/r clamped to [0, 1]; u from the angle of w⊥ in (b1, b2).
+/// The requested fields of piece `piece` hit at the reported t, identical for both variants of a
+/// shape: w = (o − p0) + t·d in double from the float inputs, its axial part wa = w·â and
+/// perpendicular part w⊥ = w − wa·â. Side: n = w⊥/|w⊥| (+b1 when w⊥ = 0 exactly), for a cone of
+/// slope k = dr/ds the unit (n − k·â)/√(1 + k²), rounded per component; v = wa/len clamped to
+/// [0, 1]; caps: n = ∓â, v = |w⊥|/cap_r clamped to [0, 1]; u from the angle of w⊥ in (b1, b2).
 template <int K>
-ISECT_INLINE CylinderFinal<K> cylinder_finalize(const SphereRayBase<K>& r, const CylinderK<K>& s, vfloat<K> t,
-                                                int piece, Fields fields) {
+ISECT_INLINE CylinderFinal<K> axial_finalize(const SphereRayBase<K>& r, const CylinderK<K>& s, vfloat<K> t, int piece,
+                                             Fields fields, double slope, vfloat<K> cap_r) {
   using D = vdouble<K>;
   using F = vfloat<K>;
   CylinderFinal<K> f;
@@ -171,7 +203,15 @@ ISECT_INLINE CylinderFinal<K> cylinder_finalize(const SphereRayBase<K>& r, const
   if (side) {
     const vbool<K> zero_w = rho2 == D(0.0);
     const D len = sphere_detail::sqrt_d<K>(select(zero_w, D(1.0), rho2));
-    for (int a = 0; a < 3; ++a) f.ng[a] = select(zero_w, s.b1[a], to_float<K>(wp[a] / len));
+    if (slope == 0.0) {
+      for (int a = 0; a < 3; ++a) f.ng[a] = select(zero_w, s.b1[a], to_float<K>(wp[a] / len));
+    } else {
+      const D inv_norm(1.0 / __builtin_sqrt(1.0 + slope * slope));
+      for (int a = 0; a < 3; ++a) {
+        const D radial = select(zero_w, to_double<K>(s.b1[a]), wp[a] / len);
+        f.ng[a] = to_float<K>((radial - D(slope) * ax[a]) * inv_norm);
+      }
+    }
   } else {
     for (int a = 0; a < 3; ++a) f.ng[a] = piece == kCylCap0 ? -s.ax[a] : s.ax[a];
   }
@@ -185,10 +225,17 @@ ISECT_INLINE CylinderFinal<K> cylinder_finalize(const SphereRayBase<K>& r, const
   F uu = sphere_detail::atan2_approx<K>(to_float<K>(y), to_float<K>(x)) * F(sphere_detail::kInvTwoPi);
   uu = select(uu < zero, uu + one, uu);
   f.u = select(uu < one, uu, zero);
-  const D vv = side ? wa / to_double<K>(s.len) : sphere_detail::sqrt_d<K>(rho2) / to_double<K>(s.r);
+  const D vv = side ? wa / to_double<K>(s.len) : sphere_detail::sqrt_d<K>(rho2) / to_double<K>(cap_r);
   const D clamped = select(vv < D(1.0), vv, D(1.0));
   f.v = to_float<K>(select(clamped > D(0.0), clamped, D(0.0)));
   return f;
+}
+
+/// The requested fields of a cylinder's piece (axial_finalize with slope 0 and the one radius).
+template <int K>
+ISECT_INLINE CylinderFinal<K> cylinder_finalize(const SphereRayBase<K>& r, const CylinderK<K>& s, vfloat<K> t,
+                                                int piece, Fields fields) {
+  return axial_finalize<K>(r, s, t, piece, fields, 0.0, s.r);
 }
 
 }  // namespace isect
