@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates one generated accuracy section of docs/quadric.md: the agreement campaign (exact
 # reference, every ISA, Embree) of a quadric shape's variants. scripts/update-planar-doc.sh,
-# update-cylinder-doc.sh and update-ellipsoid-doc.sh call it with their shape.
-# usage: scripts/update-shape-doc.sh planar|cylinder|ellipsoid [--rays N] [--build-dir DIR]
+# update-cylinder-doc.sh, update-ellipsoid-doc.sh and update-cone-doc.sh call it with their shape.
+# usage: scripts/update-shape-doc.sh planar|cylinder|ellipsoid|cone [--rays N] [--build-dir DIR]
 #   --rays        cases per variant and distribution (default 100000)
 #   --build-dir   a configured build directory (default: the release preset's build/release)
 set -euo pipefail
@@ -12,7 +12,8 @@ case "$shape" in
   planar) kernels=disk.fast,disk.stable,plane.fast,plane.stable; section="PLANAR ACCURACY" ;;
   cylinder) kernels=cylinder.fast,cylinder.stable; section="CYLINDER ACCURACY" ;;
   ellipsoid) kernels=ellipsoid.fast,ellipsoid.stable; section="ELLIPSOID ACCURACY" ;;
-  *) echo "update-shape-doc.sh: unknown shape '$shape' (planar, cylinder, ellipsoid)" >&2; exit 2 ;;
+  cone) kernels=cone.fast,cone.stable; section="CONE ACCURACY" ;;
+  *) echo "update-shape-doc.sh: unknown shape '$shape' (planar, cylinder, ellipsoid, cone)" >&2; exit 2 ;;
 esac
 shift
 rays=100000

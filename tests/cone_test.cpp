@@ -578,5 +578,67 @@ TEST(ConeScene, MixedSceneEveryQueryAndIsa) {
   }
 }
 
+TEST(ConeEmbree, EveryEntryPointMatchesTheLibrary) {
+  Scene s;
+  s.add(Cone{{0, 0, -2}, 0.5f, {0, 0, 2}, 0.125f, true});
+  s.add(Cone{{-1, 0.25f, 3}, 0, {1, 0.25f, 4}, 0.375f, false});
+  s.add(Cone{{0, 0, 6}, 0, {0, 0, 7}, 0, true});  // degenerate: left out silently
+  const std::size_t n = 41;
+  RayBatch rays(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = -0.6f + 0.03f * static_cast<float>(i);
+    rays.set(i, Ray{{x, 0.125f, -10}, {0.001953125f * static_cast<float>(i % 5), 0, 1}});
+  }
+  rays.set(n - 1, Ray{{0, 0, -10}, {0, 0, 1}, -30, 9});  // tnear < 0: split into two Embree rays
+  const Variant* lib[] = {&variant("cone.stable")};
+  TraceResult want;
+  trace_scene(s, rays, {Query::kClosest, kFieldT | kFieldId}, Isa::kScalar, lib, want);
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < n; ++i) hits += want.hits.status[i] == kHit;
+  EXPECT_GT(hits, 10u);
+  embree::Device device("threads=1,verbose=0");
+  for (const embree::CallbackTable* cb : {&embree::reference_callbacks(), &embree::robust_kernel_callbacks()}) {
+    const embree::EmbreeScene es(device, s, *cb);
+    EXPECT_FALSE(es.is_native(PrimitiveType::kCone));
+    EXPECT_TRUE(es.unrepresentable().empty());
+    for (embree::EntryPoint ep : embree::kAllEntryPoints) {
+      const std::string where = std::string(cb->name) + " " + std::string(embree::entry_point_name(ep));
+      TraceResult c;
+      embree::TraceStats stats;
+      embree::trace(es, rays, {Query::kClosest, kFieldT | kFieldId}, ep, c, &stats);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Ray r = rays.get(i);
+        ASSERT_EQ(c.hits.status[i], want.hits.status[i]) << where << " " << io::describe(r);
+        if (want.hits.status[i] != kHit) continue;
+        EXPECT_EQ(c.hits.id[i], want.hits.id[i]) << where;
+        // The reference callback gives the exact reference's t; the kernel callback cone.stable's.
+        const float exact = ref::cone(r, s.cones.items[static_cast<std::size_t>(want.hits.id[i])]).t;
+        EXPECT_EQ(c.hits.t[i], cb == &embree::reference_callbacks() ? exact : want.hits.t[i]) << where;
+      }
+      if (ep == embree::EntryPoint::k4) EXPECT_GT(stats.calls_by_width[4], 0u);
+      if (ep == embree::EntryPoint::k8) EXPECT_GT(stats.calls_by_width[8], 0u);
+      if (ep == embree::EntryPoint::k16) EXPECT_GT(stats.calls_by_width[16], 0u);
+      if (ep == embree::EntryPoint::k1) EXPECT_GT(stats.calls_by_width[1], 0u);
+      // rtcOccluded* through the same entry point.
+      TraceResult any;
+      embree::trace(es, rays, {Query::kAny, 0}, ep, any);
+      for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(any.hits.status[i], want.hits.status[i]) << where << " " << i;
+      // All hits: one record per cone and ray, naming the closest piece.
+      TraceResult all;
+      embree::trace(es, rays, {Query::kAll, kFieldT | kFieldId}, ep, all);
+      for (const HitRecord& h : all.all) {
+        EXPECT_GE(h.sub, 0) << where;
+        EXPECT_LE(h.sub, 3) << where;
+      }
+    }
+  }
+  // A cone beyond Embree's range is listed.
+  Scene far;
+  far.add(Cone{{0, 0, 0}, 1e19f, {0, 0, 1}, 0, true});
+  const embree::EmbreeScene ef(device, far, embree::reference_callbacks());
+  ASSERT_EQ(ef.unrepresentable().size(), 1u);
+  EXPECT_EQ(ef.unrepresentable()[0].type, PrimitiveType::kCone);
+}
+
 }  // namespace
 }  // namespace isect

@@ -295,7 +295,7 @@ TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {
 // Disks and planes are swept too: the stable variants stay within their bound (one ulp of the
 // correctly rounded t) and decide every hit right on every row of these well-conditioned targeted
 // rays, while the fast variants decide wrongly or err more far away (shown, not bounded).
-// Cylinders and ellipsoids are swept too: every row is there with reference hits, and the stable
+// Cylinders, ellipsoids and cones are swept too: every row is there with reference hits, and the stable
 // variants decide no worse than the fast ones at the far and scaled extremes (their ulp bounds are
 // stated for well-conditioned hits only, so none is asserted here).
 TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
@@ -303,7 +303,7 @@ TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
   opt.rays = 256;
   opt.seed = kSeed;
   opt.isa = best_isa();
-  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable"})
+  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable", "cone.fast", "cone.stable"})
     opt.kernels.push_back(find_variant(k));
   const auto rows = campaign::extremes_sweep(opt);
   ASSERT_EQ(rows.size(), opt.kernels.size() * (8 + 13));
@@ -320,6 +320,7 @@ TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
   }
   EXPECT_LE(wrong["cylinder.stable"], wrong["cylinder.fast"]);
   EXPECT_LE(wrong["ellipsoid.stable"], wrong["ellipsoid.fast"]);
+  EXPECT_LE(wrong["cone.stable"], wrong["cone.fast"]);
 }
 
 TEST(Extremes, DisksAndPlanesStableHoldsTheBoundFastDegradesWithDistance) {

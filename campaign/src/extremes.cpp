@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "isect/raygen.h"
+#include "isect/raygen_cone.h"
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_planar.h"
@@ -115,6 +116,20 @@ struct CylinderKind {
   }
   static ref::ExactCylinderHit exact(const Ray& r, const Prim& p) { return ref::cylinder(r, p); }
 };
+struct ConeKind {
+  using Prim = Cone;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::cone_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::cone_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) { return (d3(p.p0) + d3(p.p1)) * 0.5; }
+  static double size(const Prim& p) {
+    return len(d3(p.p1) - d3(p.p0)) + 2.0 * std::fmax(static_cast<double>(p.r0), static_cast<double>(p.r1));
+  }
+  static Prim scaled(const Prim& p, double s) {
+    return {f3(d3(p.p0) * s), static_cast<float>(static_cast<double>(p.r0) * s), f3(d3(p.p1) * s),
+            static_cast<float>(static_cast<double>(p.r1) * s), p.caps};
+  }
+  static ref::ExactConeHit exact(const Ray& r, const Prim& p) { return ref::cone(r, p); }
+};
 struct EllipsoidKind {
   using Prim = Ellipsoid;
   static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::ellipsoid_for(kBase, seed, b); }
@@ -189,13 +204,14 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
     return v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
            v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad ||
            v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
-           v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid;
+           v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid ||
+           v.primitive == PrimitiveType::kCone;
   };
   if (kernels.empty())
     for (const Variant& v : variants())
       if (swept(v)) kernels.push_back(&v);
   for (const Variant* v : kernels)
-    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk, plane, cylinder or ellipsoid kernel");
+    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk, plane, cylinder, ellipsoid or cone kernel");
   if (!isa_supported(options.isa))
     throw std::invalid_argument("extremes sweep: ISA " + std::string(isa_name(options.isa)) + " is not supported");
   std::vector<SweepRow> rows;
@@ -225,6 +241,7 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
       case PrimitiveType::kPlane: run_row<PlaneKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kCylinder: run_row<CylinderKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kEllipsoid: run_row<EllipsoidKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kCone: run_row<ConeKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       default: run_row<QuadKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
     }
   });

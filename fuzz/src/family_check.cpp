@@ -35,7 +35,16 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 5;
+    const int type = (kind & 0x7f) % 6;
+    if (type == 5) {
+      Cone c;
+      c.p0 = in.vec3(lattice);
+      c.r0 = in.real(lattice);
+      c.p1 = in.vec3(lattice);
+      c.r1 = in.real(lattice);
+      c.caps = (in.byte() & 1) != 0;
+      return c;
+    }
     if (type == 3) {
       Cylinder c;
       c.p0 = in.vec3(lattice);
@@ -160,6 +169,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Ellipsoid& e) {
                           const ref::ExactSphereHit h = ref::ellipsoid(r, e);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Cone& co) {
+                          const ref::ExactConeHit h = ref::cone(r, co);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -334,7 +347,7 @@ class Checker {
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
-            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid)
+            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid && type != PrimitiveType::kCone)
           continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
@@ -408,8 +421,10 @@ class Checker {
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
-    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kCylinder) {
-      if (sub < 0 || sub > 3) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a cylinder piece (0 … 3)");
+    } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kCylinder ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kCone) {
+      if (sub < 0 || sub > 3)
+        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a cylinder or cone piece (0 … 3)");
     } else if (sub != -1) {
       fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a standalone primitive");
     }
@@ -596,6 +611,13 @@ std::string encode_case(Family family, const FamilyCase& c) {
                      put_vec3(out, e.center);
                      put_vec3(out, e.radii);
                      for (int i = 0; i < 3; ++i) put_vec3(out, e.axes[i]);
+                   },
+                   [&](const Cone& co) {
+                     put_vec3(out, co.p0);
+                     put_raw_float(out, co.r0);
+                     put_vec3(out, co.p1);
+                     put_raw_float(out, co.r1);
+                     put_byte(out, co.caps ? 1 : 0);
                    },
                },
                p);

@@ -10,10 +10,11 @@
 //                   box family:      kind % 3 → Box (lo, hi) | Obb (center, half, axes columns) |
 //                                    Grid (lo, hi, then 3 bytes: cells = 1 + b % kMaxGridCells)
 //                   triangle family: kind % 2 → Triangle (v0, v1, v2) | Quad (v0 … v3)
-//                   quadric family:  kind % 5 → Sphere (center, then radius: one value of the same
+//                   quadric family:  kind % 6 → Sphere (center, then radius: one value of the same
 //                                    encoding) | Disk (center, normal, radius) | Plane (normal, offset) |
 //                                    Cylinder (p0, p1, radius, then 1 byte: caps = b & 1)
 //                                    | Ellipsoid (center, radii, axes[0], axes[1], axes[2])
+//                                    | Cone (p0, r0, p1, r1, then 1 byte: caps = b & 1)
 //                 There is always at least one record (a missing one reads as zeros).
 //
 // Invariants (a violation prints one line with every float in hex and aborts):
@@ -57,8 +58,8 @@ namespace isect::fuzz {
 inline constexpr int kMaxPrimitives = 4;
 inline constexpr int kMaxGridCells = 8;
 
-using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane, Cylinder, Ellipsoid>;
-inline constexpr int kTypeCount = 10;  ///< alternatives of AnyPrimitive, in PrimitiveType order
+using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane, Cylinder, Ellipsoid, Cone>;
+inline constexpr int kTypeCount = 11;  ///< alternatives of AnyPrimitive, in PrimitiveType order
 
 /// A decoded input: one ray and its primitives, in id order.
 struct FamilyCase {

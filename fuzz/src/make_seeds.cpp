@@ -18,6 +18,7 @@
 #include "family_check.h"
 #include "fuzz_input.h"
 #include "isect/raygen.h"
+#include "isect/raygen_cone.h"
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_ellipsoid.h"
@@ -146,6 +147,15 @@ void quadric_seeds() {
     const Ellipsoid el = gen::ellipsoid_for(d, kSeed, 9);
     write_case(Family::kQuadric, "mixed-ellipsoid-" + dn, gen::ellipsoid_ray(d, kSeed, 9 * gen::kRaysPerPrimitive, el),
                {el, gen::sphere_for(d, kSeed, 9), gen::plane_for(d, kSeed, 9), el}, kFieldT | kFieldId);
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 13;
+      const Cone co = gen::cone_for(d, kSeed, b);
+      write_case(Family::kQuadric, "cone-" + dn + "-" + std::to_string(b), gen::cone_ray(d, kSeed, i, co), {co},
+                 b % 2 == 0 ? kFieldNormal : kFieldUV);
+    }
+    const Cone co = gen::cone_for(d, kSeed, 11);
+    write_case(Family::kQuadric, "mixed-cone-" + dn, gen::cone_ray(d, kSeed, 11 * gen::kRaysPerPrimitive, co),
+               {co, gen::cylinder_for(d, kSeed, 11), gen::sphere_for(d, kSeed, 11)}, kFieldT | kFieldId);
   }
   // Known cases of tests/sphere_kernels_test.cpp: tangent, origin on the surface, inside.
   const Sphere unit{{0, 0, 0}, 1};
@@ -173,6 +183,15 @@ void quadric_seeds() {
   write_case(Family::kQuadric, "frozen-ellipsoid-on-surface", Ray{{0, 1, 0}, {0, -1, 0}, 0, kMaxFloat}, {ell},
              kFieldNormal);
   write_case(Family::kQuadric, "frozen-ellipsoid-axis", Ray{{0, 0, 5}, {0, 0, -2}, 0, kMaxFloat}, {ell}, kFieldUV);
+  // Known cases of tests/cone_test.cpp: tangent, down the axis through the apex, parallel to and
+  // on a generator line, origin at the apex.
+  const Cone cone{{0, 0, 0}, 4, {0, 0, 4}, 0, true};
+  write_case(Family::kQuadric, "frozen-cone-tangent", Ray{{2, -9, 2}, {0, 1, 0}, 0, kMaxFloat}, {cone});
+  write_case(Family::kQuadric, "frozen-cone-apex", Ray{{0, 0, 9}, {0, 0, -1}, 0, kMaxFloat}, {cone}, kFieldNormal);
+  write_case(Family::kQuadric, "frozen-cone-generator-parallel", Ray{{9, 0, -6}, {-1, 0, 1}, 0, kMaxFloat}, {cone});
+  write_case(Family::kQuadric, "frozen-cone-on-generator", Ray{{8, 0, -4}, {-1, 0, 1}, 0, kMaxFloat}, {cone}, kFieldUV);
+  write_case(Family::kQuadric, "frozen-cone-origin-at-apex", Ray{{0, 0, 4}, {1, 0, 0}, 0, kMaxFloat},
+             {Cone{{0, 0, 0}, 4, {0, 0, 4}, 0, false}});
 }
 
 void triangle_seeds() {

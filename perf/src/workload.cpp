@@ -49,7 +49,8 @@ bool has_workload(PrimitiveType type) {
     case PrimitiveType::kDisk:
     case PrimitiveType::kPlane:
     case PrimitiveType::kCylinder:
-    case PrimitiveType::kEllipsoid: return true;
+    case PrimitiveType::kEllipsoid:
+    case PrimitiveType::kCone: return true;
   }
   return false;
 }
@@ -66,6 +67,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kPlane: return PrimitiveType::kPlane;
     case PrimitiveType::kCylinder: return PrimitiveType::kCylinder;
     case PrimitiveType::kEllipsoid: return PrimitiveType::kEllipsoid;
+    case PrimitiveType::kCone: return PrimitiveType::kCone;
   }
   throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
@@ -92,6 +94,22 @@ void frame_of(const V3& n, V3& b1, V3& b2) {
   const double la = std::sqrt(a.y * a.y + a.z * a.z);
   b1 = {a.x / la, a.y / la, a.z / la};
   b2 = {n.y * b1.z - n.z * b1.y, n.z * b1.x - n.x * b1.z, n.x * b1.y - n.y * b1.x};
+}
+
+// A point of the shape around the axis p0 → p1 with radius r0 + (r1 − r0)·s at axial fraction s:
+// s = 0.1 + 0.8·r3, at 0.8 of that radius times √r4 and the angle 2π·r5 (cylinders: uniform in
+// volume; cones: uniform in area per cross-section).
+V3 axial_point(const glm::vec3& p0f, const glm::vec3& p1f, double r0, double r1, double r3, double r4, double r5) {
+  const V3 p0 = vec(p0f), p1 = vec(p1f);
+  const V3 a{p1.x - p0.x, p1.y - p0.y, p1.z - p0.z};
+  const double la = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+  const V3 n{a.x / la, a.y / la, a.z / la};
+  V3 b1, b2;
+  frame_of(n, b1, b2);
+  const double s = 0.1 + 0.8 * r3, rad = r0 + (r1 - r0) * s, rho = 0.8 * rad * std::sqrt(r4);
+  const double phi = 2.0 * 3.14159265358979323846 * r5;
+  const double x = rho * std::cos(phi), y = rho * std::sin(phi);
+  return {p0.x + s * a.x + x * b1.x + y * b2.x, p0.y + s * a.y + x * b1.y + y * b2.y, p0.z + s * a.z + x * b1.z + y * b2.z};
 }
 
 // The frame of kUnitDisk's plane.
@@ -130,20 +148,12 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       const glm::vec3& c = kUnitDisk.center;
       return {c.x + x * b1.x + y * b2.x, c.y + x * b1.y + y * b2.y, c.z + x * b1.z + y * b2.z};
     }
-    case PrimitiveType::kCylinder: {
+    case PrimitiveType::kCylinder:
       // Uniform in the coaxial cylinder of radius 0.8 r between 0.1 and 0.9 of the axis.
-      const V3 p0 = vec(kUnitCylinder.p0), p1 = vec(kUnitCylinder.p1);
-      const V3 a{p1.x - p0.x, p1.y - p0.y, p1.z - p0.z};
-      const double la = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
-      const V3 n{a.x / la, a.y / la, a.z / la};
-      V3 b1, b2;
-      frame_of(n, b1, b2);
-      const double s = 0.1 + 0.8 * r3, rho = 0.8 * kUnitCylinder.radius * std::sqrt(r4);
-      const double phi = 2.0 * 3.14159265358979323846 * r5;
-      const double x = rho * std::cos(phi), y = rho * std::sin(phi);
-      return {p0.x + s * a.x + x * b1.x + y * b2.x, p0.y + s * a.y + x * b1.y + y * b2.y,
-              p0.z + s * a.z + x * b1.z + y * b2.z};
-    }
+      return axial_point(kUnitCylinder.p0, kUnitCylinder.p1, kUnitCylinder.radius, kUnitCylinder.radius, r3, r4, r5);
+    case PrimitiveType::kCone:
+      // In the coaxial frustum of 0.8 times the radii between 0.1 and 0.9 of the axis.
+      return axial_point(kUnitCone.p0, kUnitCone.p1, kUnitCone.r0, kUnitCone.r1, r3, r4, r5);
     case PrimitiveType::kEllipsoid: {
       // Uniform in the ellipsoid scaled by 0.8 about its centre: a point of the ball of radius 0.8
       // (unit_vector times 0.8 ∛r5) through the semi-axes.
@@ -214,6 +224,7 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kPlane: s.add(kUnitPlane); break;
     case PrimitiveType::kCylinder: s.add(kUnitCylinder); break;
     case PrimitiveType::kEllipsoid: s.add(unit_ellipsoid()); break;
+    case PrimitiveType::kCone: s.add(kUnitCone); break;
   }
   return s;
 }
