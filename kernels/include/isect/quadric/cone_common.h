@@ -35,6 +35,8 @@ struct ConeK {
   vfloat<K> r0_scaled, r1_scaled;  ///< RN(r·inv_scale) (exact but below 2^-149 of the scale)
   vfloat<K> slope;                 ///< RN(k)
   vfloat<K> slope2p1;              ///< RN(1 + RN(k)²) (cone.fast's textbook coefficient)
+  vfloat<K> shift_min2;            ///< cone.stable: 17/16·((len/2)² + max(r0, r1)²) in its units, squared
+                                   ///< distance from the midpoint beyond which it moves the origin
   double slope_d;                  ///< k in double (the normal)
   bool cap0, cap1;                 ///< caps present: Cone::caps and the radius > 0
 };
@@ -55,6 +57,11 @@ ISECT_INLINE ConeK<K> broadcast_cone(const Cone& c) {
   k.r1_scaled = vfloat<K>(c.r1 * inv);
   k.slope = vfloat<K>(slope);
   k.slope2p1 = vfloat<K>(1.0f + slope * slope);
+  {
+    const int e = cylinder_detail::scale_exponent(rmax);
+    const double half = __builtin_ldexp(len, -e) * 0.5, rs = __builtin_ldexp(double(rmax), -e);
+    k.shift_min2 = vfloat<K>(static_cast<float>(1.0625 * (half * half + rs * rs)));
+  }
   k.cap0 = c.caps && c.r0 > 0.0f;
   k.cap1 = c.caps && c.r1 > 0.0f;
   return k;

@@ -5,8 +5,11 @@
 //
 // Algorithm. In the units of cylinder.stable (quadric/cylinder_stable.h: the direction scaled by
 // the power of two sd into [1, 4), lengths by 2^-ilogb(max(r0, r1)), both exact), with f = o − p0:
-//   1. The origin is moved along the ray to the point nearest the axis' midpoint m:
-//      t_s = −((f − m)·d)/(d·d) (1/(d·d) is the per-ray value of sphere.stable), f' = f + t_s·d.
+//   1. An origin outside the cone's bounding sphere about the axis' midpoint m (radius²
+//      (|p1 − p0|/2)² + max(r0, r1)², with a margin of 1/16) is moved along the ray to the ray's
+//      point nearest m: t_s = −((f − m)·d)/(d·d) (1/(d·d) is the per-ray value of sphere.stable),
+//      f' = f + t_s·d. Origins on or inside the surface keep t_s = 0, so their roots near t = 0 do
+//      not lose their low bits in t_s + τ (and exact cases stay exact).
 //      A ray that passes near the cone then has |f'| of the cone's size, whatever |o − p0| is, so
 //      the coefficients below are formed from small numbers (the idea of E. Haines, J. Günther and
 //      T. Akenine-Möller, "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems
@@ -68,9 +71,15 @@ struct ConeStableKernel {
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - y.p0[i]) * y.inv_scale);
     const F half = y.len_scaled * F(0.5f);
-    F fm_d = zero;
-    for (int i = 0; i < 3; ++i) fm_d = fm_d + (f[i] - half * y.ax[i]) * d[i];
-    const F ts = -(fm_d * ray.inv_a);
+    F fm_d = zero, fm2 = zero;
+    for (int i = 0; i < 3; ++i) {
+      const F fm = f[i] - half * y.ax[i];
+      fm_d = fm_d + fm * d[i];
+      fm2 = fm2 + fm * fm;
+    }
+    // Only an origin outside the cone's bounding sphere (about the midpoint) is moved: one on or in
+    // the surface keeps f exactly (t = t_s + τ would cancel for its roots near t = 0).
+    const F ts = select(fm2 > s.shift_min2, -(fm_d * ray.inv_a), zero);
     for (int i = 0; i < 3; ++i) f[i] = f[i] + ts * d[i];
     c.fa = f[0] * y.ax[0] + f[1] * y.ax[1] + f[2] * y.ax[2];
     c.da = d[0] * y.ax[0] + d[1] * y.ax[1] + d[2] * y.ax[2];
