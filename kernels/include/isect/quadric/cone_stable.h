@@ -39,8 +39,8 @@
 // Error (tested against the exact reference in tests/cone_test.cpp): on well-conditioned side and
 // cap hits — the whole ray [0, FLT_MAX], origin within 2^7·max(r0, r1, |p1 − p0|) of p0, slopes
 // 2^-3 ≤ |k| ≤ 2^3 or k = 0, 2^-3 ≤ |d̂·â| ≤ 1 − 2^-3, the line's crossing of the side away from
-// tangency (|Δ| ≥ 2^-4·(|g|² + |h|²)), hit points at least 1/8 of the larger radius from the apex —
-// every piece's t is within 8 ulps of the exact t (the test prints the maximum it observes;
+// tangency (|Δ| ≥ 2^-4·(b² + |a·c|) exactly: the reference's gap), hit points at least 1/8 of the
+// larger radius from the apex — every piece's t is within 8 ulps of the exact t (the test prints the maximum it observes;
 // docs/quadric.md, "Cones"). No general bound (Contract::max_ulp < 0): the move of the origin
 // rounds f' to ulp(|o − p0|), so far origins lose the radius, and near-tangent and near-apex roots
 // are ill-conditioned for any float formula.
