@@ -14,9 +14,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "isect/dispatch.h"
 #include "isect/embree/oracle.h"
 #include "isect/io/describe.h"
@@ -638,6 +640,41 @@ TEST(ConeEmbree, EveryEntryPointMatchesTheLibrary) {
   const embree::EmbreeScene ef(device, far, embree::reference_callbacks());
   ASSERT_EQ(ef.unrepresentable().size(), 1u);
   EXPECT_EQ(ef.unrepresentable()[0].type, PrimitiveType::kCone);
+}
+
+class ConeCli : public testing::CliTest {
+ protected:
+  void write(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
+};
+
+TEST_F(ConeCli, TraceWithAKernelListAndBadScenes) {
+  // A box at x in [−16, −15], then kCone across at z = 1 (radius 3): side at x = −3 and x = 3.
+  write("s.json", R"({"primitives": [{"type": "box", "lo": [-16, -1, -1], "hi": [-15, 1, 2]},
+      {"type": "cone", "p0": [0, 0, 0], "r0": 4, "p1": [0, 0, 4], "r1": 0, "caps": true}]})");
+  write("r.csv", "-20,0,1,1,0,0\n");
+  for (const char* k : {"cone.fast,box.slab", "box.slab_robust,cone.stable"}) {
+    const testing::CliRun r = run({"trace", "--scene", path("s.json"), "--rays", path("r.csv"), "--query", "all", "--kernel", k,
+                                   "--fields", "t,id"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.out,
+              "ray,status,t,t_exit,id,sub\n"
+              "0,hit,4,5,0,-1\n"
+              "0,hit,17,17,1,0\n"
+              "0,hit,23,23,1,1\n")
+        << k;
+  }
+  write("bad.json", R"({"primitives": [{"type": "cone", "p0": [0, 0, 0], "r0": 4, "p1": [0, 0, 4], "r1": -1, "caps": true}]})");
+  const testing::CliRun b = run({"trace", "--scene", path("bad.json"), "--rays", path("r.csv")});
+  EXPECT_EQ(b.code, 2);
+  EXPECT_TRUE(b.out.empty());
+  EXPECT_EQ(testing::line_count(b.err), 1u) << b.err;
+  EXPECT_NE(b.err.find("primitives[0].r1: negative radius"), std::string::npos) << b.err;
+  const testing::CliRun k = run({"trace", "--scene", path("s.json"), "--rays", path("r.csv"), "--kernel", "cone.nope"});
+  EXPECT_EQ(k.code, 2);
+  EXPECT_EQ(testing::line_count(k.err), 1u) << k.err;
+  const testing::CliRun two = run({"trace", "--scene", path("s.json"), "--rays", path("r.csv"), "--kernel", "cone.fast,cone.stable"});
+  EXPECT_EQ(two.code, 2);
+  EXPECT_EQ(testing::line_count(two.err), 1u) << two.err;
 }
 
 }  // namespace
