@@ -273,8 +273,8 @@ TEST(Reintersect, SpheresRecommendedOffsetHasNoSelfHitsAndTheHitPointHasSome) {
   EXPECT_THROW(campaign::run_sphere_reintersect(opt), std::invalid_argument);
 }
 
-// Disks, planes, capped cylinders, ellipsoids: every variant × ISA × case is there, with no offset
-// count; the cylinder's and ellipsoid's transmitted rays legitimately hit the far side, so not every
+// Disks, planes, capped cylinders and cones, ellipsoids: every variant × ISA × case is there, with no
+// offset count; the cylinder's, cone's and ellipsoid's transmitted rays legitimately hit the far side, so not every
 // hit of a continued ray is a self-hit there; the counts do not depend on the thread count.
 TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
   campaign::ReintersectOptions opt;
@@ -282,9 +282,9 @@ TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
   opt.seed = kSeed;
   opt.isas = {best_isa()};
   opt.kernels = {find_variant("disk.stable"), find_variant("plane.fast"), find_variant("cylinder.stable"),
-                 find_variant("ellipsoid.stable")};
+                 find_variant("cone.stable"), find_variant("ellipsoid.stable")};
   const auto cells = campaign::run_shape_reintersect(opt);
-  ASSERT_EQ(cells.size(), 16u);  // 4 variants × 4 cases
+  ASSERT_EQ(cells.size(), 20u);  // 5 variants × 4 cases
   std::map<std::string, std::uint64_t> leaving, self;
   for (const auto& c : cells) {
     EXPECT_FALSE(c.has_offset);
@@ -300,7 +300,7 @@ TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
   // A rounded hit point lies on either side of the surface about equally often, so about half the
   // continued rays self-hit. Half of them go inwards and every one of those meets the far side:
   // counting the exit as a self-hit would give about three quarters.
-  for (const char* k : {"cylinder.stable", "ellipsoid.stable"})
+  for (const char* k : {"cylinder.stable", "cone.stable", "ellipsoid.stable"})
     EXPECT_LT(self[k], leaving[k] * 5 / 8) << k << ": exits counted as self-hits (seed " << kSeed << ")";
   const nlohmann::json j = campaign::reintersect_to_json(cells, opt);
   EXPECT_TRUE(j["cells"][0]["self_offset"].is_null());
@@ -340,7 +340,7 @@ TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {
 // Disks and planes are swept too: the stable variants stay within their bound (one ulp of the
 // correctly rounded t) and decide every hit right on every row of these well-conditioned targeted
 // rays, while the fast variants decide wrongly or err more far away (shown, not bounded).
-// Cylinders and ellipsoids are swept too: every row is there with reference hits, and the stable
+// Cylinders, ellipsoids and cones are swept too: every row is there with reference hits, and the stable
 // variants decide no worse than the fast ones at the far and scaled extremes (their ulp bounds are
 // stated for well-conditioned hits only, so none is asserted here).
 TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
@@ -348,7 +348,7 @@ TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
   opt.rays = 256;
   opt.seed = kSeed;
   opt.isa = best_isa();
-  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable"})
+  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable", "cone.fast", "cone.stable"})
     opt.kernels.push_back(find_variant(k));
   const auto rows = campaign::extremes_sweep(opt);
   ASSERT_EQ(rows.size(), opt.kernels.size() * (8 + 13));
@@ -365,6 +365,7 @@ TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
   }
   EXPECT_LE(wrong["cylinder.stable"], wrong["cylinder.fast"]);
   EXPECT_LE(wrong["ellipsoid.stable"], wrong["ellipsoid.fast"]);
+  EXPECT_LE(wrong["cone.stable"], wrong["cone.fast"]);
 }
 
 TEST(Extremes, DisksAndPlanesStableHoldsTheBoundFastDegradesWithDistance) {

@@ -186,10 +186,12 @@ struct ShapeCase {
   int exponent;     // size in [2^e, 2^(e+1))
   double distance;  // centre distance from the coordinate origin, in sizes
 };
+constexpr PrimitiveType kShapeTypes[] = {PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder,
+                                         PrimitiveType::kCone, PrimitiveType::kEllipsoid};
 constexpr ShapeCase kShapeCases[] = {{"r=1", 0, 2.0}, {"r=2^-30", -30, 2.0}, {"r=2^30", 30, 2.0}, {"far", 0, 0x1p20}};
 
 /// One case's primitive: flat (a disk, a plane: a line meets it once, so every hit of a continued
-/// ray is a self-hit) or convex and closed (a capped cylinder, an ellipsoid: a continued ray going
+/// ray is a self-hit) or convex and closed (a capped cylinder or cone, an ellipsoid: a continued ray going
 /// inwards has one legitimate hit, where it exits), and the exact last root of a ray, for the latter.
 struct ShapeInstance {
   Scene scene;
@@ -220,6 +222,19 @@ ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64
       in.scene.add(cyl);
       in.exit = [cyl](const Ray& r) {
         const ref::ExactCylinderHit h = ref::cylinder(r, cyl);
+        double t = 0.0;
+        for (int k = 0; k < 4; ++k)
+          if (h.in[k]) t = std::max(t, static_cast<double>(h.ts[k]));
+        return t;
+      };
+      break;
+    }
+    case PrimitiveType::kCone: {
+      // A capped frustum of length 2s, radii s/2 and s/8 (convex, as the capped cylinder).
+      const Cone cone{glm::vec3(in.centre - in.size * a), 0.5f * size, glm::vec3(in.centre + in.size * a), 0.125f * size, true};
+      in.scene.add(cone);
+      in.exit = [cone](const Ray& r) {
+        const ref::ExactConeHit h = ref::cone(r, cone);
         double t = 0.0;
         for (int k = 0; k < 4; ++k)
           if (h.in[k]) t = std::max(t, static_cast<double>(h.ts[k]));
@@ -363,8 +378,7 @@ std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes
 
 std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& options) {
   std::vector<ReintersectCell> cells;
-  for (const PrimitiveType type :
-       {PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder, PrimitiveType::kEllipsoid}) {
+  for (const PrimitiveType type : kShapeTypes) {
     ReintersectOptions o = options;
     o.kernels.clear();
     for (const Variant* v : options.kernels)
@@ -380,9 +394,9 @@ std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& opt
     cells.insert(cells.end(), part.begin(), part.end());
   }
   for (const Variant* v : options.kernels)
-    if (v->primitive != PrimitiveType::kDisk && v->primitive != PrimitiveType::kPlane &&
-        v->primitive != PrimitiveType::kCylinder && v->primitive != PrimitiveType::kEllipsoid)
-      throw std::invalid_argument("reintersect: " + std::string(v->name) + " is not a disk, plane, cylinder or ellipsoid kernel");
+    if (std::find(std::begin(kShapeTypes), std::end(kShapeTypes), v->primitive) == std::end(kShapeTypes))
+      throw std::invalid_argument("reintersect: " + std::string(v->name) +
+                                  " is not a disk, plane, cylinder, cone or ellipsoid kernel");
   return cells;
 }
 
