@@ -305,7 +305,7 @@ TEST(SceneJson, BadScenesGiveExactErrors) {
       {"{\"primitives\": [{\"lo\": [0,0,0]}]}", "s.json: primitives[0].type: missing field"},
       {"{\"primitives\": [{\"type\": 3}]}", "s.json: primitives[0].type: expected a string, got a number"},
       {"{\"primitives\": [{\"type\": \"torus\"}]}",
-       "s.json: primitives[0].type: unknown primitive type 'torus' (known: box, obb, grid, triangle, quad, sphere, disk, plane, cylinder, ellipsoid, mesh)"},
+       "s.json: primitives[0].type: unknown primitive type 'torus' (known: box, obb, grid, triangle, quad, sphere, disk, plane, cylinder, ellipsoid, quadric, mesh)"},
       {"{\"primitives\": [{\"type\": \"box\", \"lo\": [0,0,0], \"hi\": [1,1,1], \"color\": 1}]}",
        "s.json: primitives[0].color: unknown key for box (allowed: type, lo, hi)"},
       {"{\"primitives\": [{\"type\": \"box\", \"lo\": [0,0,0], \"lo\": [1,1,1]}]}",

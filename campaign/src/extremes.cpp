@@ -9,6 +9,7 @@
 #include "isect/raygen.h"
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_ellipsoid.h"
+#include "isect/raygen_quadric.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
@@ -131,6 +132,28 @@ struct EllipsoidKind {
   }
   static ref::ExactSphereHit exact(const Ray& r, const Prim& p) { return ref::ellipsoid(r, p); }
 };
+// A general quadric's centre and size are its clip box's; scaling every point by s divides the
+// quadratic coefficients by s and multiplies the constant by s (the polynomial times s, which
+// keeps the surface and every coefficient inside the float range for |log10 s| ≤ 30).
+struct QuadricKind {
+  using Prim = Quadric;
+  static Prim make(std::uint64_t seed, std::uint64_t b) { return gen::quadric_for(kBase, seed, b); }
+  static Ray ray(std::uint64_t seed, std::uint64_t i, const Prim& p) { return gen::quadric_ray(kBase, seed, i, p); }
+  static glm::dvec3 centre(const Prim& p) { return (d3(p.lo) + d3(p.hi)) * 0.5; }
+  static double size(const Prim& p) {
+    const glm::dvec3 w = d3(p.hi) - d3(p.lo);
+    return std::fmax(w.x, std::fmax(w.y, w.z));
+  }
+  static Prim scaled(const Prim& p, double s) {
+    Prim q = p;
+    for (std::size_t i = 0; i < 6; ++i) q.coef[i] = static_cast<float>(static_cast<double>(p.coef[i]) / s);
+    q.coef[9] = static_cast<float>(static_cast<double>(p.coef[9]) * s);
+    q.lo = f3(d3(p.lo) * s);
+    q.hi = f3(d3(p.hi) * s);
+    return q;
+  }
+  static ref::ExactQuadricHit exact(const Ray& r, const Prim& p) { return ref::quadric(r, p); }
+};
 
 /// Ray i of the block, transformed for the row.
 template <class K>
@@ -189,13 +212,14 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
     return v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
            v.primitive == PrimitiveType::kTriangle || v.primitive == PrimitiveType::kQuad ||
            v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
-           v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid;
+           v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid ||
+           v.primitive == PrimitiveType::kQuadric;
   };
   if (kernels.empty())
     for (const Variant& v : variants())
       if (swept(v)) kernels.push_back(&v);
   for (const Variant* v : kernels)
-    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk, plane, cylinder or ellipsoid kernel");
+    if (!swept(*v)) throw std::invalid_argument("extremes sweep: " + std::string(v->name) + " is not a box, OBB, triangle, quad, disk, plane, cylinder, ellipsoid or quadric kernel");
   if (!isa_supported(options.isa))
     throw std::invalid_argument("extremes sweep: ISA " + std::string(isa_name(options.isa)) + " is not supported");
   std::vector<SweepRow> rows;
@@ -225,6 +249,7 @@ std::vector<SweepRow> extremes_sweep(const SweepOptions& options) {
       case PrimitiveType::kPlane: run_row<PlaneKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kCylinder: run_row<CylinderKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       case PrimitiveType::kEllipsoid: run_row<EllipsoidKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
+      case PrimitiveType::kQuadric: run_row<QuadricKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
       default: run_row<QuadKind>(options, *j.v, *j.axis, j.e, rows[k]); break;
     }
   });

@@ -20,6 +20,7 @@
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_ellipsoid.h"
 #include "isect/raygen_planar.h"
+#include "isect/raygen_quadric.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 #include "isect/reference.h"
@@ -194,6 +195,7 @@ P make_primitive(gen::Dist d, std::uint64_t seed, std::uint64_t block) {
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Cylinder>) return gen::cylinder_for(d, seed, block);
   else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_for(d, seed, block);
+  else if constexpr (std::is_same_v<P, Quadric>) return gen::quadric_for(d, seed, block);
   else return gen::grid_for(d, seed, block);
 }
 template <class P>
@@ -207,6 +209,7 @@ Ray make_ray(gen::Dist d, std::uint64_t seed, std::uint64_t index, const P& p) {
   else if constexpr (std::is_same_v<P, Plane>) return gen::plane_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Cylinder>) return gen::cylinder_ray(d, seed, index, p);
   else if constexpr (std::is_same_v<P, Ellipsoid>) return gen::ellipsoid_ray(d, seed, index, p);
+  else if constexpr (std::is_same_v<P, Quadric>) return gen::quadric_ray(d, seed, index, p);
   else return gen::grid_ray(d, seed, index, p);
 }
 
@@ -240,6 +243,10 @@ Exact exact_hit(const Ray& r, const P& p) {
   } else if constexpr (std::is_same_v<P, Cylinder>) {
     // Nor for cylinders (uv_ulp stays empty).
     const ref::ExactCylinderHit h = ref::cylinder(r, p);
+    return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
+  } else if constexpr (std::is_same_v<P, Quadric>) {
+    // Nor for general quadrics (uv_ulp stays empty).
+    const ref::ExactQuadricHit h = ref::quadric(r, p);
     return Exact{h.status, h.t, h.ng, 0.0f, 0.0f};
   } else {
     ref::ExactHit h;
@@ -292,7 +299,7 @@ class Campaign {
       if (!isa_supported(i)) throw std::invalid_argument("ISA " + std::string(isa_name(i)) + " is not supported on this CPU");
     for (PrimitiveType t : {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid, PrimitiveType::kTriangle,
                             PrimitiveType::kQuad, PrimitiveType::kSphere, PrimitiveType::kDisk, PrimitiveType::kPlane,
-                            PrimitiveType::kCylinder, PrimitiveType::kEllipsoid}) {
+                            PrimitiveType::kCylinder, PrimitiveType::kEllipsoid, PrimitiveType::kQuadric}) {
       Plan p{t, {}};
       for (const Variant* v : variants_)
         if (v->primitive == t) p.variants.push_back(v);
@@ -336,6 +343,7 @@ class Campaign {
               case PrimitiveType::kPlane: run_block<Plane>(plan, d, b, cells); break;
               case PrimitiveType::kCylinder: run_block<Cylinder>(plan, d, b, cells); break;
               case PrimitiveType::kEllipsoid: run_block<Ellipsoid>(plan, d, b, cells); break;
+              case PrimitiveType::kQuadric: run_block<Quadric>(plan, d, b, cells); break;
             }
           }
           const std::uint64_t now = done += r.size();
@@ -482,7 +490,8 @@ class Campaign {
               const glm::vec3 kn(got.hits.ng[0][i], got.hits.ng[1][i], got.hits.ng[2][i]);
               if (kn != exact[i].ng) ++c.normal_mismatches;
               if constexpr (!std::is_same_v<P, Sphere> && !std::is_same_v<P, Disk> && !std::is_same_v<P, Plane> &&
-                            !std::is_same_v<P, Cylinder> && !std::is_same_v<P, Ellipsoid>)
+                            !std::is_same_v<P, Cylinder> && !std::is_same_v<P, Ellipsoid> &&
+                            !std::is_same_v<P, Quadric>)
                 c.uv_ulp.add(std::max(std::llabs(ref::ulp_diff(got.hits.u[i], exact[i].u)),
                                       std::llabs(ref::ulp_diff(got.hits.v[i], exact[i].v))));
             }

@@ -133,13 +133,15 @@ bool scene_has(const Scene& scene, PrimitiveType t) {
     case PrimitiveType::kPlane: return !scene.planes.empty();
     case PrimitiveType::kCylinder: return !scene.cylinders.empty();
     case PrimitiveType::kEllipsoid: return !scene.ellipsoids.empty();
+    case PrimitiveType::kQuadric: return !scene.quadrics.empty();
   }
   return false;
 }
 
 constexpr PrimitiveType kPrimitiveTypes[] = {PrimitiveType::kBox, PrimitiveType::kObb, PrimitiveType::kGrid,
                                              PrimitiveType::kTriangle, PrimitiveType::kQuad, PrimitiveType::kSphere,
-                                             PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder, PrimitiveType::kEllipsoid};
+                                             PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder, PrimitiveType::kEllipsoid,
+                                             PrimitiveType::kQuadric};
 
 // Looked up by scanning rather than default_variant(), which has no way to say "none".
 const Variant* registered_default(PrimitiveType t) {

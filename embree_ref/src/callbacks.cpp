@@ -5,6 +5,7 @@
 #include "isect/obb.h"
 #include "isect/quadric/cylinder.h"
 #include "isect/quadric/ellipsoid.h"
+#include "isect/quadric/general.h"
 #include "isect/quadric/planar.h"
 #include "isect/reference.h"
 
@@ -90,9 +91,20 @@ bool kernel_cylinder(const Ray& ray, const void* p, UserHit& hit) {
   return true;
 }
 
-template <class Policy>
-bool kernel_ellipsoid(const Ray& ray, const void* p, UserHit& hit) {
-  const SphereHitPair h = intersect_ellipsoid<Policy>(ray, *static_cast<const Ellipsoid*>(p));
+bool ref_quadric(const Ray& ray, const void* p, UserHit& hit) {
+  const ref::ExactQuadricHit e = ref::quadric(ray, *static_cast<const Quadric*>(p));
+  if (e.status != kHit) return false;
+  hit.t = hit.t_exit = e.t;
+  hit.ng = e.ng;
+  hit.u = hit.v = 0.0f;  // the reference has no (u, v) for general quadrics
+  hit.sub = e.sub;
+  return true;
+}
+
+/// A two-root shape's scalar kernel (SphereHitPair) as a callback: the nearer hit root, its sub.
+template <class P, SphereHitPair (*Intersect)(const Ray&, const P&)>
+bool kernel_pair(const Ray& ray, const void* p, UserHit& hit) {
+  const SphereHitPair h = Intersect(ray, *static_cast<const P*>(p));
   if (!h.hit[0] && !h.hit[1]) return false;
   const int k = h.hit[0] ? 0 : 1;
   hit.t = hit.t_exit = h.t[k];
@@ -117,24 +129,27 @@ bool kernel_obb(const Ray& ray, const void* p, UserHit& hit) {
 PrimitiveFn reference_plane_callback() { return ref_plane; }
 PrimitiveFn reference_cylinder_callback() { return ref_cylinder; }
 PrimitiveFn reference_ellipsoid_callback() { return ref_ellipsoid; }
+PrimitiveFn reference_quadric_callback() { return ref_quadric; }
 
 const CallbackTable& reference_callbacks() {
   static const CallbackTable table{"reference", ref_box, ref_obb, ref_box, nullptr, nullptr, ref_plane, ref_cylinder,
-                                   ref_ellipsoid};
+                                   ref_ellipsoid, ref_quadric};
   return table;
 }
 
 const CallbackTable& kernel_callbacks() {
   static const CallbackTable table{"box.slab",           kernel_box<BoxFast>, kernel_obb<BoxFast>, kernel_box<BoxFast>,
                                    nullptr,              nullptr,             kernel_plane<PlaneFast>,
-                                   kernel_cylinder<CylinderFast>, kernel_ellipsoid<EllipsoidFast>};
+                                   kernel_cylinder<CylinderFast>, kernel_pair<Ellipsoid, intersect_ellipsoid<EllipsoidFast>>,
+                                   kernel_pair<Quadric, intersect_quadric<QuadricFast>>};
   return table;
 }
 
 const CallbackTable& robust_kernel_callbacks() {
   static const CallbackTable table{"box.slab_robust", kernel_box<BoxRobust>, kernel_obb<BoxRobust>,
                                    kernel_box<BoxRobust>, nullptr, nullptr, kernel_plane<PlaneStable>,
-                                   kernel_cylinder<CylinderStable>, kernel_ellipsoid<EllipsoidStable>};
+                                   kernel_cylinder<CylinderStable>, kernel_pair<Ellipsoid, intersect_ellipsoid<EllipsoidStable>>,
+                                   kernel_pair<Quadric, intersect_quadric<QuadricStable>>};
   return table;
 }
 

@@ -11,12 +11,13 @@
 namespace isect::embree {
 
 /// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
-/// cylinder, ellipsoid).
-inline constexpr int kTypeCount = 10;
+/// cylinder, ellipsoid, quadric).
+inline constexpr int kTypeCount = 11;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
                   static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8 &&
-                  static_cast<int>(PrimitiveType::kEllipsoid) == 9,
+                  static_cast<int>(PrimitiveType::kEllipsoid) == 9 &&
+                  static_cast<int>(PrimitiveType::kQuadric) == 10,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
@@ -25,6 +26,8 @@ PrimitiveFn reference_plane_callback();
 PrimitiveFn reference_cylinder_callback();
 /// isect::ref::ellipsoid as a callback: ellipsoids of a table without an ellipsoid test use it.
 PrimitiveFn reference_ellipsoid_callback();
+/// isect::ref::quadric as a callback: general quadrics of a table without a quadric test use it.
+PrimitiveFn reference_quadric_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -70,6 +73,8 @@ struct EmbreeScene::Impl {
         return callbacks.cylinder != nullptr ? callbacks.cylinder : reference_cylinder_callback();
       case PrimitiveType::kEllipsoid:
         return callbacks.ellipsoid != nullptr ? callbacks.ellipsoid : reference_ellipsoid_callback();
+      case PrimitiveType::kQuadric:
+        return callbacks.quadric != nullptr ? callbacks.quadric : reference_quadric_callback();
     }
     return nullptr;
   }

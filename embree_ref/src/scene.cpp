@@ -1,7 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
 // and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT, disks as
-// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes, cylinders and ellipsoids as user geometry), the bounds
+// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes, cylinders, ellipsoids and general quadrics as user geometry), the bounds
 // Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
@@ -172,6 +172,11 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
     case PrimitiveType::kEllipsoid:
       *args->bounds_o = im.skip[9][prim] ? kEmptyBounds : im.ellipsoid_bounds[prim];
       return;
+    case PrimitiveType::kQuadric: {
+      const Quadric& q = im.scene.quadrics.items[prim];
+      *args->bounds_o = im.skip[10][prim] ? kEmptyBounds : padded(q.lo.x, q.lo.y, q.lo.z, q.hi.x, q.hi.y, q.hi.z);
+      return;
+    }
   }
 }
 
@@ -269,6 +274,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.ptr = &scene.ellipsoids.items[prim];
       p.id = scene.ellipsoids.ids[prim];
       p.skip = skip[9][prim] != 0;
+      break;
+    case PrimitiveType::kQuadric:
+      // sub is the root (0 the smaller, 1 the larger), reported by the callback per hit.
+      p.ptr = &scene.quadrics.items[prim];
+      p.id = scene.quadrics.ids[prim];
+      p.skip = skip[10][prim] != 0;
       break;
   }
   return p;
@@ -436,13 +447,27 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kEllipsoid, i, scene.ellipsoids.ids[i], "bounds exceed Embree's 1.844e18 range");
     }
   }
+  // General quadrics: user geometry bounded by their clip box (padded).
+  skip[10].assign(scene.quadrics.size(), 0);
+  for (std::size_t i = 0; i < scene.quadrics.size(); ++i) {
+    const Quadric& q = scene.quadrics.items[i];
+    if (is_degenerate(q)) {
+      skip[10][i] = 1;
+      continue;
+    }
+    if (!representable(padded(q.lo.x, q.lo.y, q.lo.z, q.hi.x, q.hi.y, q.hi.z))) {
+      skip[10][i] = 1;
+      leave_out(PrimitiveType::kQuadric, i, scene.quadrics.ids[i], "clip box exceeds Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
   const std::size_t counts[kTypeCount] = {scene.boxes.size(), scene.obbs.size(),
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
                                          scene.quads.size(), scene.spheres.size(), scene.disks.size(),
-                                         scene.planes.size(), scene.cylinders.size(), scene.ellipsoids.size()};
+                                         scene.planes.size(), scene.cylinders.size(), scene.ellipsoids.size(),
+                                         scene.quadrics.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};

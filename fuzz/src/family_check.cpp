@@ -35,7 +35,14 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 5;
+    const int type = (kind & 0x7f) % 6;
+    if (type == 5) {
+      Quadric q;
+      for (std::size_t i = 0; i < 10; ++i) q.coef[i] = in.real(lattice);
+      q.lo = in.vec3(lattice);
+      q.hi = in.vec3(lattice);
+      return q;
+    }
     if (type == 3) {
       Cylinder c;
       c.p0 = in.vec3(lattice);
@@ -160,6 +167,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Ellipsoid& e) {
                           const ref::ExactSphereHit h = ref::ellipsoid(r, e);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Quadric& q) {
+                          const ref::ExactQuadricHit h = ref::quadric(r, q);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -334,7 +345,7 @@ class Checker {
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
-            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid)
+            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid && type != PrimitiveType::kQuadric)
           continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
@@ -402,9 +413,10 @@ class Checker {
       exact_hit = it != a.cells.end();
       if (exact_hit) exact_t = it->t_enter;
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere ||
-               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid) {
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kQuadric) {
       if (sub != 0 && sub != 1)
-        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere or ellipsoid root (0 or 1)");
+        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere, ellipsoid or quadric root (0 or 1)");
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
@@ -596,6 +608,11 @@ std::string encode_case(Family family, const FamilyCase& c) {
                      put_vec3(out, e.center);
                      put_vec3(out, e.radii);
                      for (int i = 0; i < 3; ++i) put_vec3(out, e.axes[i]);
+                   },
+                   [&](const Quadric& q) {
+                     for (float k : q.coef) put_raw_float(out, k);
+                     put_vec3(out, q.lo);
+                     put_vec3(out, q.hi);
                    },
                },
                p);

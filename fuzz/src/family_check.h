@@ -10,10 +10,11 @@
 //                   box family:      kind % 3 → Box (lo, hi) | Obb (center, half, axes columns) |
 //                                    Grid (lo, hi, then 3 bytes: cells = 1 + b % kMaxGridCells)
 //                   triangle family: kind % 2 → Triangle (v0, v1, v2) | Quad (v0 … v3)
-//                   quadric family:  kind % 5 → Sphere (center, then radius: one value of the same
+//                   quadric family:  kind % 6 → Sphere (center, then radius: one value of the same
 //                                    encoding) | Disk (center, normal, radius) | Plane (normal, offset) |
 //                                    Cylinder (p0, p1, radius, then 1 byte: caps = b & 1)
 //                                    | Ellipsoid (center, radii, axes[0], axes[1], axes[2])
+//                                    | Quadric (coef[0] … coef[9], lo, hi)
 //                 There is always at least one record (a missing one reads as zeros).
 //
 // Invariants (a violation prints one line with every float in hex and aborts):
@@ -27,12 +28,12 @@
 //    contract.isa_identical;
 //  * each variant's contract against the exact reference: never_false_miss, never_false_hit,
 //    max_ulp (only where the exact t is 0 or |t| ≥ 2^-100, as in campaign/src/fuzz.cpp);
-//  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres and ellipsoids, 0 for disks and planes,
+//  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres, ellipsoids and general quadrics, 0 for disks and planes,
 //    0 … 3 (the piece) for cylinders, −1 otherwise;
 //  * Embree (embree/oracle.h) on the same scene: invalid rays kInvalid; records with ids in the
-//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, cylinders, ellipsoids), the entry point
+//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, cylinders, ellipsoids, general quadrics), the entry point
 //    the input picks (4, 8, 16, 1M) gives the bits of rtcIntersect1; with the exact reference as the
-//    callback, the boxes, OBBs, planes, cylinders and ellipsoids Embree reports are exactly those the exact segment touches,
+//    callback, the boxes, OBBs, planes, cylinders, ellipsoids and quadrics Embree reports are exactly those the exact segment touches,
 //    each at the reference's t (rays Embree cannot represent, or with a direction component below
 //    embree::kEmbreeMinDirection, are not compared; nor are plane hits beyond embree::kPlaneExtent / 2).
 // Mixed scenes (a Box and an Obb, a Triangle and a Quad) run each variant together with the
@@ -57,8 +58,8 @@ namespace isect::fuzz {
 inline constexpr int kMaxPrimitives = 4;
 inline constexpr int kMaxGridCells = 8;
 
-using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane, Cylinder, Ellipsoid>;
-inline constexpr int kTypeCount = 10;  ///< alternatives of AnyPrimitive, in PrimitiveType order
+using AnyPrimitive = std::variant<Box, Obb, Grid, Triangle, Quad, Sphere, Disk, Plane, Cylinder, Ellipsoid, Quadric>;
+inline constexpr int kTypeCount = 11;  ///< alternatives of AnyPrimitive, in PrimitiveType order
 
 /// A decoded input: one ray and its primitives, in id order.
 struct FamilyCase {

@@ -1,4 +1,5 @@
-// fuzz_quadric: one ray against up to four spheres, disks, planes and ellipsoids (family
+// fuzz_quadric: one ray against up to four spheres, disks, planes, cylinders, ellipsoids and general
+// quadrics (family
 // "quadric"), every variant at every supported ISA in every query mode, checked against the exact
 // reference and Embree.
 // Input layout and invariants: family_check.h.

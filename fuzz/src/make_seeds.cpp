@@ -21,6 +21,7 @@
 #include "isect/raygen_cylinder.h"
 #include "isect/raygen_planar.h"
 #include "isect/raygen_ellipsoid.h"
+#include "isect/raygen_quadric.h"
 #include "isect/raygen_sphere.h"
 #include "isect/raygen_triangle.h"
 
@@ -146,6 +147,15 @@ void quadric_seeds() {
     const Ellipsoid el = gen::ellipsoid_for(d, kSeed, 9);
     write_case(Family::kQuadric, "mixed-ellipsoid-" + dn, gen::ellipsoid_ray(d, kSeed, 9 * gen::kRaysPerPrimitive, el),
                {el, gen::sphere_for(d, kSeed, 9), gen::plane_for(d, kSeed, 9), el}, kFieldT | kFieldId);
+    for (int b = 0; b < kBlocksPerDist; ++b) {
+      const std::uint64_t i = static_cast<std::uint64_t>(b) * gen::kRaysPerPrimitive + 13;
+      const Quadric qd = gen::quadric_for(d, kSeed, b);
+      write_case(Family::kQuadric, "quadric-" + dn + "-" + std::to_string(b), gen::quadric_ray(d, kSeed, i, qd), {qd},
+                 b % 2 == 0 ? kFieldNormal : kFieldUV);
+    }
+    const Quadric qd = gen::quadric_for(d, kSeed, 11);
+    write_case(Family::kQuadric, "mixed-quadric-" + dn, gen::quadric_ray(d, kSeed, 11 * gen::kRaysPerPrimitive, qd),
+               {qd, gen::sphere_for(d, kSeed, 11), gen::ellipsoid_for(d, kSeed, 11), qd}, kFieldT | kFieldId);
   }
   // Known cases of tests/sphere_kernels_test.cpp: tangent, origin on the surface, inside.
   const Sphere unit{{0, 0, 0}, 1};
@@ -173,6 +183,18 @@ void quadric_seeds() {
   write_case(Family::kQuadric, "frozen-ellipsoid-on-surface", Ray{{0, 1, 0}, {0, -1, 0}, 0, kMaxFloat}, {ell},
              kFieldNormal);
   write_case(Family::kQuadric, "frozen-ellipsoid-axis", Ray{{0, 0, 5}, {0, 0, -2}, 0, kMaxFloat}, {ell}, kFieldUV);
+  // Known cases of tests/quadric_test.cpp: a tangent to the unit sphere as a quadric, a ray along
+  // a paraboloid's axis (linear), through a cone's apex, along one of its rulings (in the surface:
+  // a miss), and through the clip box's corners.
+  const Quadric qs = gen::dyadic_quadric(gen::QuadricKind::kSphere, {0, 0, 0}, 0, 2.0f);
+  write_case(Family::kQuadric, "frozen-quadric-tangent", Ray{{1, -4, 0}, {0, 1, 0}, 0, kMaxFloat}, {qs});
+  write_case(Family::kQuadric, "frozen-quadric-linear", Ray{{0.5f, 0, -3}, {0, 0, 1}, 0, kMaxFloat},
+             {gen::dyadic_quadric(gen::QuadricKind::kParaboloid, {0, 0, 0}, 0, 2.0f)}, kFieldNormal);
+  const Quadric cone = gen::dyadic_quadric(gen::QuadricKind::kCone, {0, 0, 0}, 0, 2.0f);
+  write_case(Family::kQuadric, "frozen-quadric-apex", Ray{{0, 0, -3}, {0, 0, 1}, 0, kMaxFloat}, {cone}, kFieldNormal);
+  write_case(Family::kQuadric, "frozen-quadric-ruling", Ray{{-3, 0, -3}, {1, 0, 1}, 0, kMaxFloat}, {cone});
+  write_case(Family::kQuadric, "frozen-quadric-corner", Ray{{-3, -3, -3}, {1, 1, 1}, 0, kMaxFloat},
+             {gen::dyadic_quadric(gen::QuadricKind::kHyperboloid2, {0, 0, 0}, -1, 2.0f)}, kFieldUV);
 }
 
 void triangle_seeds() {

@@ -44,6 +44,11 @@ std::string describe(const Ellipsoid& e) {
   return "ellipsoid center=" + vec(e.center) + " radii=" + vec(e.radii) + " axes=" + vec(e.axes[0]) + "," +
          vec(e.axes[1]) + "," + vec(e.axes[2]);
 }
+std::string describe(const Quadric& q) {
+  std::string c;
+  for (std::size_t i = 0; i < 10; ++i) c += (i ? "," : "") + hex(q.coef[i]);
+  return "quadric coefficients=(" + c + ") lo=" + vec(q.lo) + " hi=" + vec(q.hi);
+}
 std::string describe(const Plane& p) { return "plane normal=" + vec(p.normal) + " offset=" + hex(p.offset); }
 
 }  // namespace isect::io

@@ -325,6 +325,24 @@ void parse_ellipsoid(const Json& obj, const Reader& r, Scene& scene) {
   scene.add(e);
 }
 
+// Ten finite coefficients, not all of A … I zero (a constant has no surface), and a clip box with
+// lo ≤ hi on every axis (flat boxes are allowed).
+void parse_quadric(const Json& obj, const Reader& r, Scene& scene) {
+  Quadric q;
+  const Json& c = r.array_of(r.member(obj, "coefficients"), 10, r.field_path("coefficients"));
+  bool varies = false;
+  for (std::size_t i = 0; i < 10; ++i) {
+    q.coef[i] = r.to_float(c[i], r.field_path("coefficients") + "[" + std::to_string(i) + "]");
+    varies = varies || (i < 9 && q.coef[i] != 0.0f);
+  }
+  if (!varies) r.fail("coefficients", "every quadratic and linear coefficient (A ... I) is zero");
+  q.lo = r.vec3(obj, "lo");
+  q.hi = r.vec3(obj, "hi");
+  for (int a = 0; a < 3; ++a)
+    if (q.lo[a] > q.hi[a]) r.fail("hi", "hi[" + std::to_string(a) + "] is below lo[" + std::to_string(a) + "]");
+  scene.add(q);
+}
+
 void parse_plane(const Json& obj, const Reader& r, Scene& scene) {
   Plane p;
   p.normal = nonzero_normal(obj, r);
@@ -476,6 +494,7 @@ const std::vector<PrimitiveType>& primitive_types() {
       {"plane", {"normal", "offset"}, parse_plane},
       {"cylinder", {"p0", "p1", "radius", "caps"}, parse_cylinder},
       {"ellipsoid", {"center", "radii", "rotation"}, parse_ellipsoid},
+      {"quadric", {"coefficients", "lo", "hi"}, parse_quadric},
       {"mesh", {"file", "vertices", "faces", "transform"}, parse_mesh},
   };
   return kPrimitiveTypes;
@@ -687,6 +706,20 @@ std::string format_scene_json(const Scene& scene, FloatFormat format) {
     append_vec3(s, e.radii, format);
     s += ", \"rotation\": ";
     append_rows(s, e.axes, format);
+    s += "}";
+  }
+  for (std::size_t i = 0; i < scene.quadrics.size(); ++i) {
+    std::string& s = slot(scene.quadrics.ids[i]);
+    const Quadric& q = scene.quadrics.items[i];
+    s = "{\"type\": \"quadric\", \"coefficients\": [";
+    for (std::size_t k = 0; k < 10; ++k) {
+      if (k) s += ", ";
+      append_scalar(s, q.coef[k]);
+    }
+    s += "], \"lo\": ";
+    append_vec3(s, q.lo, format);
+    s += ", \"hi\": ";
+    append_vec3(s, q.hi, format);
     s += "}";
   }
   // Standalone triangles, and the faces of each mesh gathered by id in sub-index order.

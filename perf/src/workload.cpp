@@ -49,7 +49,8 @@ bool has_workload(PrimitiveType type) {
     case PrimitiveType::kDisk:
     case PrimitiveType::kPlane:
     case PrimitiveType::kCylinder:
-    case PrimitiveType::kEllipsoid: return true;
+    case PrimitiveType::kEllipsoid:
+    case PrimitiveType::kQuadric: return true;
   }
   return false;
 }
@@ -66,6 +67,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kPlane: return PrimitiveType::kPlane;
     case PrimitiveType::kCylinder: return PrimitiveType::kCylinder;
     case PrimitiveType::kEllipsoid: return PrimitiveType::kEllipsoid;
+    case PrimitiveType::kQuadric: return PrimitiveType::kQuadric;
   }
   throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
@@ -159,6 +161,14 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       }
       return p;
     }
+    case PrimitiveType::kQuadric: {
+      // Inside the hyperboloid's tube (0.8 of its radius √(1/16 + (z − 1/2)²) at height z,
+      // 0.2 ≤ z ≤ 0.8, uniform in angle): a ray from outside crosses the surface to get there.
+      const double z = 0.2 + 0.6 * r3, dz = z - 0.5;
+      const double rho = 0.8 * std::sqrt(0.0625 + dz * dz) * std::sqrt(r4);
+      const double phi = 2.0 * 3.14159265358979323846 * r5;
+      return {0.5 + rho * std::cos(phi), 0.5 + rho * std::sin(phi), z};
+    }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
 }
@@ -214,6 +224,7 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kPlane: s.add(kUnitPlane); break;
     case PrimitiveType::kCylinder: s.add(kUnitCylinder); break;
     case PrimitiveType::kEllipsoid: s.add(unit_ellipsoid()); break;
+    case PrimitiveType::kQuadric: s.add(unit_quadric()); break;
   }
   return s;
 }
@@ -290,6 +301,15 @@ Ray box_row_ray() {
   r.tnear = 0.0f;
   r.tfar = kMaxFloat;
   return r;
+}
+
+Quadric unit_quadric() {
+  // (x − ½)² + (y − ½)² − (z − ½)² − 1/16 = 0: every coefficient dyadic.
+  Quadric q;
+  q.coef = {1.0f, 1.0f, -1.0f, 0.0f, 0.0f, 0.0f, -1.0f, -1.0f, 1.0f, 0.1875f};
+  q.lo = glm::vec3(0.0f);
+  q.hi = glm::vec3(1.0f);
+  return q;
 }
 
 }  // namespace isect::perf

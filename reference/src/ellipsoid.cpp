@@ -23,54 +23,24 @@
 
 #include <stdexcept>
 
+#include "exact_roots.h"
 #include "isect/reference.h"
 
 namespace isect::ref {
 namespace {
 
+using roots::Big;
+using roots::rational_square;
+using roots::sign_sqrt_minus;
+
 constexpr mpfr_prec_t kStartPrecision = 256;
 constexpr mpfr_prec_t kMaxPrecision = mpfr_prec_t{1} << 20;
 constexpr mpfr_prec_t kNormalPrecision = 320;
-
-/// An MPFR number of a given precision for the lifetime of a scope.
-class Big {
- public:
-  explicit Big(mpfr_prec_t p) { mpfr_init2(x_, p); }
-  ~Big() { mpfr_clear(x_); }
-  Big(const Big&) = delete;
-  Big& operator=(const Big&) = delete;
-  mpfr_ptr get() { return x_; }
-
- private:
-  mpfr_t x_;
-};
 
 struct Problem {
   mpq_class g[3], h[3], a, b, c, d;
   mpq_class ng[3], nh[3];  ///< Mᵀ·g and Mᵀ·h: the gradient at g + t·h is ng + t·nh
 };
-
-bool rational_square(const mpq_class& q, mpq_class& root) {
-  if (sgn(q) < 0) return false;
-  if (mpz_perfect_square_p(q.get_num_mpz_t()) == 0 || mpz_perfect_square_p(q.get_den_mpz_t()) == 0) return false;
-  mpz_class n, d;
-  mpz_sqrt(n.get_mpz_t(), q.get_num_mpz_t());
-  mpz_sqrt(d.get_mpz_t(), q.get_den_mpz_t());
-  root = mpq_class(n, d);
-  root.canonicalize();
-  return true;
-}
-
-/// sign(σ·√D − R) for D ≥ 0, exactly.
-int sign_sqrt_minus(int sigma, const mpq_class& disc, const mpq_class& r) {
-  const mpq_class r2 = r * r;
-  if (sigma > 0) {
-    if (sgn(r) < 0) return 1;
-    return cmp(disc, r2) > 0 ? 1 : cmp(disc, r2) < 0 ? -1 : 0;
-  }
-  if (sgn(r) > 0) return -1;
-  return cmp(r2, disc) > 0 ? 1 : cmp(r2, disc) < 0 ? -1 : 0;
-}
 
 /// sign(root_σ − T), root_σ = (−B + σ√D)/A, A > 0: root ≥ T ⇔ σ√D ≥ B + A·T.
 int compare_root(const Problem& p, int sigma, float t) { return sign_sqrt_minus(sigma, p.d, p.b + p.a * exact(t)); }

@@ -67,7 +67,8 @@ bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere;
 bool is_swept(const Variant& v) {
   return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||
          v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
-         v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid;
+         v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kEllipsoid ||
+         v.primitive == PrimitiveType::kQuadric;
 }
 bool is_benched(const Variant& v) { return perf::has_workload(v.primitive); }
 

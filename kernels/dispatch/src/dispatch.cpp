@@ -114,6 +114,7 @@ std::string_view primitive_name(PrimitiveType t) {
     case PrimitiveType::kPlane: return "plane";
     case PrimitiveType::kCylinder: return "cylinder";
     case PrimitiveType::kEllipsoid: return "ellipsoid";
+    case PrimitiveType::kQuadric: return "quadric";
   }
   return "?";
 }
@@ -403,6 +404,11 @@ void trace_entry(const Scene& s, const RayBatch& rays, const TraceRequest& req, 
       run_variant(s.ellipsoids, quadric_table(IsaIdx).ellipsoid[k], rays, req, out);
       break;
     }
+    case 26: case 27: {
+      constexpr int k = Which >= 26 && Which <= 27 ? Which - 26 : 0;  // detail::QuadricVariant
+      run_variant(s.quadrics, quadric_table(IsaIdx).quadric[k], rays, req, out);
+      break;
+    }
   }
 }
 
@@ -539,6 +545,18 @@ const std::vector<Variant>& registry() {
                 "c/q and q/a) in float; within 8 ulps of the exact t on well-conditioned hits (tests), no general "
                 "bound, no boundary promise"},
        entries<25>()},
+      // General quadrics clipped by a box (quadric/general.h); entries 26 + detail::QuadricVariant.
+      {"quadric.fast", "quadric", PrimitiveType::kQuadric, false,
+       Contract{false, false, -1.0, true,
+                "a t^2 + b t + c from the world coefficients, textbook (-b -+ sqrt)/2a, linear root -c/b, box test "
+                "of o + t d in float; no boundary or ulp promise, degrades with origin and box distance"},
+       entries<26>()},
+      {"quadric.stable", "quadric", PrimitiveType::kQuadric, true,
+       Contract{false, false, -1.0, true,
+                "quadric shifted to the box centre and rescaled (double, once per primitive), ray re-centred at its "
+                "point nearest the centre, q-form roots c/q and q/a (a ~ 0 and a = 0 included), float; within 8 ulps "
+                "of the exact t on well-conditioned hits (tests), no general bound, no boundary promise"},
+       entries<27>()},
   };
   return v;
 }
@@ -613,7 +631,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
                                                     {PrimitiveType::kDisk, !scene.disks.empty()},
                                                     {PrimitiveType::kPlane, !scene.planes.empty()},
                                                     {PrimitiveType::kCylinder, !scene.cylinders.empty()},
-                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()}};
+                                                    {PrimitiveType::kEllipsoid, !scene.ellipsoids.empty()},
+                                                    {PrimitiveType::kQuadric, !scene.quadrics.empty()}};
   for (const Variant* v : chosen) {
     bool used = false;
     for (const auto& [t, has] : present) used |= (t == v->primitive && has);

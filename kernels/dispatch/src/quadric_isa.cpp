@@ -1,6 +1,6 @@
 // The quadric family (sphere.naive, sphere.stable, sphere.double, disk.fast, disk.stable, plane.fast,
 // plane.stable, cylinder.fast, cylinder.stable,
-// ellipsoid.fast, ellipsoid.stable) at one ISA. Compiled once per
+// ellipsoid.fast, ellipsoid.stable, quadric.fast, quadric.stable) at one ISA. Compiled once per
 // ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include <cstring>
 #include <new>
@@ -76,7 +76,7 @@ ISECT_INLINE void emit(RecordBuffer& records, B mask, std::size_t first, std::in
   }
 }
 
-/// The two-root shapes (spheres, ellipsoids) in registers, their test and their fields.
+/// The two-root shapes (spheres, ellipsoids, general quadrics) in registers, their test and their fields.
 ISECT_INLINE SphereK<kK> broadcast_two_root(const Sphere& s) { return broadcast_sphere<kK>(s); }
 ISECT_INLINE EllipsoidK<kK> broadcast_two_root(const Ellipsoid& e) { return broadcast_ellipsoid<kK>(e); }
 template <class Policy, class Ray>
@@ -90,6 +90,15 @@ ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const
 }
 ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const EllipsoidK<kK>& e, F t, Fields f) {
   return ellipsoid_finalize<kK>(r, e, t, f);
+}
+// General quadrics: two roots, each also tested against the clip box.
+ISECT_INLINE QuadricK<kK> broadcast_two_root(const Quadric& q) { return broadcast_quadric<kK>(q); }
+template <class Policy, class Ray>
+ISECT_INLINE SphereTestResult<kK> test_two_root(const Ray& r, const QuadricK<kK>& q) {
+  return quadric_test<Policy, kK>(r, q);
+}
+ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const QuadricK<kK>& q, F t, Fields f) {
+  return quadric_finalize<kK>(r, q, t, f);
 }
 
 /// Many rays × M spheres or ellipsoids for one query mode. Primitives are in id order, so keeping
@@ -354,13 +363,14 @@ void trace_cylinders(const Job<Cylinder>& j) {
   }
 }
 
-// In SphereVariant, PlanarVariant, CylinderVariant and EllipsoidVariant order (quadric_jobs.h).
+// In SphereVariant, PlanarVariant, CylinderVariant, EllipsoidVariant and QuadricVariant order (quadric_jobs.h).
 constexpr QuadricKernelTable kTable{
     {trace_spheres<SphereNaive>, trace_spheres<SphereStable>, trace_spheres<SphereDouble>},
     {trace_planar<DiskFast, Disk>, trace_planar<DiskStable, Disk>},
     {trace_planar<PlaneFast, Plane>, trace_planar<PlaneStable, Plane>},
     {trace_cylinders<CylinderFast>, trace_cylinders<CylinderStable>},
     {trace_spheres<EllipsoidFast, Ellipsoid>, trace_spheres<EllipsoidStable, Ellipsoid>},
+    {trace_spheres<QuadricFast, Quadric>, trace_spheres<QuadricStable, Quadric>},
 };
 
 }  // namespace

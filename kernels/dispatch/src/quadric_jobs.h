@@ -18,13 +18,17 @@ enum CylinderVariant : int { kCylinderFast, kCylinderStable, kCylinderVariantCou
 /// The ellipsoid variants, in the order of QuadricKernelTable::ellipsoid.
 enum EllipsoidVariant : int { kEllipsoidFast, kEllipsoidStable, kEllipsoidVariantCount };
 
-/// sphere.*, disk.*, plane.*, cylinder.* and ellipsoid.* variants, one table per ISA index (defined in quadric_isa.cpp).
+/// The general-quadric variants, in the order of QuadricKernelTable::quadric.
+enum QuadricVariant : int { kQuadricFast, kQuadricStable, kQuadricVariantCount };
+
+/// sphere.*, disk.*, plane.*, cylinder.*, ellipsoid.* and quadric.* variants, one table per ISA index (defined in quadric_isa.cpp).
 struct QuadricKernelTable {
   void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
   void (*disk[kPlanarVariantCount])(const Job<Disk>&);
   void (*plane[kPlanarVariantCount])(const Job<Plane>&);
   void (*cylinder[kCylinderVariantCount])(const Job<Cylinder>&);
   void (*ellipsoid[kEllipsoidVariantCount])(const Job<Ellipsoid>&);
+  void (*quadric[kQuadricVariantCount])(const Job<Quadric>&);
 };
 template <int IsaIndex>
 const QuadricKernelTable& quadric_kernel_table();

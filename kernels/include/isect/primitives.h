@@ -134,6 +134,23 @@ struct Ellipsoid {
 /// Largest |axes[i]·axes[j] − δij| (in double) of a non-degenerate ellipsoid: the scene JSON's 1e-5.
 inline constexpr double kEllipsoidAxesTolerance = 1e-5;
 
+/// General quadric surface clipped by a closed axis-aligned box:
+///   { p : lo ≤ p ≤ hi, Q(p) = 0 },  Q(p) = A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J
+/// with coef = {A, B, C, D, E, F, G, H, I, J} (the scene JSON's "coefficients", in that order).
+/// A surface: a ray meets it at the roots t0 ≤ t1 of Q(o + t·d) = a·t² + b·t + c (sub 0, sub 1)
+/// whose points lie in the box; a tangent ray (double root) and a ray along which Q is linear
+/// (a = 0: one root) hit once, as sub 0; a line lying in the surface (a = b = c = 0) misses. The
+/// normal is the gradient ∇Q at the hit, normalized (pointing to the side where Q > 0; −d/|d| at a
+/// singular point, ∇Q = 0); (u, v) are the hit point's position in the box, normalized to [0, 1],
+/// on the two axes other than the normal's largest component (docs/quadric.md, "General
+/// quadrics"). Degenerate (missed by every ray) when a value is non-finite, lo > hi on an axis, or
+/// all of A … I are zero.
+struct Quadric {
+  std::array<float, 10> coef{1.0f, 1.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, -1.0f};
+  glm::vec3 lo{-1.0f};
+  glm::vec3 hi{1.0f};
+};
+
 /// The two triangles of a quad (docs/triangle.md): half 0 = (v0, v1, v3), half 1 = (v2, v3, v1).
 inline Triangle quad_half(const Quad& q, int half) {
   return half == 0 ? Triangle{q.v0, q.v1, q.v3} : Triangle{q.v2, q.v3, q.v1};
@@ -208,6 +225,15 @@ inline bool is_degenerate(const Ellipsoid& e) {
       if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= kEllipsoidAxesTolerance)) return true;
     }
   return false;
+}
+inline bool is_degenerate(const Quadric& q) {
+  if (!all_finite(q.lo) || !all_finite(q.hi) || q.lo.x > q.hi.x || q.lo.y > q.hi.y || q.lo.z > q.hi.z) return true;
+  bool varies = false;
+  for (int i = 0; i < 10; ++i) {
+    if (!std::isfinite(q.coef[static_cast<std::size_t>(i)])) return true;
+    if (i < 9 && q.coef[static_cast<std::size_t>(i)] != 0.0f) varies = true;
+  }
+  return !varies;
 }
 inline bool is_degenerate(const Quad& q) {
   return !all_finite(q.v0) || !all_finite(q.v1) || !all_finite(q.v2) || !all_finite(q.v3) ||

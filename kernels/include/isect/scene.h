@@ -36,6 +36,7 @@ struct Scene {
   PrimitiveArray<Plane> planes;
   PrimitiveArray<Cylinder> cylinders;
   PrimitiveArray<Ellipsoid> ellipsoids;
+  PrimitiveArray<Quadric> quadrics;
   std::int32_t next_id = 0;
 
   std::int32_t add(const Box& b) { boxes.push(b, next_id); return next_id++; }
@@ -48,6 +49,7 @@ struct Scene {
   std::int32_t add(const Plane& p) { planes.push(p, next_id); return next_id++; }
   std::int32_t add(const Cylinder& c) { cylinders.push(c, next_id); return next_id++; }
   std::int32_t add(const Ellipsoid& e) { ellipsoids.push(e, next_id); return next_id++; }
+  std::int32_t add(const Quadric& q) { quadrics.push(q, next_id); return next_id++; }
   /// A mesh is one primitive: face f becomes a Triangle with the mesh's id and sub-index f.
   /// Face indices must be in range (loaders check them); out-of-range faces throw std::out_of_range.
   std::int32_t add(const Mesh& m) {

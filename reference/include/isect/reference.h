@@ -1,5 +1,6 @@
 // isect/reference.h — exact ground truth for the box family (Box, Obb, Grid), for triangles and
-// quads, for spheres, for disks and planes and for cylinders, from float inputs.
+// quads, for spheres, for disks and planes, for cylinders, ellipsoids and general quadrics, from
+// float inputs.
 //
 // Every input float is taken as the exact rational it denotes; decisions (hit or miss, which slab
 // is entered, which grid cell comes next) are made on exact rationals (GMP) and only the reported
@@ -178,6 +179,41 @@ struct ExactCylinderHit {
 
 /// Exact hit of the closed segment with the cylinder's pieces; is_degenerate(cylinder) misses.
 ExactCylinderHit cylinder(const Ray& ray, const Cylinder& c);
+
+/// The exact answer for one ray against one general quadric clipped by its box (primitives.h:
+/// roots t0 ≤ t1 of Q(o + t·d) = a·t² + b·t + c whose points lie in the closed box). The
+/// coefficients a = Q₂(d), b = ∇Q(o)·d, c = Q(o) and Δ = b² − 4ac are exact rationals of the float
+/// inputs (the direction read as the kernels read it, canonical_dir), and every decision is a sign
+/// test on them: Δ's sign (Δ = 0 exactly: tangent, one root), a = 0 exactly (linear: one root
+/// −c/b; a = b = 0 misses), and each root against tnear, tfar and the box's face parameters
+/// (lo_i − o_i)/d_i, (hi_i − o_i)/d_i (or o_i against the slab when d_i = 0), the surds by
+/// squaring with the signs taken care of. So no tolerance is used and no case is undecided.
+/// Roots are correctly rounded: exactly through rationals when Δ is a rational square, else from
+/// MPFR at 256 bits or more (the cancellation-free pair, mpfr_can_round). Normals ∇Q/|∇Q| at the
+/// exact root at 320 bits (−d/|d| at a singular point). No (u, v). On kInvalid every field keeps
+/// its default; on kMiss `real_roots`, t0, t1 still describe the line's roots.
+struct ExactQuadricHit {
+  HitStatus status = kMiss;
+  bool real_roots = false;  ///< the line has a root: Δ ≥ 0 with a ≠ 0, or a = 0 and b ≠ 0
+  bool linear = false;      ///< a = 0 exactly (b ≠ 0): one root −c/b, sub 0
+  bool tangent = false;     ///< Δ = 0 exactly with a ≠ 0: one double root, sub 0
+  bool in0 = false;         ///< t0 ∈ [tnear, tfar] and o + t0·d in the box, decided exactly
+  bool in1 = false;         ///< the same for t1 (false when there is one root)
+  bool on_box = false;      ///< a hit root's point lies exactly on a face of the box
+  int count = 0;            ///< roots hit: 0, 1 or 2
+  float t0 = 0.0f;          ///< RN of the smaller root (the one root when linear or tangent)
+  float t1 = 0.0f;          ///< RN of the larger root (t0 when there is one root)
+  glm::vec3 n0{0.0f};       ///< RN per component of ∇Q/|∇Q| at the exact t0 (on real_roots)
+  glm::vec3 n1{0.0f};       ///< … at the exact t1
+  double cos0 = 0.0;        ///< |∇Q·d|/(|∇Q|·|d|) at the exact t0 (0 tangent; 1 along the normal)
+  double cos1 = 0.0;        ///< … at t1
+  int sub = -1;             ///< the reported (closest) root: 0 = t0, 1 = t1; −1 on a miss
+  float t = 0.0f;           ///< the reported root
+  glm::vec3 ng{0.0f};       ///< the normal at the reported root
+};
+
+/// Exact hit of the closed segment with the clipped quadric; is_degenerate(quadric) misses.
+ExactQuadricHit quadric(const Ray& ray, const Quadric& q);
 
 /// Exact sign of the orientation of the point set: sign of det[b−a, c−a, d−a] (−1, 0, +1).
 /// Positive when d lies on the side of the plane (a, b, c) that (b − a) × (c − a) points to.

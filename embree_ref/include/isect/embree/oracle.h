@@ -73,7 +73,8 @@ struct UserHit {
   glm::vec3 ng{0.0f};
   float u = 0.0f, v = 0.0f;
   /// The piece or part hit, for primitives with several (cylinders: the piece 0 … 3; ellipsoids:
-  /// the root, 0 entering, 1 exiting); −1 keeps the primitive's own sub-index.
+  /// the root, 0 entering, 1 exiting; general quadrics: the root, 0 the smaller, 1 the larger); −1
+  /// keeps the primitive's own sub-index.
   std::int32_t sub = -1;
 };
 
@@ -101,18 +102,23 @@ struct CallbackTable {
   /// Ellipsoids (always user geometry, bounded by their box): nullptr uses the exact reference
   /// (isect::ref::ellipsoid). A callback reports one root per call, the nearest in the segment.
   PrimitiveFn ellipsoid = nullptr;
+  /// General quadrics (always user geometry, bounded by their clip box): nullptr uses the exact
+  /// reference (isect::ref::quadric). A callback reports one root per call, the nearest in the segment.
+  PrimitiveFn quadric = nullptr;
 };
 
-/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::cylinder / isect::ref::ellipsoid (exact; cells through ref::box on the cell
+/// isect::ref::box / isect::ref::obb / isect::ref::plane / isect::ref::cylinder / isect::ref::ellipsoid /
+/// isect::ref::quadric (exact; cells through ref::box on the cell
 /// box); native triangles and quads.
 const CallbackTable& reference_callbacks();
 /// isect::intersect_single<isect::BoxFast> for boxes, OBBs and cells (`box.slab`, `obb.slab`),
 /// isect::intersect_plane<isect::PlaneFast> for planes, isect::intersect_cylinder<isect::CylinderFast>,
-/// isect::intersect_ellipsoid<isect::EllipsoidFast> for ellipsoids; native triangles and quads.
+/// isect::intersect_ellipsoid<isect::EllipsoidFast> for ellipsoids, isect::intersect_quadric<isect::QuadricFast>
+/// for general quadrics; native triangles and quads.
 const CallbackTable& kernel_callbacks();
 /// isect::intersect_single<isect::BoxRobust> (`box.slab_robust`, `obb.slab_robust`),
 /// isect::intersect_plane<isect::PlaneStable>, isect::intersect_cylinder<isect::CylinderStable>,
-/// isect::intersect_ellipsoid<isect::EllipsoidStable>;
+/// isect::intersect_ellipsoid<isect::EllipsoidStable>, isect::intersect_quadric<isect::QuadricStable>;
 /// native triangles and quads.
 const CallbackTable& robust_kernel_callbacks();
 

@@ -31,5 +31,7 @@ std::string describe(const Plane& p);
 std::string describe(const Cylinder& c);
 /// "ellipsoid center=(…) radii=(…) axes=(…),(…),(…)"
 std::string describe(const Ellipsoid& e);
+/// "quadric coefficients=(A, …, J) lo=(…) hi=(…)"
+std::string describe(const Quadric& q);
 
 }  // namespace isect::io

@@ -11,6 +11,7 @@
 //     {"type": "plane", "normal": [x, y, z], "offset": d},
 //     {"type": "cylinder", "p0": [x, y, z], "p1": [x, y, z], "radius": r, "caps": true},
 //     {"type": "ellipsoid", "center": [x, y, z], "radii": [a, b, c], "rotation": [[…], […], […]]},
+//     {"type": "quadric", "coefficients": [A, B, C, D, E, F, G, H, I, J], "lo": [x, y, z], "hi": [x, y, z]},
 //     {"type": "mesh", "file": "bunny.off", "transform": {"scale": 2, "translate": [x, y, z]}},
 //     {"type": "mesh", "vertices": [[x, y, z], …], "faces": [[i, j, k], …], "transform": [[…] × 4]}]}
 //
@@ -23,7 +24,8 @@
 // boolean, cells outside 1 … 2^20 per axis (or more than 2^31−1 cells in all), OBB axes
 // (obb.axes[i] is the i-th column of Obb::axes) that are not orthonormal to 1e-5 and an ellipsoid
 // rotation (row-major; row i is the direction of semi-axis i, radius radii[i], and becomes
-// Ellipsoid::axes[i]) that is not orthonormal to 1e-5 are errors.
+// Ellipsoid::axes[i]) that is not orthonormal to 1e-5, quadric coefficients (Quadric::coef order)
+// that are not 10 or whose A … I are all zero, and a quadric box with hi < lo on an axis are errors.
 // Primitives that are well-formed but degenerate (a box with lo > hi, an OBB with a negative
 // half-extent, a grid with lo ≥ hi) are accepted: every ray misses them (primitives.h); so are
 // collinear triangles and quads, mesh faces with repeated vertices, spheres of radius ≤ 0, disks

@@ -58,7 +58,7 @@ struct TraceResult {
 /// Traces every ray of the batch against the primitives of one type in the scene.
 using TraceFn = void (*)(const Scene&, const RayBatch&, const TraceRequest&, TraceResult&);
 
-enum class PrimitiveType { kBox, kObb, kGrid, kTriangle, kQuad, kSphere, kDisk, kPlane, kCylinder, kEllipsoid };
+enum class PrimitiveType { kBox, kObb, kGrid, kTriangle, kQuad, kSphere, kDisk, kPlane, kCylinder, kEllipsoid, kQuadric };
 std::string_view primitive_name(PrimitiveType t);
 
 struct Variant {

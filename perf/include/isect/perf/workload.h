@@ -3,7 +3,7 @@
 // The box family's target is the unit box [0, 1]^3 (as a Box, an Obb with identity axes, or a
 // Grid); the triangle family's is kUnitTriangle or kUnitQuad, spheres' kUnitSphere, all inside the
 // unit box; disks' kUnitDisk, planes' kUnitPlane (the disk's plane), cylinders' kUnitCylinder,
-// ellipsoids' unit_ellipsoid(). Ray i of a
+// ellipsoids' unit_ellipsoid(), general quadrics' unit_quadric(). Ray i of a
 // batch depends only on (seed, i) through a counter-based hash, so a batch of any size is the
 // prefix of every larger one. Origins lie on the sphere of radius 2 about the box centre; each ray
 // is, with probability 1/2, aimed at a point of the target with margin (box family: a point of the
@@ -12,7 +12,8 @@
 // 0.4, uniform in volume; disk and plane: a point of the concentric disk of radius 0.4 in the
 // disk's plane, uniform in area; cylinder: a point of the coaxial cylinder of 0.8 radii between 0.1
 // and 0.9 of the axis, uniform in volume: inside the closed surface, so the ray crosses it;
-// ellipsoid: a point of the concentric ellipsoid of 0.8 times its radii, uniform in volume) or
+// ellipsoid: a point of the concentric ellipsoid of 0.8 times its radii, uniform in volume;
+// quadric: a point inside the hyperboloid's tube, 0.8 of its radius at heights 0.2 … 0.8) or
 // sent into the half-space facing away from the
 // centre (a miss with margin: its distance to the centre never drops below 2, more than the box's
 // circumradius √3/2, so it misses every target inside the box). The plane is unbounded, so for
@@ -70,20 +71,26 @@ inline constexpr Cylinder kUnitCylinder{{0.3125f, 0.375f, 0.25f}, {0.6875f, 0.62
 /// (0.6, 0.8, 0), (−0.8, 0.6, 0), (0, 0, 1) (orthonormal to float rounding), inside the unit box.
 Ellipsoid unit_ellipsoid();
 
+/// The quadric of the general-quadric workload: the hyperboloid of one sheet
+/// (x − ½)² + (y − ½)² − (z − ½)² = 1/16 (waist radius 1/4 about the vertical line through the box
+/// centre) clipped by the unit box [0, 1]³ (dyadic floats).
+Quadric unit_quadric();
+
 /// Rays 0 … n−1 of the workload as a batch.
 RayBatch make_rays(std::size_t n, std::uint64_t seed, PrimitiveType type = PrimitiveType::kBox);
 /// Whether the primitive type has a workload (and so a plain loop and an Embree column); the
 /// types without one are listed as skipped by `isect bench`.
 bool has_workload(PrimitiveType type);
 /// The types whose workloads are the same rays: kBox, kObb and kGrid share one (workload_family()
-/// gives kBox for all three); kTriangle, kQuad, kSphere, kDisk, kPlane, kCylinder and kEllipsoid
-/// each have their own.
+/// gives kBox for all three); kTriangle, kQuad, kSphere, kDisk, kPlane, kCylinder, kEllipsoid
+/// and kQuadric each have their own.
 /// Throws std::invalid_argument for a type without a workload (has_workload).
 PrimitiveType workload_family(PrimitiveType type);
 
 /// The one primitive of a scene of the given type: the unit box (kBox, kObb, kGrid),
 /// kUnitTriangle (kTriangle), kUnitQuad (kQuad), kUnitSphere (kSphere), kUnitDisk (kDisk),
-/// kUnitPlane (kPlane), kUnitCylinder (kCylinder) or unit_ellipsoid() (kEllipsoid).
+/// kUnitPlane (kPlane), kUnitCylinder (kCylinder), unit_ellipsoid() (kEllipsoid) or unit_quadric()
+/// (kQuadric).
 Scene unit_scene(PrimitiveType type);
 
 /// M triangles in the unit box for the brute-force / BVH crossover: with s = min(0.45, 1 / √M), triangle j
