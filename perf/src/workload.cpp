@@ -162,11 +162,18 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       return p;
     }
     case PrimitiveType::kQuadric: {
-      // Inside the hyperboloid's tube (0.8 of its radius √(1/16 + (z − 1/2)²) at height z,
-      // 0.2 ≤ z ≤ 0.8, uniform in angle): a ray from outside crosses the surface to get there.
-      const double z = 0.2 + 0.6 * r3, dz = z - 0.5;
-      const double rho = 0.8 * std::sqrt(0.0625 + dz * dz) * std::sqrt(r4);
-      const double phi = 2.0 * 3.14159265358979323846 * r5;
+      // A point of the hyperboloid itself at height 1/2 + s_z/4 (± 1/16), s the origin's direction
+      // from the centre as workload_ray draws it, at an angle within ±45° of s's when the origin is
+      // outside the tube (Q > 0: the wall facing it) and of the opposite one when it is inside the
+      // tube's extension above or below the box (the far wall). The ray then crosses the surface
+      // there at a bounded angle, inside the clip box (the tube's radius √(1/16 + (z − 1/2)²) stays
+      // below 0.4); a point inside the tube would not guarantee a crossing, since the tube's inside
+      // is not convex and meets the box's faces.
+      const V3 s = unit_vector(uniform(seed, i, 1), uniform(seed, i, 2));
+      const double z = 0.5 + 0.25 * s.z + 0.0625 * (2.0 * r3 - 1.0), dz = z - 0.5;
+      const double rho = std::sqrt(0.0625 + dz * dz);
+      const bool outside = 4.0 * (s.x * s.x + s.y * s.y - s.z * s.z) > 0.0625;
+      const double phi = std::atan2(s.y, s.x) + (outside ? 0.0 : 3.14159265358979323846) + 1.5707963267948966 * (r4 - 0.5);
       return {0.5 + rho * std::cos(phi), 0.5 + rho * std::sin(phi), z};
     }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};

@@ -33,8 +33,7 @@ using roots::Big;
 using roots::rational_square;
 using roots::sign_sqrt_minus;
 
-constexpr mpfr_prec_t kStartPrecision = 256;
-constexpr mpfr_prec_t kMaxPrecision = mpfr_prec_t{1} << 20;
+using roots::kStartPrecision;
 constexpr mpfr_prec_t kNormalPrecision = 320;
 
 struct Problem {
@@ -44,39 +43,6 @@ struct Problem {
 
 /// sign(root_σ − T), root_σ = (−B + σ√D)/A, A > 0: root ≥ T ⇔ σ√D ≥ B + A·T.
 int compare_root(const Problem& p, int sigma, float t) { return sign_sqrt_minus(sigma, p.d, p.b + p.a * exact(t)); }
-
-/// One root to prec bits (σ = −1: t0, +1: t1) by the cancellation-free pair. Relative error below
-/// 6 units of 2^-prec (D, √, the sum, C and the quotient rounded once each), hence err_bits 3.
-void root_big(const Problem& p, int sigma, mpfr_ptr t, mpfr_prec_t prec) {
-  Big sq(prec), q(prec), c(prec);
-  mpfr_set_q(sq.get(), p.d.get_mpq_t(), MPFR_RNDN);
-  mpfr_sqrt(sq.get(), sq.get(), MPFR_RNDN);
-  const bool b_nonneg = sgn(p.b) >= 0;
-  // B ≥ 0: q = −(B + √D) < 0, t0 = q/A, t1 = C/q.  B < 0: q = √D − B > 0, t1 = q/A, t0 = C/q.
-  if (b_nonneg) {
-    mpfr_add_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
-    mpfr_neg(q.get(), q.get(), MPFR_RNDN);
-  } else {
-    mpfr_sub_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
-  }
-  const bool direct = b_nonneg ? sigma < 0 : sigma > 0;
-  if (direct) {
-    mpfr_div_q(t, q.get(), p.a.get_mpq_t(), MPFR_RNDN);
-  } else {
-    mpfr_set_q(c.get(), p.c.get_mpq_t(), MPFR_RNDN);
-    mpfr_div(t, c.get(), q.get(), MPFR_RNDN);
-  }
-}
-
-/// RN of one root, and the root itself at the precision that decided it (≥ kNormalPrecision).
-float rounded_root(const Problem& p, int sigma, Big& t) {
-  for (mpfr_prec_t prec = kStartPrecision; prec <= kMaxPrecision; prec *= 2) {
-    mpfr_set_prec(t.get(), prec);
-    root_big(p, sigma, t.get(), prec);
-    if (mpfr_can_round(t.get(), prec - 3, MPFR_RNDN, MPFR_RNDZ, 25) != 0) return mpfr_get_flt(t.get(), MPFR_RNDN);
-  }
-  throw std::runtime_error("isect::ref::ellipsoid: root rounding undecided at 2^20 bits");
-}
 
 /// Mᵀ·(g + t·h) = ng + t·nh, normalized, at kNormalPrecision from the root t (exact rational or MPFR).
 glm::vec3 normal_at(const Problem& p, mpfr_ptr t) {
@@ -163,7 +129,7 @@ ExactSphereHit ellipsoid(const Ray& ray, const Ellipsoid& e) {
     for (int s = 0; s < 2; ++s) {
       const int sigma = s == 0 ? -1 : 1;
       Big tb(kStartPrecision);
-      (s == 0 ? h.t0 : h.t1) = rounded_root(p, sigma, tb);
+      (s == 0 ? h.t0 : h.t1) = roots::rounded_root(p.a, p.b, p.c, p.d, sigma, tb, "isect::ref::ellipsoid");
       (s == 0 ? h.n0 : h.n1) = normal_at(p, tb.get());
     }
   }

@@ -2,18 +2,19 @@
 // "Exact reference for general quadrics").
 //
 // The quadric is the one primitives.h defines from its float values: with o, d (canonical_dir) and
-// the coefficients as exact rationals, the ray's polynomial a·t² + b·t + c (a = Q₂(d),
-// b = ∇Q(o)·d, c = Q(o)) and Δ = b² − 4ac are exact rationals. A root is r_σ = (−b + σ√Δ)/(2a);
-// r_σ − T has the sign of (σ√Δ − (b + 2a·T))·sign(a), decided by roots::sign_sqrt_minus without
-// taking a root. Every comparison the definition needs is of that form, with T a rational: tnear,
+// the coefficients as exact rationals, the ray's polynomial a·t² + 2b·t + c (a = Q₂(d),
+// b = ∇Q(o)·d / 2, c = Q(o); half-b form) and D = b² − a·c (a quarter of Δ) are exact rationals.
+// A root is r_σ = (−b + σ√D)/a; r_σ − T has the sign of (σ√D − (b + a·T))·sign(a), decided by
+// roots::sign_sqrt_minus without taking a root. Every comparison the definition needs is of that form, with T a rational: tnear,
 // tfar, and the face parameters (lo_i − o_i)/d_i, (hi_i − o_i)/d_i of the box (a root's point is in
 // the box exactly when the root lies between them; for d_i = 0 the origin's coordinate is compared
-// with the slab directly). Linear (a = 0) and tangent (Δ = 0) rays and rational Δ have rational
+// with the slab directly). Linear (a = 0) and tangent (D = 0) rays and rational √D have rational
 // roots, compared directly. So every decision is exact; no tolerance is used anywhere.
 //
 // Reported values: rational roots are rounded exactly; otherwise no root is a float or a float
-// midpoint and MPFR evaluates the cancellation-free pair q = −(b + sign(b)·√Δ)/2, roots q/a and c/q,
-// from 256 bits, checked with mpfr_can_round and the precision doubled until it passes. The normal
+// midpoint and MPFR evaluates the cancellation-free pair q = −(b + sign(b)·√D), roots q/a and c/q,
+// from 256 bits, checked with mpfr_can_round and the precision doubled until it passes
+// (roots::rounded_root, shared with the ellipsoid reference). The normal
 // ∇Q(o) + t·2A₂d (A₂ the symmetric matrix of the quadratic part), normalized, is evaluated at
 // 320 bits from the root that decided t's rounding, as for ellipsoids (not certified as correctly
 // rounded when its terms cancel by more than about 200 bits).
@@ -29,10 +30,9 @@ namespace {
 
 using roots::Big;
 
-constexpr mpfr_prec_t kStartPrecision = 256;
-constexpr mpfr_prec_t kMaxPrecision = mpfr_prec_t{1} << 20;
 constexpr mpfr_prec_t kNormalPrecision = 320;
 
+/// The ray's polynomial in half-b form, a·t² + 2b·t + c (b = ∇Q(o)·d / 2), D = b² − a·c.
 struct Problem {
   mpq_class o[3], d[3], lo[3], hi[3];
   mpq_class a, b, c, disc;
@@ -45,7 +45,7 @@ struct Problem {
 /// sign(root_k − T), exactly.
 int compare_root(const Problem& p, int k, const mpq_class& t) {
   if (p.rational) return cmp(p.r[k], t) > 0 ? 1 : cmp(p.r[k], t) < 0 ? -1 : 0;
-  const int s = roots::sign_sqrt_minus(p.sigma[k], p.disc, mpq_class(p.b + 2 * p.a * t));
+  const int s = roots::sign_sqrt_minus(p.sigma[k], p.disc, mpq_class(p.b + p.a * t));
   return sgn(p.a) > 0 ? s : -s;
 }
 
@@ -70,40 +70,8 @@ bool root_hits(const Problem& p, int k, const Ray& ray, bool& on_face) {
   return true;
 }
 
-/// Root k to prec bits by the cancellation-free pair (relative error a few units of 2^-prec).
-void root_big(const Problem& p, int k, mpfr_ptr t, mpfr_prec_t prec) {
-  Big sq(prec), q(prec), c(prec);
-  mpfr_set_q(sq.get(), p.disc.get_mpq_t(), MPFR_RNDN);
-  mpfr_sqrt(sq.get(), sq.get(), MPFR_RNDN);
-  const bool b_nonneg = sgn(p.b) >= 0;
-  // b ≥ 0: q = −(b + √Δ)/2 is a·r₋; b < 0: q = (√Δ − b)/2 is a·r₊. The other root is c/q.
-  if (b_nonneg) {
-    mpfr_add_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
-    mpfr_neg(q.get(), q.get(), MPFR_RNDN);
-  } else {
-    mpfr_sub_q(q.get(), sq.get(), p.b.get_mpq_t(), MPFR_RNDN);
-  }
-  mpfr_div_2ui(q.get(), q.get(), 1, MPFR_RNDN);
-  const bool direct = b_nonneg ? p.sigma[k] < 0 : p.sigma[k] > 0;
-  if (direct) {
-    mpfr_div_q(t, q.get(), p.a.get_mpq_t(), MPFR_RNDN);
-  } else {
-    mpfr_set_q(c.get(), p.c.get_mpq_t(), MPFR_RNDN);
-    mpfr_div(t, c.get(), q.get(), MPFR_RNDN);
-  }
-}
-
-float rounded_root(const Problem& p, int k, Big& t) {
-  for (mpfr_prec_t prec = kStartPrecision; prec <= kMaxPrecision; prec *= 2) {
-    mpfr_set_prec(t.get(), prec);
-    root_big(p, k, t.get(), prec);
-    if (mpfr_can_round(t.get(), prec - 4, MPFR_RNDN, MPFR_RNDZ, 25) != 0) return mpfr_get_flt(t.get(), MPFR_RNDN);
-  }
-  throw std::runtime_error("isect::ref::quadric: root rounding undecided at 2^20 bits");
-}
-
 /// ∇Q at the root t, normalized, at kNormalPrecision (−d/|d| when it is 0), and the cosine
-/// |Q'(t)|/(|∇Q|·|d|) of the angle between the ray and the normal (Q'(t) = ∇Q·d).
+/// |∇Q·d|/(|∇Q|·|d|) of the angle between the ray and the normal.
 glm::vec3 normal_at(const Problem& p, const Ray& ray, mpfr_ptr t, double& cosine) {
   const mpfr_prec_t prec = kNormalPrecision;
   Big n[3] = {Big(prec), Big(prec), Big(prec)};
@@ -167,7 +135,7 @@ ExactQuadricHit quadric(const Ray& ray, const Quadric& q) {
   p.g1[1] = k[3] * d[0] + 2 * k[1] * d[1] + k[5] * d[2];
   p.g1[2] = k[4] * d[0] + k[5] * d[1] + 2 * k[2] * d[2];
   p.a = (p.g1[0] * d[0] + p.g1[1] * d[1] + p.g1[2] * d[2]) / 2;
-  p.b = p.g0[0] * d[0] + p.g0[1] * d[1] + p.g0[2] * d[2];
+  p.b = (p.g0[0] * d[0] + p.g0[1] * d[1] + p.g0[2] * d[2]) / 2;
   p.c = o[0] * (k[0] * o[0] + k[3] * o[1] + k[4] * o[2] + k[6]) + o[1] * (k[1] * o[1] + k[5] * o[2] + k[7]) +
         o[2] * (k[2] * o[2] + k[8]) + k[9];
   int roots = 2;
@@ -176,19 +144,19 @@ ExactQuadricHit quadric(const Ray& ray, const Quadric& q) {
     h.linear = true;
     roots = 1;
     p.rational = true;
-    p.r[0] = p.r[1] = -p.c / p.b;
+    p.r[0] = p.r[1] = -p.c / (2 * p.b);
   } else {
-    p.disc = p.b * p.b - 4 * p.a * p.c;
+    p.disc = p.b * p.b - p.a * p.c;
     if (sgn(p.disc) < 0) return h;
     mpq_class s;
     if (sgn(p.disc) == 0) {
       h.tangent = true;
       roots = 1;
       p.rational = true;
-      p.r[0] = p.r[1] = -p.b / (2 * p.a);
+      p.r[0] = p.r[1] = -p.b / p.a;
     } else if (roots::rational_square(p.disc, s)) {
       p.rational = true;
-      const mpq_class x = (-p.b - s) / (2 * p.a), y = (-p.b + s) / (2 * p.a);
+      const mpq_class x = (-p.b - s) / p.a, y = (-p.b + s) / p.a;
       p.r[0] = x < y ? x : y;
       p.r[1] = x < y ? y : x;
     }
@@ -206,7 +174,7 @@ ExactQuadricHit quadric(const Ray& ray, const Quadric& q) {
       *ts[i] = round_nearest(p.r[i]);
       mpfr_set_q(tb.get(), p.r[i].get_mpq_t(), MPFR_RNDN);
     } else {
-      *ts[i] = rounded_root(p, i, tb);
+      *ts[i] = roots::rounded_root(p.a, p.b, p.c, p.disc, p.sigma[i], tb, "isect::ref::quadric");
     }
     *ns[i] = normal_at(p, ray, tb.get(), *cs[i]);
   }

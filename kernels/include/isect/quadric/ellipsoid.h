@@ -31,23 +31,11 @@ namespace isect {
 template <class Policy>
 inline SphereHitPair intersect_ellipsoid(const Ray& ray, const Ellipsoid& ellipsoid) {
   using Kernel = typename Policy::template Kernel<1>;
-  SphereHitPair out;
-  if (is_degenerate(ellipsoid)) return out;
+  if (is_degenerate(ellipsoid)) return {};
   const typename Kernel::Ray r = Kernel::precompute(broadcast_ray<1>(ray));
   const EllipsoidK<1> e = broadcast_ellipsoid<1>(ellipsoid);
   const SphereTestResult<1> h = ellipsoid_test<Policy, 1>(r, e);
-  const bool hit[2] = {h.hit0, h.hit1};
-  const float t[2] = {h.t0, h.t1};
-  for (int k = 0; k < 2; ++k) {
-    if (!hit[k]) continue;
-    const SphereFinal<1> f = ellipsoid_finalize<1>(r.base, e, t[k], kFieldNormal | kFieldUV);
-    out.hit[k] = true;
-    out.t[k] = t[k];
-    out.ng[k] = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
-    out.u[k] = f.u;
-    out.v[k] = f.v;
-  }
-  return out;
+  return hit_pair(h, [&](float t) { return ellipsoid_finalize<1>(r.base, e, t, kFieldNormal | kFieldUV); });
 }
 
 }  // namespace isect

@@ -32,23 +32,11 @@ namespace isect {
 template <class Policy>
 inline SphereHitPair intersect_quadric(const Ray& ray, const Quadric& quadric) {
   using Kernel = typename Policy::template Kernel<1>;
-  SphereHitPair out;
-  if (is_degenerate(quadric)) return out;
+  if (is_degenerate(quadric)) return {};
   const typename Kernel::Ray r = Kernel::precompute(broadcast_ray<1>(ray));
   const QuadricK<1> s = broadcast_quadric<1>(quadric);
   const SphereTestResult<1> h = quadric_test<Policy, 1>(r, s);
-  const bool hit[2] = {h.hit0, h.hit1};
-  const float t[2] = {h.t0, h.t1};
-  for (int k = 0; k < 2; ++k) {
-    if (!hit[k]) continue;
-    const SphereFinal<1> f = quadric_finalize<1>(r.base, s, t[k], kFieldNormal | kFieldUV);
-    out.hit[k] = true;
-    out.t[k] = t[k];
-    out.ng[k] = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
-    out.u[k] = f.u;
-    out.v[k] = f.v;
-  }
-  return out;
+  return hit_pair(h, [&](float t) { return quadric_finalize<1>(r.base, s, t, kFieldNormal | kFieldUV); });
 }
 
 }  // namespace isect

@@ -35,21 +35,16 @@ struct SphereHitPair {
   float u[2] = {0.0f, 0.0f}, v[2] = {0.0f, 0.0f};
 };
 
-/// One ray against one sphere (K = 1): the scalar entry point, the same bits as every width of
-/// the traced kernels. Degenerate spheres and invalid rays miss.
-template <class Policy>
-inline SphereHitPair intersect_sphere(const Ray& ray, const Sphere& sphere) {
-  using Kernel = typename Policy::template Kernel<1>;
+/// The SphereHitPair of a two-root shape's hit masks at K = 1 (spheres, ellipsoids, general
+/// quadrics), the fields of each hit root from finalize(t) (a SphereFinal<1>).
+template <class Finalize>
+inline SphereHitPair hit_pair(const SphereTestResult<1>& h, Finalize&& finalize) {
   SphereHitPair out;
-  if (is_degenerate(sphere)) return out;
-  const typename Kernel::Ray r = Kernel::precompute(broadcast_ray<1>(ray));
-  const SphereK<1> s = broadcast_sphere<1>(sphere);
-  const SphereTestResult<1> h = sphere_test<Policy, 1>(r, s);
   const bool hit[2] = {h.hit0, h.hit1};
   const float t[2] = {h.t0, h.t1};
   for (int k = 0; k < 2; ++k) {
     if (!hit[k]) continue;
-    const SphereFinal<1> f = sphere_finalize<1>(r.base, s, t[k], kFieldNormal | kFieldUV);
+    const SphereFinal<1> f = finalize(t[k]);
     out.hit[k] = true;
     out.t[k] = t[k];
     out.ng[k] = glm::vec3(f.ng[0], f.ng[1], f.ng[2]);
@@ -57,6 +52,18 @@ inline SphereHitPair intersect_sphere(const Ray& ray, const Sphere& sphere) {
     out.v[k] = f.v;
   }
   return out;
+}
+
+/// One ray against one sphere (K = 1): the scalar entry point, the same bits as every width of
+/// the traced kernels. Degenerate spheres and invalid rays miss.
+template <class Policy>
+inline SphereHitPair intersect_sphere(const Ray& ray, const Sphere& sphere) {
+  using Kernel = typename Policy::template Kernel<1>;
+  if (is_degenerate(sphere)) return {};
+  const typename Kernel::Ray r = Kernel::precompute(broadcast_ray<1>(ray));
+  const SphereK<1> s = broadcast_sphere<1>(sphere);
+  const SphereTestResult<1> h = sphere_test<Policy, 1>(r, s);
+  return hit_pair(h, [&](float t) { return sphere_finalize<1>(r.base, s, t, kFieldNormal | kFieldUV); });
 }
 
 }  // namespace isect

@@ -13,7 +13,7 @@
 // disk's plane, uniform in area; cylinder: a point of the coaxial cylinder of 0.8 radii between 0.1
 // and 0.9 of the axis, uniform in volume: inside the closed surface, so the ray crosses it;
 // ellipsoid: a point of the concentric ellipsoid of 0.8 times its radii, uniform in volume;
-// quadric: a point inside the hyperboloid's tube, 0.8 of its radius at heights 0.2 … 0.8) or
+// quadric: a point of the hyperboloid itself on the side facing the origin) or
 // sent into the half-space facing away from the
 // centre (a miss with margin: its distance to the centre never drops below 2, more than the box's
 // circumradius √3/2, so it misses every target inside the box). The plane is unbounded, so for
