@@ -3,8 +3,8 @@
 //
 // Algorithm. Q(o + t·d) = a·t² + b·t + c with a = Q₂(d), b = ∇Q(o)·d and c = Q(o) evaluated from
 // the coefficients as given (quadric/quadric_common.h), Δ = b² − 4ac and t = (−b ∓ √Δ)/(2a)
-// (the ray–quadric substitution of e.g. A. S. Glassner (ed.), "An Introduction to Ray Tracing"
-// (1989), ch. 2, P. Hanrahan's implicit-surface section; and the textbook root pair). Where a is
+// (the ray–quadric substitution of E. Haines, "Essential Ray Tracing Algorithms", ch. 2 of
+// A. S. Glassner (ed.), "An Introduction to Ray Tracing" (1989), with the textbook root pair). Where a is
 // exactly 0 the one root is −c/b. Each root's point o + t·d is rounded and tested against the box
 // as given. Kept as the baseline quadric.stable is measured against.
 //
