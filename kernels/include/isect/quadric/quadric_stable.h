@@ -12,7 +12,9 @@
 //  2. Per ray: sphere.stable's precompute (the direction scaled by a power of two sd into [1, 4),
 //     a_d = |d'|², 1/a_d), so |d'| never under- or overflows.
 //  3. Per ray and primitive: f = (o − m)·2^-e, s = −(f·d')/a_d and x = f + s·d', the point of the
-//     line nearest the box centre. Why: a far origin makes c = Q(f) and b² − 4ac cancel (the
+//     line nearest the box centre, for an origin outside the box (s = 0, x = f for one inside it:
+//     the origin is then a well-conditioned place to expand Q, and an origin on the surface keeps
+//     its root near 0 instead of t = s + r cancelling). Why: a far origin makes c = Q(f) and b² − 4ac cancel (the
 //     far-origin failure of the textbook formula); from x, which lies near the box for every ray
 //     that can hit it, a = Q₂(d'), b = ∇Q(x)·d' and c = Q(x) are of the size of the geometry
 //     (the re-centring of Haines, Günther and Akenine-Möller, "Precision Improvements for
@@ -24,8 +26,9 @@
 //     is a tangent hit, one root q/a = −b/(2a).
 //  5. Each root r's point x + r·d' against the box in the same coordinates, and t = ((s + r)·sd)·2^e
 //     (two exact power-of-two products unless t leaves the range).
-// Cost over quadric.fast: the re-centring (a dot product, three products and sums) and the same
-// two divisions; the per-ray precompute is sphere.stable's.
+// Cost over quadric.fast: the re-centring (a dot product, three products and sums, the box test of
+// the origin and a select)
+// and the same two divisions; the per-ray precompute is sphere.stable's.
 //
 // Conventions: quadric/quadric_common.h (t0 ≤ t1 are subs 0 and 1, tangent or linear = one root,
 // normal ∇Q/|∇Q|, (u, v) in the box). Boundary: the rounded roots are compared with the closed
@@ -76,7 +79,11 @@ struct QuadricStableKernel {
     const F zero(0.0f);
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.m[i]) * s.inv_scale);
-    const F sc = -((f[0] * ray.dir[0] + f[1] * ray.dir[1]) + f[2] * ray.dir[2]) * ray.inv_a;
+    // Re-centre only an origin outside the box: inside, the origin itself is a well-conditioned
+    // place to expand Q, and keeping it keeps the root of an origin on the surface near 0
+    // (t = s + r would cancel there).
+    const B inside = quadric_detail::in_box<K>(f, s.blo, s.bhi);
+    const F sc = select(inside, zero, -((f[0] * ray.dir[0] + f[1] * ray.dir[1]) + f[2] * ray.dir[2]) * ray.inv_a);
     const F x[3] = {f[0] + sc * ray.dir[0], f[1] + sc * ray.dir[1], f[2] + sc * ray.dir[2]};
     const F a = quadric_detail::quad_part<K>(s.s, ray.dir);
     const F b = quadric_detail::slope<K>(s.s, s.stwo, x, ray.dir);
