@@ -29,6 +29,7 @@
 #include "isect/raygen_quadric.h"
 #include "isect/raygen_sphere.h"
 #include "isect/reference.h"
+#include "ulp_errors.h"
 
 namespace isect {
 namespace {
@@ -342,26 +343,7 @@ bool well_conditioned(const Ray& r, const Quadric& q, const ref::ExactQuadricHit
   return !inside && dist >= size && dist <= 0x1p12 * size;
 }
 
-struct Errors {
-  std::size_t n = 0, misses = 0;
-  std::int64_t worst = 0;
-  std::vector<std::int64_t> all;
-  void add(bool hit, float t, float exact) {
-    ++n;
-    if (!hit) {
-      ++misses;
-      return;
-    }
-    const std::int64_t d = std::llabs(ref::ulp_diff(t, exact));
-    worst = std::max(worst, d);
-    all.push_back(d);
-  }
-  std::int64_t median() {
-    if (all.empty()) return 0;
-    std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(all.size() / 2), all.end());
-    return all[all.size() / 2];
-  }
-};
+using Errors = testing::UlpErrors;
 
 // The stable bound on the distributions' well-conditioned hits; fast measured on the same cases.
 TEST(QuadricKernels, StableWithinItsBoundOfTheExactReference) {

@@ -295,15 +295,16 @@ TEST(Extremes, EveryRowIsThereAndNeverFalseMissVariantsKeepTheirPromise) {
 // Disks and planes are swept too: the stable variants stay within their bound (one ulp of the
 // correctly rounded t) and decide every hit right on every row of these well-conditioned targeted
 // rays, while the fast variants decide wrongly or err more far away (shown, not bounded).
-// Cylinders and ellipsoids are swept too: every row is there with reference hits, and the stable
-// variants decide no worse than the fast ones at the far and scaled extremes (their ulp bounds are
-// stated for well-conditioned hits only, so none is asserted here).
-TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
+// Cylinders, ellipsoids and general quadrics are swept too: every row is there with reference
+// hits, and the stable variants decide no worse than the fast ones at the far and scaled extremes
+// (their ulp bounds are stated for well-conditioned hits only, so none is asserted here).
+TEST(Extremes, CylindersEllipsoidsAndQuadricsAreSwept) {
   campaign::SweepOptions opt;
   opt.rays = 256;
   opt.seed = kSeed;
   opt.isa = best_isa();
-  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable"})
+  for (const char* k : {"cylinder.fast", "cylinder.stable", "ellipsoid.fast", "ellipsoid.stable", "quadric.fast",
+                        "quadric.stable"})
     opt.kernels.push_back(find_variant(k));
   const auto rows = campaign::extremes_sweep(opt);
   ASSERT_EQ(rows.size(), opt.kernels.size() * (8 + 13));
@@ -320,30 +321,6 @@ TEST(Extremes, CylindersAndEllipsoidsAreSwept) {
   }
   EXPECT_LE(wrong["cylinder.stable"], wrong["cylinder.fast"]);
   EXPECT_LE(wrong["ellipsoid.stable"], wrong["ellipsoid.fast"]);
-}
-
-// General quadrics are swept too (distance in clip-box sizes, the polynomial scaled with the
-// configuration): every row is there with reference hits, and the stable variant decides no worse
-// than the fast one (its ulp bound is stated for well-conditioned hits only, so none is asserted).
-TEST(Extremes, GeneralQuadricsAreSwept) {
-  campaign::SweepOptions opt;
-  opt.rays = 256;
-  opt.seed = kSeed;
-  opt.isa = best_isa();
-  for (const char* k : {"quadric.fast", "quadric.stable"}) opt.kernels.push_back(find_variant(k));
-  const auto rows = campaign::extremes_sweep(opt);
-  ASSERT_EQ(rows.size(), opt.kernels.size() * (8 + 13));
-  std::map<std::string, std::uint64_t> wrong;
-  for (const auto& r : rows) {
-    SCOPED_TRACE(r.kernel + " " + r.axis + " 10^" + std::to_string(r.exponent) + " seed " + std::to_string(kSeed));
-    EXPECT_EQ(r.rays, 256u);
-    EXPECT_GT(r.reference_hits, 25u);
-    std::printf("%-16s %-8s 10^%-3d hits %3llu fm %3llu fh %3llu ulp p99 %lld max %lld\n", r.kernel.c_str(),
-                r.axis.c_str(), r.exponent, static_cast<unsigned long long>(r.reference_hits),
-                static_cast<unsigned long long>(r.false_misses), static_cast<unsigned long long>(r.false_hits),
-                static_cast<long long>(r.ulp.quantile(0.99)), static_cast<long long>(r.ulp.max()));
-    wrong[r.kernel] += r.false_misses + r.false_hits;
-  }
   EXPECT_LE(wrong["quadric.stable"], wrong["quadric.fast"]);
 }
 
