@@ -464,10 +464,11 @@ TEST(QuadricKernels, AgreesWithTheDedicatedShapes) {
   EXPECT_LE(worst_sphere, 2 * kQuadricStableMaxUlp);
   EXPECT_LE(worst_ellipsoid, kQuadricStableMaxUlp + kEllipsoidStableMaxUlp);
   // An open cylinder of radius 1/2 about the z axis through (1, 2, ·), 0 ≤ z ≤ 3, as
-  // (x − 1)² + (y − 2)² − 1/4 clipped to the box z ∈ [0, 3]: the side's exact roots coincide.
+  // (x − 1)² + (y − 2)² − 1/4 clipped to the box z ∈ [0, 3]: the side's exact roots coincide, and
+  // on well-conditioned rays cylinder.stable and quadric.stable agree within their bounds.
   const Cylinder cyl{{1, 2, 0}, {1, 2, 3}, 0.5f, false};
   const Quadric cq = make({1, 1, 0, 0, 0, 0, -2, -4, 0, 4.75f}, {0, 1, 0}, {2, 3, 3});
-  std::size_t hits = 0;
+  std::size_t hits = 0, cyl_compared = 0;
   for (std::uint64_t i = 0; i < 256; ++i) {
     const double a = 0.37 * double(i), h = 0.011 * double(i % 256);
     const Ray r{{float(1 + 4 * std::cos(a)), float(2 + 4 * std::sin(a)), float(h)},
@@ -479,8 +480,16 @@ TEST(QuadricKernels, AgreesWithTheDedicatedShapes) {
     ++hits;
     EXPECT_EQ(xc.t, xq.t) << io::describe(r);
     EXPECT_EQ(xc.sub, xq.sub) << io::describe(r);
+    if (!well_conditioned(r, cq, xq)) continue;
+    const CylinderHit c = intersect_cylinder<CylinderStable>(r, cyl);
+    const SphereHitPair g = intersect_quadric<QuadricStable>(r, cq);
+    ASSERT_TRUE(c.hit && g.hit[xq.sub]) << io::describe(r);
+    EXPECT_EQ(c.sub, xq.sub) << io::describe(r);
+    EXPECT_LE(std::llabs(ref::ulp_diff(c.t, g.t[xq.sub])), 2 * kQuadricStableMaxUlp) << io::describe(r);
+    ++cyl_compared;
   }
   EXPECT_GT(hits, 50u);
+  EXPECT_GT(cyl_compared, 20u);
 }
 
 TEST(QuadricReference, ExactDecisionsAndRounding) {
