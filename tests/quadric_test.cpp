@@ -293,7 +293,9 @@ TEST(QuadricKernels, IdenticalBitsAtEveryIsaAndQuery) {
             for (std::size_t i = 0; i < n; ++i) {
               ASSERT_EQ(got.hits.status[i], base.hits.status[i]) << kernel << " " << isa_name(isa) << " " << io::describe(rays.get(i));
               if (q == Query::kClosest) {
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]));
+                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]))
+                    << kernel << " " << isa_name(isa) << " " << gen::dist_name(d) << " seed " << kSeed << ": "
+                    << io::describe(rays.get(i)) << " vs " << io::describe(prim);
                 ASSERT_EQ(got.hits.sub[i], base.hits.sub[i]);
                 ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.u[i]), std::bit_cast<std::uint32_t>(base.hits.u[i]));
                 ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.v[i]), std::bit_cast<std::uint32_t>(base.hits.v[i]));

@@ -23,6 +23,14 @@
 
 #include "isect/quadric/sphere_common.h"
 
+// clang-14 was seen to contract the products and sums of quadric.stable into FMAs in the AVX-512
+// unit (-mprefer-vector-width=512) despite -ffp-contract=off, which broke the identical bits at
+// every width (QuadricKernels.IdenticalBitsAtEveryIsaAndQuery in the fuzz preset); the pragma
+// states the build's rule again for the rest of the translation unit. GCC honours the flag.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
+
 namespace isect {
 
 /// One quadric broadcast to K lanes, with what both kernels read precomputed in scalar code.
