@@ -11,12 +11,13 @@
 namespace isect::embree {
 
 /// Number of PrimitiveType values the oracle knows (box, OBB, grid, triangle, quad, sphere, disk, plane,
-/// cylinder, ellipsoid, cone).
-inline constexpr int kTypeCount = 11;
+/// cylinder, ellipsoid, cone, quadric).
+inline constexpr int kTypeCount = 12;
 static_assert(static_cast<int>(PrimitiveType::kTriangle) == 3 && static_cast<int>(PrimitiveType::kQuad) == 4 &&
                   static_cast<int>(PrimitiveType::kSphere) == 5 && static_cast<int>(PrimitiveType::kDisk) == 6 &&
                   static_cast<int>(PrimitiveType::kPlane) == 7 && static_cast<int>(PrimitiveType::kCylinder) == 8 &&
-                  static_cast<int>(PrimitiveType::kEllipsoid) == 9 && static_cast<int>(PrimitiveType::kCone) == 10,
+                  static_cast<int>(PrimitiveType::kEllipsoid) == 9 && static_cast<int>(PrimitiveType::kCone) == 10 &&
+                  static_cast<int>(PrimitiveType::kQuadric) == 11,
               "the per-type arrays of the oracle are indexed by PrimitiveType");
 
 /// isect::ref::plane as a callback (callbacks.cpp): planes of a table without a plane test use it.
@@ -27,6 +28,8 @@ PrimitiveFn reference_cylinder_callback();
 PrimitiveFn reference_ellipsoid_callback();
 /// isect::ref::cone as a callback: cones of a table without a cone test use it.
 PrimitiveFn reference_cone_callback();
+/// isect::ref::quadric as a callback: general quadrics of a table without a quadric test use it.
+PrimitiveFn reference_quadric_callback();
 
 struct GeomData {
   const EmbreeScene::Impl* impl = nullptr;
@@ -73,6 +76,8 @@ struct EmbreeScene::Impl {
       case PrimitiveType::kEllipsoid:
         return callbacks.ellipsoid != nullptr ? callbacks.ellipsoid : reference_ellipsoid_callback();
       case PrimitiveType::kCone: return callbacks.cone != nullptr ? callbacks.cone : reference_cone_callback();
+      case PrimitiveType::kQuadric:
+        return callbacks.quadric != nullptr ? callbacks.quadric : reference_quadric_callback();
     }
     return nullptr;
   }

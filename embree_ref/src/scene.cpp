@@ -1,7 +1,7 @@
 // EmbreeScene: the isect::Scene as Embree geometry (one geometry per primitive type: user geometry
 // for boxes, OBBs, grid cells and for triangles and quads with a callback; Embree's native triangle
 // and quad geometry otherwise; spheres always as native RTC_GEOMETRY_TYPE_SPHERE_POINT, disks as
-// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes, cylinders and ellipsoids as user geometry), the bounds
+// RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT, planes, cylinders, ellipsoids and general quadrics as user geometry), the bounds
 // Embree builds its BVH from, and the check for primitives Embree would drop at commit.
 #include <algorithm>
 #include <cmath>
@@ -173,6 +173,11 @@ void bounds_fn(const RTCBoundsFunctionArguments* args) {
       *args->bounds_o = im.skip[9][prim] ? kEmptyBounds : im.ellipsoid_bounds[prim];
       return;
     case PrimitiveType::kCone: *args->bounds_o = im.skip[10][prim] ? kEmptyBounds : im.cone_bounds[prim]; return;
+    case PrimitiveType::kQuadric: {
+      const Quadric& q = im.scene.quadrics.items[prim];
+      *args->bounds_o = im.skip[11][prim] ? kEmptyBounds : padded(q.lo.x, q.lo.y, q.lo.z, q.hi.x, q.hi.y, q.hi.z);
+      return;
+    }
   }
 }
 
@@ -276,6 +281,12 @@ PrimitiveRef EmbreeScene::Impl::primitive(PrimitiveType type, unsigned prim) con
       p.id = scene.cones.ids[prim];
       p.sub = -1;  // the callback names the piece (UserHit::sub)
       p.skip = skip[10][prim] != 0;
+      break;
+    case PrimitiveType::kQuadric:
+      // sub is the root (0 the smaller, 1 the larger), reported by the callback per hit.
+      p.ptr = &scene.quadrics.items[prim];
+      p.id = scene.quadrics.ids[prim];
+      p.skip = skip[11][prim] != 0;
       break;
   }
   return p;
@@ -457,6 +468,19 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
       leave_out(PrimitiveType::kCone, i, scene.cones.ids[i], "p0, p1 ± radius exceed Embree's 1.844e18 range");
     }
   }
+  // General quadrics: user geometry bounded by their clip box (padded).
+  skip[11].assign(scene.quadrics.size(), 0);
+  for (std::size_t i = 0; i < scene.quadrics.size(); ++i) {
+    const Quadric& q = scene.quadrics.items[i];
+    if (is_degenerate(q)) {
+      skip[11][i] = 1;
+      continue;
+    }
+    if (!representable(padded(q.lo.x, q.lo.y, q.lo.z, q.hi.x, q.hi.y, q.hi.z))) {
+      skip[11][i] = 1;
+      leave_out(PrimitiveType::kQuadric, i, scene.quadrics.ids[i], "clip box exceeds Embree's 1.844e18 range");
+    }
+  }
   std::sort(unrepresentable.begin(), unrepresentable.end(),
             [](const Unrepresentable& a, const Unrepresentable& b) { return a.id < b.id; });
 
@@ -464,7 +488,7 @@ EmbreeScene::Impl::Impl(const Device& device, const isect::Scene& s, const Callb
                                          static_cast<std::size_t>(cell_offset.back()), scene.triangles.size(),
                                          scene.quads.size(), scene.spheres.size(), scene.disks.size(),
                                          scene.planes.size(), scene.cylinders.size(), scene.ellipsoids.size(),
-                                         scene.cones.size()};
+                                         scene.cones.size(), scene.quadrics.size()};
   for (int t = 0; t < kTypeCount; ++t) {
     const auto type = static_cast<PrimitiveType>(t);
     geom_data[t] = GeomData{this, type};

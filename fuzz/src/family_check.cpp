@@ -35,7 +35,7 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
   const std::uint8_t kind = in.byte();
   const bool lattice = (kind & 0x80) != 0;
   if (family == Family::kQuadric) {
-    const int type = (kind & 0x7f) % 6;
+    const int type = (kind & 0x7f) % 7;
     if (type == 5) {
       Cone c;
       c.p0 = in.vec3(lattice);
@@ -44,6 +44,13 @@ AnyPrimitive read_primitive(Family family, ByteReader& in) {
       c.r1 = in.real(lattice);
       c.caps = (in.byte() & 1) != 0;
       return c;
+    }
+    if (type == 6) {
+      Quadric q;
+      for (std::size_t i = 0; i < 10; ++i) q.coef[i] = in.real(lattice);
+      q.lo = in.vec3(lattice);
+      q.hi = in.vec3(lattice);
+      return q;
     }
     if (type == 3) {
       Cylinder c;
@@ -173,6 +180,10 @@ RefAnswer reference(const Ray& r, const AnyPrimitive& p) {
                         },
                         [&](const Cone& co) {
                           const ref::ExactConeHit h = ref::cone(r, co);
+                          return RefAnswer{h.status, h.t, {}};
+                        },
+                        [&](const Quadric& q) {
+                          const ref::ExactQuadricHit h = ref::quadric(r, q);
                           return RefAnswer{h.status, h.t, {}};
                         },
                     },
@@ -347,7 +358,8 @@ class Checker {
       for (std::size_t i = 0; i < c_.prims.size(); ++i) {
         const PrimitiveType type = type_of(c_.prims[i]);
         if (type != PrimitiveType::kBox && type != PrimitiveType::kObb && type != PrimitiveType::kPlane &&
-            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid && type != PrimitiveType::kCone)
+            type != PrimitiveType::kCylinder && type != PrimitiveType::kEllipsoid && type != PrimitiveType::kCone &&
+            type != PrimitiveType::kQuadric)
           continue;
         const auto id = static_cast<std::int32_t>(i);
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
@@ -415,9 +427,10 @@ class Checker {
       exact_hit = it != a.cells.end();
       if (exact_hit) exact_t = it->t_enter;
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kSphere ||
-               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid) {
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kEllipsoid ||
+               type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kQuadric) {
       if (sub != 0 && sub != 1)
-        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere or ellipsoid root (0 or 1)");
+        fail(std::string(what) + ": sub-index " + std::to_string(sub) + " is not a sphere, ellipsoid or quadric root (0 or 1)");
     } else if (type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kDisk ||
                type_of(c_.prims[static_cast<std::size_t>(id)]) == PrimitiveType::kPlane) {
       if (sub != 0) fail(std::string(what) + ": sub-index " + std::to_string(sub) + " for a disk or plane (one root, 0)");
@@ -618,6 +631,11 @@ std::string encode_case(Family family, const FamilyCase& c) {
                      put_vec3(out, co.p1);
                      put_raw_float(out, co.r1);
                      put_byte(out, co.caps ? 1 : 0);
+                   },
+                   [&](const Quadric& q) {
+                     for (float k : q.coef) put_raw_float(out, k);
+                     put_vec3(out, q.lo);
+                     put_vec3(out, q.hi);
                    },
                },
                p);

@@ -51,6 +51,7 @@ bool has_workload(PrimitiveType type) {
     case PrimitiveType::kCylinder:
     case PrimitiveType::kEllipsoid:
     case PrimitiveType::kCone: return true;
+    case PrimitiveType::kQuadric: return true;
   }
   return false;
 }
@@ -68,6 +69,7 @@ PrimitiveType workload_family(PrimitiveType type) {
     case PrimitiveType::kCylinder: return PrimitiveType::kCylinder;
     case PrimitiveType::kEllipsoid: return PrimitiveType::kEllipsoid;
     case PrimitiveType::kCone: return PrimitiveType::kCone;
+    case PrimitiveType::kQuadric: return PrimitiveType::kQuadric;
   }
   throw std::invalid_argument("no benchmark workload for " + std::string(primitive_name(type)) + "s");
 }
@@ -169,6 +171,21 @@ V3 aim_point(std::uint64_t seed, std::size_t i, PrimitiveType family) {
       }
       return p;
     }
+    case PrimitiveType::kQuadric: {
+      // A point of the hyperboloid itself at height 1/2 + s_z/4 (± 1/16), s the origin's direction
+      // from the centre as workload_ray draws it, at an angle within ±45° of s's when the origin is
+      // outside the tube (Q > 0: the wall facing it) and of the opposite one when it is inside the
+      // tube's extension above or below the box (the far wall). The ray then crosses the surface
+      // there at a bounded angle, inside the clip box (the tube's radius √(1/16 + (z − 1/2)²) stays
+      // below 0.4); a point inside the tube would not guarantee a crossing, since the tube's inside
+      // is not convex and meets the box's faces.
+      const V3 s = unit_vector(uniform(seed, i, 1), uniform(seed, i, 2));
+      const double z = 0.5 + 0.25 * s.z + 0.0625 * (2.0 * r3 - 1.0), dz = z - 0.5;
+      const double rho = std::sqrt(0.0625 + dz * dz);
+      const bool outside = 4.0 * (s.x * s.x + s.y * s.y - s.z * s.z) > 0.0625;
+      const double phi = std::atan2(s.y, s.x) + (outside ? 0.0 : 3.14159265358979323846) + 1.5707963267948966 * (r4 - 0.5);
+      return {0.5 + rho * std::cos(phi), 0.5 + rho * std::sin(phi), z};
+    }
     default: return {0.1 + 0.8 * r3, 0.1 + 0.8 * r4, 0.1 + 0.8 * r5};
   }
 }
@@ -225,6 +242,7 @@ Scene unit_scene(PrimitiveType type) {
     case PrimitiveType::kCylinder: s.add(kUnitCylinder); break;
     case PrimitiveType::kEllipsoid: s.add(unit_ellipsoid()); break;
     case PrimitiveType::kCone: s.add(kUnitCone); break;
+    case PrimitiveType::kQuadric: s.add(unit_quadric()); break;
   }
   return s;
 }
@@ -301,6 +319,15 @@ Ray box_row_ray() {
   r.tnear = 0.0f;
   r.tfar = kMaxFloat;
   return r;
+}
+
+Quadric unit_quadric() {
+  // (x − ½)² + (y − ½)² − (z − ½)² − 1/16 = 0: every coefficient dyadic.
+  Quadric q;
+  q.coef = {1.0f, 1.0f, -1.0f, 0.0f, 0.0f, 0.0f, -1.0f, -1.0f, 1.0f, 0.1875f};
+  q.lo = glm::vec3(0.0f);
+  q.hi = glm::vec3(1.0f);
+  return q;
 }
 
 }  // namespace isect::perf

@@ -21,7 +21,10 @@ enum EllipsoidVariant : int { kEllipsoidFast, kEllipsoidStable, kEllipsoidVarian
 /// The cone variants, in the order of QuadricKernelTable::cone.
 enum ConeVariant : int { kConeFast, kConeStable, kConeVariantCount };
 
-/// sphere.*, disk.*, plane.*, cylinder.*, ellipsoid.* and cone.* variants, one table per ISA index (defined in quadric_isa.cpp).
+/// The general-quadric variants, in the order of QuadricKernelTable::quadric.
+enum QuadricVariant : int { kQuadricFast, kQuadricStable, kQuadricVariantCount };
+
+/// sphere.*, disk.*, plane.*, cylinder.*, ellipsoid.*, cone.* and quadric.* variants, one table per ISA index (defined in quadric_isa.cpp).
 struct QuadricKernelTable {
   void (*sphere[kSphereVariantCount])(const Job<Sphere>&);
   void (*disk[kPlanarVariantCount])(const Job<Disk>&);
@@ -29,6 +32,7 @@ struct QuadricKernelTable {
   void (*cylinder[kCylinderVariantCount])(const Job<Cylinder>&);
   void (*ellipsoid[kEllipsoidVariantCount])(const Job<Ellipsoid>&);
   void (*cone[kConeVariantCount])(const Job<Cone>&);
+  void (*quadric[kQuadricVariantCount])(const Job<Quadric>&);
 };
 template <int IsaIndex>
 const QuadricKernelTable& quadric_kernel_table();

@@ -37,6 +37,7 @@ struct Scene {
   PrimitiveArray<Cylinder> cylinders;
   PrimitiveArray<Ellipsoid> ellipsoids;
   PrimitiveArray<Cone> cones;
+  PrimitiveArray<Quadric> quadrics;
   std::int32_t next_id = 0;
 
   std::int32_t add(const Box& b) { boxes.push(b, next_id); return next_id++; }
@@ -50,6 +51,7 @@ struct Scene {
   std::int32_t add(const Cylinder& c) { cylinders.push(c, next_id); return next_id++; }
   std::int32_t add(const Ellipsoid& e) { ellipsoids.push(e, next_id); return next_id++; }
   std::int32_t add(const Cone& c) { cones.push(c, next_id); return next_id++; }
+  std::int32_t add(const Quadric& q) { quadrics.push(q, next_id); return next_id++; }
   /// A mesh is one primitive: face f becomes a Triangle with the mesh's id and sub-index f.
   /// Face indices must be in range (loaders check them); out-of-range faces throw std::out_of_range.
   std::int32_t add(const Mesh& m) {

@@ -33,5 +33,7 @@ std::string describe(const Cylinder& c);
 std::string describe(const Ellipsoid& e);
 /// "cone p0=(…) r0=… p1=(…) r1=… caps|open"
 std::string describe(const Cone& c);
+/// "quadric coefficients=(A, …, J) lo=(…) hi=(…)"
+std::string describe(const Quadric& q);
 
 }  // namespace isect::io
