@@ -125,12 +125,45 @@ def main():
         import matplotlib.pyplot as plt
     except ImportError:
         fail("matplotlib is not installed (Debian: apt-get install python3-matplotlib)", 1)
-    os.makedirs(plotdir, exist_ok=True)
+    try:
+        os.makedirs(plotdir, exist_ok=True)
+    except OSError as e:
+        fail(f"{plotdir}: {e}", 1)
+    jobs = []
     for g in rep["groups"]:
         if any(p["cost"] is not None for p in g["points"]):
-            frontier_plot(plt, g, plotdir)
+            jobs.append((frontier_plot, g))
         if g["extremes"]:
-            extremes_plot(plt, g, plotdir)
+            jobs.append((extremes_plot, g))
+    # The plots are independent: one process per core draws every n-th of them (fork after the
+    # import, so matplotlib loads once). The exit status is the worst of the workers'.
+    workers = max(1, min(len(jobs), len(os.sched_getaffinity(0))))
+    children = []
+    for w in range(1, workers):
+        pid = os.fork()
+        if pid == 0:
+            code = 0
+            try:
+                for draw, g in jobs[w::workers]:
+                    draw(plt, g, plotdir)
+            except SystemExit as e:
+                code = e.code if isinstance(e.code, int) else 1
+            except BaseException as e:  # any failure in a worker fails the run, with its message
+                print(f"render_report.py: {e}", file=sys.stderr)
+                code = 1
+            sys.stderr.flush()
+            os._exit(code)
+        children.append(pid)
+    code = 0
+    try:
+        for draw, g in jobs[0::workers]:
+            draw(plt, g, plotdir)
+    except SystemExit as e:
+        code = e.code if isinstance(e.code, int) else 1
+    for pid in children:
+        _, status = os.waitpid(pid, 0)
+        code = max(code, os.waitstatus_to_exitcode(status) if os.WIFEXITED(status) else 1)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli_run.h"
+#include "isect/report/report.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -79,6 +80,40 @@ TEST_F(CliReport, WritesMarkdownJsonAndNonEmptyPlots) {
   }
   for (const auto& e : fs::directory_iterator(path("rep")))
     EXPECT_EQ(e.path().filename().string().rfind(".staging", 0), std::string::npos) << "left behind: " << e.path();
+  // --quick times Embree on the L1 batch only (docs/cli.md), and says so.
+  bool l1 = false, dram = false;
+  for (const json& row : j["parts"]["bench"]["rows"]) {
+    const bool small = row["rays"] == 2048;
+    (small ? l1 : dram) = true;
+    EXPECT_EQ(row["embree_rays_per_s"].is_null(), !small) << row.dump();
+  }
+  EXPECT_TRUE(l1 && dram);
+  EXPECT_NE(md.find("A `--quick` report"), std::string::npos);
+}
+
+TEST_F(CliReport, APlotThatCannotBeWrittenIsOneLineNamingItsFile) {
+  // The plots are drawn by one process per core; a failure in any of them fails the whole, with its
+  // message. Every plot of the report is made unwritable (a directory in its place), then one.
+  if (!matplotlib_available()) GTEST_SKIP() << "python3-matplotlib is not installed here (scripts/install-deps.sh installs it)";
+  ASSERT_EQ(report("rep").code, 0);  // with timings: frontier plots too
+  const std::string report_json = path("rep/report.json");
+  ::setenv("ISECT_PYTHON", matplotlib_python().c_str(), 1);
+  for (const char* blocked : {"extremes-box.svg", "frontier-box.png"}) {
+    const fs::path plots = path(std::string("plots-") + blocked);
+    fs::create_directories(plots / blocked);
+    try {
+      report::render_plots(report_json, plots.string());
+      ADD_FAILURE() << "no error for the unwritable " << blocked;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("plotting failed"), std::string::npos) << what;
+      EXPECT_NE(what.find(blocked), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  // A plot directory that is a file.
+  std::ofstream(path("plots-file")) << "x";
+  EXPECT_THROW(report::render_plots(report_json, path("plots-file")), std::runtime_error);
 }
 
 TEST_F(CliReport, ResumeReusesTheCheckpointAndRerunsOnlyWhatIsMissing) {

@@ -177,6 +177,9 @@ std::string markdown(const json& report) {
   s += "Meshes: " + report["meshes"].get<std::string>() + ".\n";
   if (!report["parts"].contains("bench"))
     s += "\nThroughput was not measured in this run (no cost axis: frontiers and \"× the fastest\" are empty).\n";
+  else if (report.value("quick", false))
+    s += "\nA `--quick` report: one short repetition per timing, and the DRAM batch at the widest ISA only, without "
+         "the Embree column (its DRAM \"× Embree\" cells are empty).\n";
 
   s += "\n## How to read this\n\n"
        "Throughput is the closest-hit query (t and id) on an L1-sized batch (2048 rays) and a DRAM-sized one "
