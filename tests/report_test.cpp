@@ -282,9 +282,9 @@ TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
   opt.seed = kSeed;
   opt.isas = {best_isa()};
   opt.kernels = {find_variant("disk.stable"), find_variant("plane.fast"), find_variant("cylinder.stable"),
-                 find_variant("cone.stable"), find_variant("ellipsoid.stable")};
+                 find_variant("cone.stable"), find_variant("ellipsoid.stable"), find_variant("quadric.stable")};
   const auto cells = campaign::run_shape_reintersect(opt);
-  ASSERT_EQ(cells.size(), 20u);  // 5 variants × 4 cases
+  ASSERT_EQ(cells.size(), 23u);  // 6 variants × 4 cases, but general quadrics are not taken far away
   std::map<std::string, std::uint64_t> leaving, self;
   for (const auto& c : cells) {
     EXPECT_FALSE(c.has_offset);
@@ -300,7 +300,7 @@ TEST(Reintersect, ShapesAreCountedAndTheExitIsNotASelfHit) {
   // A rounded hit point lies on either side of the surface about equally often, so about half the
   // continued rays self-hit. Half of them go inwards and every one of those meets the far side:
   // counting the exit as a self-hit would give about three quarters.
-  for (const char* k : {"cylinder.stable", "cone.stable", "ellipsoid.stable"})
+  for (const char* k : {"cylinder.stable", "cone.stable", "ellipsoid.stable", "quadric.stable"})
     EXPECT_LT(self[k], leaving[k] * 5 / 8) << k << ": exits counted as self-hits (seed " << kSeed << ")";
   const nlohmann::json j = campaign::reintersect_to_json(cells, opt);
   EXPECT_TRUE(j["cells"][0]["self_offset"].is_null());

@@ -186,13 +186,19 @@ struct ShapeCase {
   int exponent;     // size in [2^e, 2^(e+1))
   double distance;  // centre distance from the coordinate origin, in sizes
 };
-constexpr PrimitiveType kShapeTypes[] = {PrimitiveType::kDisk, PrimitiveType::kPlane, PrimitiveType::kCylinder,
-                                         PrimitiveType::kCone, PrimitiveType::kEllipsoid};
+constexpr PrimitiveType kShapeTypes[] = {PrimitiveType::kDisk,     PrimitiveType::kPlane,     PrimitiveType::kCylinder,
+                                         PrimitiveType::kCone,     PrimitiveType::kEllipsoid, PrimitiveType::kQuadric};
 constexpr ShapeCase kShapeCases[] = {{"r=1", 0, 2.0}, {"r=2^-30", -30, 2.0}, {"r=2^30", 30, 2.0}, {"far", 0, 0x1p20}};
 
+/// Whether a case applies to a type. A general quadric is written in world coordinates, so far from
+/// the origin its float coefficients cannot hold the shape: 2^20 sizes away, J = c·Mc − 1 is about
+/// 2^40 and its rounding is far larger than the 1 that sets the size. General quadrics skip "far".
+bool shape_case_applies(PrimitiveType type, const ShapeCase& c) { return type != PrimitiveType::kQuadric || c.distance <= 2.0; }
+
 /// One case's primitive: flat (a disk, a plane: a line meets it once, so every hit of a continued
-/// ray is a self-hit) or convex and closed (a capped cylinder or cone, an ellipsoid: a continued ray going
-/// inwards has one legitimate hit, where it exits), and the exact last root of a ray, for the latter.
+/// ray is a self-hit) or convex and closed (a capped cylinder or cone, an ellipsoid, a general
+/// quadric that is an ellipsoid inside its clip box: a continued ray going inwards has one legitimate
+/// hit, where it exits), and the exact last root of a ray, for the latter.
 struct ShapeInstance {
   Scene scene;
   glm::dvec3 centre{0.0};
@@ -250,6 +256,32 @@ ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64
       in.scene.add(e);
       in.exit = [e](const Ray& r) {
         const ref::ExactSphereHit h = ref::ellipsoid(r, e);
+        return h.in1 ? static_cast<double>(h.t1) : h.in0 ? static_cast<double>(h.t0) : 0.0;
+      };
+      break;
+    }
+    case PrimitiveType::kQuadric: {
+      // The ellipsoid case's ellipsoid, written as (x − c)ᵀM(x − c) = 1 with M = R·diag(1/s², 4/s², 16/s²)·Rᵀ
+      // and expanded into the ten coefficients (rounded to float: the primitive is the float quadric,
+      // still an ellipsoid this near the origin), clipped by a box that holds it whole.
+      const glm::dvec3 helper = std::fabs(a.x) < 0.5 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+      const glm::dvec3 b = glm::normalize(glm::cross(a, helper)), c2 = glm::cross(a, b);
+      const glm::dvec3 axes[3] = {a, b, c2};
+      const double inv2[3] = {1.0 / (in.size * in.size), 4.0 / (in.size * in.size), 16.0 / (in.size * in.size)};
+      glm::dmat3 m(0.0);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          for (int k = 0; k < 3; ++k) m[j][i] += axes[k][i] * inv2[k] * axes[k][j];
+      const glm::dvec3 c(centre), mc = m * c;
+      Quadric q;
+      const double coef[10] = {m[0][0],       m[1][1],       m[2][2],       2.0 * m[1][0], 2.0 * m[2][0],
+                               2.0 * m[2][1], -2.0 * mc[0],  -2.0 * mc[1],  -2.0 * mc[2],  glm::dot(c, mc) - 1.0};
+      for (int k = 0; k < 10; ++k) q.coef[static_cast<std::size_t>(k)] = static_cast<float>(coef[k]);
+      q.lo = glm::vec3(c - 1.25 * in.size);
+      q.hi = glm::vec3(c + 1.25 * in.size);
+      in.scene.add(q);
+      in.exit = [q](const Ray& r) {
+        const ref::ExactQuadricHit h = ref::quadric(r, q);
         return h.in1 ? static_cast<double>(h.t1) : h.in0 ? static_cast<double>(h.t0) : 0.0;
       };
       break;
@@ -386,7 +418,8 @@ std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& opt
     if (!options.kernels.empty() && o.kernels.empty()) continue;
     std::vector<std::pair<const ShapeCase*, std::string>> cases;
     const std::string what(primitive_name(type));
-    for (const ShapeCase& sc : kShapeCases) cases.emplace_back(&sc, what + " " + sc.name);
+    for (const ShapeCase& sc : kShapeCases)
+      if (shape_case_applies(type, sc)) cases.emplace_back(&sc, what + " " + sc.name);
     const std::vector<ReintersectCell> part =
         run_cells(o, type, what.c_str(), cases, [&](const ShapeCase& c, const Variant& v, Isa isa, ReintersectCell& cell) {
           run_shape_cell(type, c, v, isa, o, cell);
@@ -396,7 +429,7 @@ std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& opt
   for (const Variant* v : options.kernels)
     if (std::find(std::begin(kShapeTypes), std::end(kShapeTypes), v->primitive) == std::end(kShapeTypes))
       throw std::invalid_argument("reintersect: " + std::string(v->name) +
-                                  " is not a disk, plane, cylinder, cone or ellipsoid kernel");
+                                  " is not a disk, plane, cylinder, cone, ellipsoid or quadric kernel");
   return cells;
 }
 

@@ -68,7 +68,7 @@ bool is_sphere(const Variant& v) { return v.primitive == PrimitiveType::kSphere;
 bool is_reshape(const Variant& v) {  // the shapes of campaign::run_shape_reintersect
   return v.primitive == PrimitiveType::kDisk || v.primitive == PrimitiveType::kPlane ||
          v.primitive == PrimitiveType::kCylinder || v.primitive == PrimitiveType::kCone ||
-         v.primitive == PrimitiveType::kEllipsoid;
+         v.primitive == PrimitiveType::kEllipsoid || v.primitive == PrimitiveType::kQuadric;
 }
 bool is_swept(const Variant& v) {
   return is_mesh(v) || v.primitive == PrimitiveType::kBox || v.primitive == PrimitiveType::kObb ||

@@ -191,8 +191,8 @@ std::string markdown(const json& report) {
        "meshes (`isect leaks`); self-hits are continued rays (reflected and transmitted, origin at the hit point "
        "rounded to float, tnear 0) that hit the face they leave, or on spheres (`campaign::run_sphere_reintersect`) "
        "leave outwards and hit the sphere again, or inwards and hit it nearer than half the chord; on disks and planes "
-       "any hit of a continued ray, on capped cylinders and cones and on ellipsoids as on spheres with the exact exit root for the "
-       "chord (`campaign::run_shape_reintersect`). Cost is the fastest variant's L1 rays/s at the widest "
+       "any hit of a continued ray, on capped cylinders and cones, on ellipsoids and on general quadrics (an ellipsoid "
+       "written as one) as on spheres with the exact exit root for the chord (`campaign::run_shape_reintersect`). Cost is the fastest variant's L1 rays/s at the widest "
        "ISA over this variant's: 1× is the fastest of its group. A variant is on the frontier of an error measure when "
        "every cheaper variant has a larger error. Groups are the primitive types: a box kernel and an OBB kernel do not "
        "answer the same question, so they are not ranked against each other.\n";

@@ -55,17 +55,21 @@ std::vector<ReintersectCell> run_reintersect(const std::vector<LeakMesh>& meshes
 /// sphere_offset.h's promise is asserted). Ray i depends only on (case, seed, i).
 std::vector<ReintersectCell> run_sphere_reintersect(const ReintersectOptions& options);
 
-/// The plain count on disks, planes, capped cylinders and cones, and ellipsoids, per variant × ISA ×
-/// case (`options.kernels`: disk.*, plane.*, cylinder.*, cone.*, ellipsoid.* variants, others are an error; empty:
+/// The plain count on disks, planes, capped cylinders and cones, ellipsoids and general quadrics, per
+/// variant × ISA × case (`options.kernels`: disk.*, plane.*, cylinder.*, cone.*, ellipsoid.*, quadric.*
+/// variants, others are an error; empty:
 /// all of them). These variants have no recommended origin offset, so only the plain origin is
 /// counted (has_offset false). Cases, named "<shape> r=1", "<shape> r=2^-30", "<shape> r=2^30" and
 /// "<shape> far" as for spheres, with size s in [2^e, 2^(e+1)) and a random orientation: a disk of
 /// radius s, a plane through the centre, a capped cylinder of radius s/2 and length 2s, a capped
-/// cone of that length with radii s/2 and s/8, an ellipsoid with semi-axes s, s/2, s/4. Incoming rays as for spheres (4 s from the centre, aimed within 0.9 s
+/// cone of that length with radii s/2 and s/8, an ellipsoid with semi-axes s, s/2, s/4, and that
+/// ellipsoid as a general quadric (its ten coefficients rounded to float, clipped by a box 1.25 s
+/// around the centre that holds it whole; no "far" case: 2^20 sizes from the origin the float
+/// coefficients cannot hold it). Incoming rays as for spheres (4 s from the centre, aimed within 0.9 s
 /// of it; some miss the disk, cylinder and ellipsoid); a hit is continued reflected about the
 /// kernel's normal and transmitted, from the hit point rounded to float, tnear 0, skipping
 /// directions within 2^-10 in cosine of the tangent plane. A continued ray is a self-hit when it
-/// hits a disk or plane at all (a line meets them once), leaves a cylinder or ellipsoid outwards and
+/// hits a disk or plane at all (a line meets them once), leaves one of the solids outwards and
 /// hits it, or goes inwards and its closest hit is nearer than half the exact reference's last root
 /// (where it leaves the solid). Ray i depends only on (type, case, seed, i).
 std::vector<ReintersectCell> run_shape_reintersect(const ReintersectOptions& options);
