@@ -21,7 +21,7 @@
 // triangle_block_function) and BM_PlainMollerBlock/triangles:M; one ray × M spheres (M = 4, 8,
 // 16, 64): BM_SphereBlock<variant,isa>/spheres:M (dispatch.h sphere_block_function) and
 // BM_PlainSphereBlock/spheres:M (the textbook quadratic, perf::plain_sphere_block); one ray × M
-// disks, planes, cylinders or ellipsoids (M = 4, 8, 16, 64): BM_ShapeBlock<variant,isa>/disks:M …
+// disks, planes, cylinders, cones, ellipsoids or general quadrics (M = 4, 8, 16, 64): BM_ShapeBlock<variant,isa>/disks:M …
 // (dispatch.h shape_block_function; no plain loop for these shapes). The sphere
 // variants' many-rays rows are `isect bench --kernel sphere.naive,…` (perf/bench.h).
 // Rates are items (rays, boxes, triangles or spheres) per second via SetItemsProcessed. The counters
@@ -493,7 +493,7 @@ const BlockShape<TriangleBlock, perf::TriangleArray, Triangle> kTriangleRow{perf
                                                                            "triangles"};
 const BlockShape<SphereBlock, perf::SphereArray, Sphere> kSphereRow{perf::sphere_row, perf::plain_sphere_block, "spheres"};
 
-// One ray × M disks, planes, cylinders or ellipsoids: a row along +x like perf::sphere_row, every
+// One ray × M disks, planes, cylinders, cones, ellipsoids or general quadrics: a row along +x like perf::sphere_row, every
 // even primitive in the path of perf::box_row_ray(), every odd one beside it (the odd planes face
 // away along z, so the ray meets them behind its origin). No plain loop: these shapes have no
 // textbook baseline to pair with (perf::Baseline::kNone).
@@ -508,6 +508,14 @@ std::vector<P> shape_row(std::size_t m) {
       out[j] = j % 2 == 1 ? Plane{{0.0f, 0.0f, 1.0f}, 5.0f} : Plane{{1.0f, 0.0f, 0.0f}, x};
     if constexpr (std::is_same_v<P, Cylinder>) out[j] = Cylinder{{x, y, 0.0f}, {x, y, 1.0f}, 0.5f, true};
     if constexpr (std::is_same_v<P, Ellipsoid>) out[j] = Ellipsoid{{x, y, 0.5f}, {0.5f, 0.4f, 0.3f}, glm::mat3(1.0f)};
+    if constexpr (std::is_same_v<P, Cone>) out[j] = Cone{{x, y, 0.0f}, 0.5f, {x, y, 1.0f}, 0.25f, true};
+    if constexpr (std::is_same_v<P, Quadric>) {
+      // The sphere of radius 0.5 about (x, y, 0.5), clipped by its bounding box.
+      const float z = 0.5f;
+      out[j].coef = {1.0f, 1.0f, 1.0f, 0.0f, 0.0f, 0.0f, -2.0f * x, -2.0f * y, -2.0f * z, x * x + y * y + z * z - 0.25f};
+      out[j].lo = glm::vec3(x - 0.5f, y - 0.5f, 0.0f);
+      out[j].hi = glm::vec3(x + 0.5f, y + 0.5f, 1.0f);
+    }
   }
   return out;
 }
@@ -689,6 +697,8 @@ int main(int argc, char** argv) {
   register_shape_blocks<Plane>(PrimitiveType::kPlane, "planes");
   register_shape_blocks<Cylinder>(PrimitiveType::kCylinder, "cylinders");
   register_shape_blocks<Ellipsoid>(PrimitiveType::kEllipsoid, "ellipsoids");
+  register_shape_blocks<Cone>(PrimitiveType::kCone, "cones");
+  register_shape_blocks<Quadric>(PrimitiveType::kQuadric, "quadrics");
   std::fflush(stdout);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -1,4 +1,4 @@
-// One ray × M disks, planes, cylinders and ellipsoids (isect/quadric/shape_block.h): every slot of
+// One ray × M disks, planes, cylinders, cones, ellipsoids and general quadrics (isect/quadric/shape_block.h): every slot of
 // the block gives the bits of the variant's scalar entry point, at every ISA, with degenerate
 // primitives and padding among the slots; the dispatcher refuses mismatched names and types.
 #include <gtest/gtest.h>
@@ -49,6 +49,32 @@ Ellipsoid random_prim(Rng& g, const Ellipsoid*) {
   return Ellipsoid{g.v(-2, 2), g.v(0.2f, 1.5f), glm::mat3(a, b, c)};
 }
 
+Cone random_prim(Rng& g, const Cone*) {
+  // Frusta, cylinders and apexes at either end, capped or open: every cap mask is exercised.
+  const glm::vec3 c = g.v(-2, 2), a = g.unit() * g.u(0.3f, 1.5f);
+  const float shape = g.u(0, 1);
+  const float r0 = shape < 0.2f ? 0.0f : g.u(0.1f, 1.0f), r1 = shape > 0.8f ? 0.0f : shape > 0.6f ? r0 : g.u(0.1f, 1.0f);
+  return Cone{c - a, r0, c + a, r1, g.u(0, 1) < 0.5f};
+}
+Quadric random_prim(Rng& g, const Quadric*) {
+  // Ellipsoids, hyperboloids, paraboloids and cylinders with cross terms, clipped by a box around
+  // their centre that cuts some of them.
+  const glm::vec3 c = g.v(-2, 2);
+  Quadric q;
+  for (int k = 0; k < 6; ++k) q.coef[static_cast<std::size_t>(k)] = k < 3 ? g.u(-0.5f, 2.0f) : g.u(-0.5f, 0.5f);
+  // (x − c)ᵀM(x − c) − s with M from A … F: the linear part −(2M c), the constant cᵀMc − s.
+  const float a = q.coef[0], b = q.coef[1], cc = q.coef[2], d = q.coef[3] / 2, e = q.coef[4] / 2, f = q.coef[5] / 2;
+  const glm::vec3 mc{a * c.x + d * c.y + e * c.z, d * c.x + b * c.y + f * c.z, e * c.x + f * c.y + cc * c.z};
+  q.coef[6] = -2 * mc.x;
+  q.coef[7] = -2 * mc.y;
+  q.coef[8] = -2 * mc.z;
+  q.coef[9] = c.x * mc.x + c.y * mc.y + c.z * mc.z - g.u(0.1f, 1.0f);
+  const float h = g.u(0.5f, 1.5f);
+  q.lo = c - h;
+  q.hi = c + h;
+  return q;
+}
+
 std::vector<Disk> degenerate(const Disk*) { return {Disk{{0, 0, 0}, {0, 0, 1}, 0.0f}, Disk{{kNaN, 0, 0}, {0, 0, 1}, 1.0f}, Disk{{0, 0, 0}, {0, 0, 0}, 1.0f}}; }
 std::vector<Plane> degenerate(const Plane*) { return {Plane{{0, 0, 0}, 1.0f}, Plane{{0, kNaN, 1}, 0.0f}}; }
 std::vector<Cylinder> degenerate(const Cylinder*) {
@@ -57,6 +83,19 @@ std::vector<Cylinder> degenerate(const Cylinder*) {
 }
 std::vector<Ellipsoid> degenerate(const Ellipsoid*) {
   return {Ellipsoid{{0, 0, 0}, {1, 0, 1}, glm::mat3(1.0f)}, Ellipsoid{{0, 0, kNaN}, {1, 1, 1}, glm::mat3(1.0f)}};
+}
+
+std::vector<Cone> degenerate(const Cone*) {
+  return {Cone{{0, 0, 0}, 1.0f, {0, 0, 0}, 1.0f, true}, Cone{{0, 0, 0}, 0.0f, {0, 0, 1}, 0.0f, true},
+          Cone{{0, kNaN, 0}, 1.0f, {0, 0, 1}, 0.5f, false}};
+}
+std::vector<Quadric> degenerate(const Quadric*) {
+  Quadric zero, nan, inverted;
+  zero.coef = {};
+  nan.coef[4] = kNaN;
+  inverted.lo = glm::vec3(1.0f);
+  inverted.hi = glm::vec3(-1.0f);
+  return {zero, nan, inverted};
 }
 
 // The scalar entry point's nearest hit: hit flag and t (0 where missed).
@@ -78,6 +117,17 @@ std::pair<bool, float> single(const Ray& r, const Cylinder& c) {
 template <class Policy>
 std::pair<bool, float> single(const Ray& r, const Ellipsoid& e) {
   const SphereHitPair h = intersect_ellipsoid<Policy>(r, e);
+  return {h.hit[0] || h.hit[1], h.hit[0] ? h.t[0] : h.hit[1] ? h.t[1] : 0.0f};
+}
+
+template <class Policy>
+std::pair<bool, float> single(const Ray& r, const Cone& c) {
+  const ConeHit h = intersect_cone<Policy>(r, c);
+  return {h.hit, h.t};
+}
+template <class Policy>
+std::pair<bool, float> single(const Ray& r, const Quadric& q) {
+  const SphereHitPair h = intersect_quadric<Policy>(r, q);
   return {h.hit[0] || h.hit[1], h.hit[0] ? h.t[0] : h.hit[1] ? h.t[1] : 0.0f};
 }
 
@@ -141,11 +191,23 @@ TEST(ShapeBlock, EllipsoidsMatchTheSingleRayKernelAtEveryIsa) {
   expect_block_matches_single<EllipsoidStable, Ellipsoid>("ellipsoid.stable", PrimitiveType::kEllipsoid);
 }
 
+TEST(ShapeBlock, ConesMatchTheSingleRayKernelAtEveryIsa) {
+  expect_block_matches_single<ConeFast, Cone>("cone.fast", PrimitiveType::kCone);
+  expect_block_matches_single<ConeStable, Cone>("cone.stable", PrimitiveType::kCone);
+}
+
+TEST(ShapeBlock, QuadricsMatchTheSingleRayKernelAtEveryIsa) {
+  expect_block_matches_single<QuadricFast, Quadric>("quadric.fast", PrimitiveType::kQuadric);
+  expect_block_matches_single<QuadricStable, Quadric>("quadric.stable", PrimitiveType::kQuadric);
+}
+
 TEST(ShapeBlock, TheDispatcherRefusesOtherNamesAndTypes) {
   EXPECT_THROW(shape_block_function("disk.stable", PrimitiveType::kCylinder, Isa::kScalar), std::invalid_argument);
   EXPECT_THROW(shape_block_function("sphere.stable", PrimitiveType::kSphere, Isa::kScalar), std::invalid_argument);
   EXPECT_THROW(shape_block_function("disk", PrimitiveType::kDisk, Isa::kScalar), std::invalid_argument);
   EXPECT_NO_THROW(shape_block_function("plane.fast", PrimitiveType::kPlane, Isa::kScalar));
+  EXPECT_THROW(shape_block_function("cone.stable", PrimitiveType::kCylinder, Isa::kScalar), std::invalid_argument);
+  EXPECT_NO_THROW(shape_block_function("quadric.stable", PrimitiveType::kQuadric, Isa::kScalar));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// One ray × M disks, planes, cylinders or ellipsoids (quadric/shape_block.h) at one ISA. Compiled
+// One ray × M disks, planes, cylinders, cones, ellipsoids or general quadrics (quadric/shape_block.h) at one ISA. Compiled
 // once per ISA with ISECT_TARGET_ISA = 0…3 and that ISA's flags (kernels/CMakeLists.txt).
 #include "shape_block_jobs.h"
 
@@ -26,6 +26,10 @@ constexpr ShapeBlockTable kTable{{
     {"cylinder.stable", block<CylinderStable, Cylinder>},
     {"ellipsoid.fast", block<EllipsoidFast, Ellipsoid>},
     {"ellipsoid.stable", block<EllipsoidStable, Ellipsoid>},
+    {"cone.fast", block<ConeFast, Cone>},
+    {"cone.stable", block<ConeStable, Cone>},
+    {"quadric.fast", block<QuadricFast, Quadric>},
+    {"quadric.stable", block<QuadricStable, Quadric>},
 }};
 
 }  // namespace

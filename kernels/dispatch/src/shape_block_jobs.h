@@ -1,5 +1,5 @@
 // Internal interface between dispatch.cpp and the per-ISA units of the one-ray × M-primitives
-// blocks of disks, planes, cylinders and ellipsoids (shape_block_isa.cpp): plain function pointers.
+// blocks of disks, planes, cylinders, cones, ellipsoids and general quadrics (shape_block_isa.cpp): plain function pointers.
 #pragma once
 
 #include "isect/quadric/shape_block.h"
@@ -14,7 +14,7 @@ struct ShapeBlockTable {
     const char* variant;
     ShapeBlockFnPtr fn;
   };
-  static constexpr int kCount = 8;
+  static constexpr int kCount = 12;
   Entry entries[kCount];
 };
 template <int IsaIndex>

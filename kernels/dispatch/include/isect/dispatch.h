@@ -105,7 +105,7 @@ TriangleBlockFn triangle_block_function(std::string_view variant, Isa isa);
 using SphereBlockFn = void (*)(const Ray&, const SphereBlockView&, float* t, std::uint32_t* hit_words);
 SphereBlockFn sphere_block_function(std::string_view variant, Isa isa);
 
-/// One ray × M disks, planes, cylinders or ellipsoids (a ShapeBlock<P> of the variant's primitive
+/// One ray × M disks, planes, cylinders, cones, ellipsoids or general quadrics (a ShapeBlock<P> of the variant's primitive
 /// type), SIMD across primitives at the given ISA, with the kernel of a variant ("disk.stable",
 /// "cylinder.fast", …): per padded slot the primitive's nearest hit in [tnear, tfar] (0 where
 /// missed) and hit bits (bit m of words[m / 32]), bit-identical to the variant's scalar entry point.
