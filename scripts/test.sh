@@ -9,10 +9,21 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fuzz_seconds=${ISECT_CI_FUZZ_SECONDS:-30}
-bash scripts/install-deps.sh
+# Each step's wall time, printed as it ends and summed up at the end (docs/reliability.md, "CI budget").
+times=()
+step() {
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  times+=("$(printf '%5d s  %s' $((SECONDS - start)) "$name")")
+  echo "test.sh: $name took $((SECONDS - start)) s"
+}
+step "install-deps" bash scripts/install-deps.sh
 # The CGAL demo meshes (Debian's libcgal-demo, cached outside the tree) for the real-mesh cases; without
 # them (no apt package lists, no network) those cases are skipped, and the run says so.
-bash scripts/fetch-meshes.sh > /dev/null || echo "real meshes not fetched (scripts/fetch-meshes.sh failed): real-mesh cases are skipped"
-cmake --workflow --preset ci
-bash scripts/test-sanitizers.sh
-bash scripts/fuzz-long.sh --seconds "$fuzz_seconds" --no-build --corpus out/ci-fuzz-corpus --log out/ci-fuzz.log
+step "fetch-meshes" bash -c 'bash scripts/fetch-meshes.sh > /dev/null || echo "real meshes not fetched (scripts/fetch-meshes.sh failed): real-mesh cases are skipped"'
+step "ci workflow (GCC build + tests)" cmake --workflow --preset ci
+step "sanitizers (clang build + tests)" bash scripts/test-sanitizers.sh
+step "fuzzing" bash scripts/fuzz-long.sh --seconds "$fuzz_seconds" --no-build --corpus out/ci-fuzz-corpus --log out/ci-fuzz.log
+echo "test.sh: all steps passed in $SECONDS s"
+printf '%s\n' "${times[@]}"
