@@ -5,7 +5,7 @@
 #      tests there (scripts/test-sanitizers.sh; a subset, see its header), the committed fuzz corpus
 #      included;
 #   3. fuzzes every target for a bounded time (scripts/fuzz-long.sh --seconds, two at a time).
-# docs/reliability.md has the time each step takes.
+# Each step's wall time is printed when it ends, and all of them at the end (docs/reliability.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fuzz_seconds=${ISECT_CI_FUZZ_SECONDS:-30}
