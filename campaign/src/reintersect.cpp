@@ -207,6 +207,13 @@ struct ShapeInstance {
   std::function<double(const Ray&)> exit;  ///< largest exact root in [0, tfar] (0 when none)
 };
 
+/// An orthonormal frame (a, b, c) around the unit vector a: the ellipsoid's axes.
+std::pair<glm::dvec3, glm::dvec3> frame_around(const glm::dvec3& a) {
+  const glm::dvec3 helper = std::fabs(a.x) < 0.5 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 b = glm::normalize(glm::cross(a, helper));
+  return {b, glm::cross(a, b)};
+}
+
 ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64_t seed) {
   ShapeInstance in;
   in.size = std::ldexp(1.0 + draw(seed, 0, 100), c.exponent);
@@ -250,8 +257,7 @@ ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64
     }
     case PrimitiveType::kEllipsoid: {
       // Semi-axes size, size/2, size/4 along an orthonormal frame around `a`.
-      const glm::dvec3 helper = std::fabs(a.x) < 0.5 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-      const glm::dvec3 b = glm::normalize(glm::cross(a, helper)), c2 = glm::cross(a, b);
+      const auto [b, c2] = frame_around(a);
       Ellipsoid e{centre, glm::vec3(size, 0.5f * size, 0.25f * size), glm::mat3(glm::vec3(a), glm::vec3(b), glm::vec3(c2))};
       in.scene.add(e);
       in.exit = [e](const Ray& r) {
@@ -264,8 +270,7 @@ ShapeInstance shape_instance(PrimitiveType type, const ShapeCase& c, std::uint64
       // The ellipsoid case's ellipsoid, written as (x − c)ᵀM(x − c) = 1 with M = R·diag(1/s², 4/s², 16/s²)·Rᵀ
       // and expanded into the ten coefficients (rounded to float: the primitive is the float quadric,
       // still an ellipsoid this near the origin), clipped by a box that holds it whole.
-      const glm::dvec3 helper = std::fabs(a.x) < 0.5 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-      const glm::dvec3 b = glm::normalize(glm::cross(a, helper)), c2 = glm::cross(a, b);
+      const auto [b, c2] = frame_around(a);
       const glm::dvec3 axes[3] = {a, b, c2};
       const double inv2[3] = {1.0 / (in.size * in.size), 4.0 / (in.size * in.size), 16.0 / (in.size * in.size)};
       glm::dmat3 m(0.0);
