@@ -8,8 +8,11 @@
 #   --targets a,b     a subset of the targets (default: all of them, see TARGETS below)
 #   --jobs N          targets run in parallel, N at a time (default: the core count). With --hours the
 #                     wall time is shared out: each target gets H·3600·N / (number of targets) seconds.
-#   --build-dir DIR   the fuzz build to use (default build/fuzz, the `fuzz` preset); it is configured
-#                     with that preset and the targets are built first, unless --no-build
+#   --preset P        fuzz (default: ASan + UBSan) or fuzz-ubsan (UBSan only, about 2.5 times the
+#                     executions per second of the parser targets; it cannot see memory errors that do
+#                     not crash, nor enforce -malloc_limit_mb, which needs ASan's allocator)
+#   --build-dir DIR   the build to use (default build/P); it is configured with the preset and the
+#                     targets are built first, unless --no-build
 #   --corpus DIR      working corpus, one folder per target (default out/fuzz-corpus); it starts as a
 #                     copy of fuzz/corpus/<target> plus fresh seeds (fuzz_make_seeds) and keeps what
 #                     libFuzzer adds, so later campaigns resume from it
@@ -37,7 +40,8 @@ hours=""
 seconds=""
 targets=("${TARGETS[@]}")
 jobs=$(nproc)
-build=build/fuzz
+preset=fuzz
+build=""
 corpus=out/fuzz-corpus
 log=out/fuzz-long.log
 markdown=0
@@ -48,17 +52,20 @@ while [ $# -gt 0 ]; do
     --seconds) seconds=${2:-}; shift 2 ;;
     --targets) IFS=, read -r -a targets <<< "${2:-}"; shift 2 ;;
     --jobs) jobs=${2:-}; shift 2 ;;
+    --preset) preset=${2:-}; shift 2 ;;
     --build-dir) build=${2:-}; shift 2 ;;
     --corpus) corpus=${2:-}; shift 2 ;;
     --log) log=${2:-}; shift 2 ;;
     --markdown) markdown=1; shift ;;
     --no-build) do_build=0; shift ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
 [ -n "$hours" ] || [ -n "$seconds" ] || die "give --hours H or --seconds S"
 [ -z "$hours" ] || [ -z "$seconds" ] || die "give --hours or --seconds, not both"
+case "$preset" in fuzz|fuzz-ubsan) ;; *) die "--preset is fuzz or fuzz-ubsan, got '$preset'" ;; esac
+[ -n "$build" ] || build=build/$preset
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || die "--jobs needs a positive integer, got '$jobs'"
 for t in "${targets[@]}"; do
   [[ " ${TARGETS[*]} " == *" $t "* ]] || die "unknown target '$t' (targets: ${TARGETS[*]})"
@@ -73,16 +80,16 @@ else
 fi
 
 if [ "$do_build" = 1 ]; then
-  if [ "$build" = build/fuzz ]; then
-    cmake --preset fuzz > /dev/null || die "configuring the fuzz preset failed"
+  if [ "$build" = "build/$preset" ]; then
+    cmake --preset "$preset" > /dev/null || die "configuring the $preset preset failed"
   else
-    cmake --preset fuzz -B "$build" > /dev/null || die "configuring the fuzz preset in $build failed"
+    cmake --preset "$preset" -B "$build" > /dev/null || die "configuring the $preset preset in $build failed"
   fi
   cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" fuzz_make_seeds > /dev/null ||
     die "building the fuzz targets failed (cmake --build $build)"
 fi
 for t in "${targets[@]}" fuzz_make_seeds; do
-  [ -x "$build/fuzz/$t" ] || die "$build/fuzz/$t is missing (build the fuzz preset first, or drop --no-build)"
+  [ -x "$build/fuzz/$t" ] || die "$build/fuzz/$t is missing (build the $preset preset first, or drop --no-build)"
 done
 
 findings_dir=out/fuzz-findings
@@ -138,7 +145,7 @@ for t in "${targets[@]}"; do
     [ "$found" != 0 ] || found="1 (no final stats)"
   fi
   printf '%-16s %8s %12s %9s %7s %8s %7s %8s\n' "$t" "$per_target" "$execs" "$rate" "$cov" "$ft" "$corp" "$found"
-  echo "$stamp rev=$rev target=$t seconds=$per_target execs=$execs exec_per_sec=$rate cov=$cov ft=$ft corpus=$corp findings=$found" >> "$log"
+  echo "$stamp rev=$rev build=$preset target=$t seconds=$per_target execs=$execs exec_per_sec=$rate cov=$cov ft=$ft corpus=$corp findings=$found" >> "$log"
   rows+=("| \`$t\` | $per_target | $execs | $rate | $cov | $ft | $corp | $found |")
   if [ "$found" != 0 ]; then
     # The one-line description the target printed, and libFuzzer's summary, for the report.

@@ -41,18 +41,23 @@ for line in open(sys.argv[2]):
         continue
     f = dict(re.findall(r"(\w+)=(\S+)", line))  # findings may read "1 (no final stats)": its digits count
     campaigns.add((line.split()[0], f["rev"]))
-    t = totals.setdefault(f["target"], {"runs": 0, "seconds": 0, "execs": 0, "findings": 0})
+    t = totals.setdefault(f["target"], {"runs": 0, "seconds": 0, "execs": 0, "asan": 0, "ubsan": 0, "findings": 0})
     t["runs"] += 1
     t["seconds"] += int(f["seconds"])
     t["execs"] += int(f["execs"])
+    # Lines without build= predate the fuzz-ubsan preset: they are all the fuzz preset (ASan + UBSan).
+    t["ubsan" if f.get("build") == "fuzz-ubsan" else "asan"] += int(f["execs"])
     t["findings"] += int(re.match(r"\d*", f["findings"]).group() or 1)
-rows = ["| target | campaigns | seconds | executions | findings |", "|---|---:|---:|---:|---:|"]
+rows = ["| target | campaigns | seconds | executions | of them ASan + UBSan | of them UBSan only | findings |",
+        "|---|---:|---:|---:|---:|---:|---:|"]
 for name, t in totals.items():
-    rows.append(f"| `{name}` | {t['runs']} | {t['seconds']} | {t['execs']} | {t['findings']} |")
+    rows.append(f"| `{name}` | {t['runs']} | {t['seconds']} | {t['execs']} | {t['asan']} | {t['ubsan']} | {t['findings']} |")
 all_execs = sum(t["execs"] for t in totals.values())
+by_build = (f" ASan + UBSan (`fuzz` preset): {sum(t['asan'] for t in totals.values())}; "
+            f"UBSan only (`fuzz-ubsan` preset): {sum(t['ubsan'] for t in totals.values())}.")
 ledger = ("Totals over the " + str(len(campaigns)) + " campaigns of `docs/fuzz-campaigns.log` "
           "(appended to by `scripts/update-reliability-doc.sh`; CI's short runs are not counted). Do not edit by hand.\n\n"
-          + "\n".join(rows) + f"\n\nExecutions over all campaigns and targets: {all_execs} ({all_execs / 1e9:.4f} × 10⁹).")
+          + "\n".join(rows) + f"\n\nExecutions over all campaigns and targets: {all_execs} ({all_execs / 1e9:.4f} × 10⁹)." + by_build)
 p = "docs/reliability.md"
 s = open(p).read()
 for begin, end, text in (("<!-- BEGIN GENERATED fuzz-results -->", "<!-- END GENERATED fuzz-results -->", section),
