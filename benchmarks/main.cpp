@@ -8,7 +8,9 @@
 //   BM_Variant<name,isa>/rays:N/Q           every box-, triangle- and quad variant through the registry
 //   BM_PlainSlab/rays:N/Q                   the plain slab loop (perf/baseline.h), the box family's bar
 //   BM_PlainMoller/rays:N/Q, BM_PlainMollerQuad/rays:N/Q   the plain Möller–Trumbore loops
-//   BM_EmbreeBox/rays:N                     Embree rtcIntersect16 on the oracle's one-box scene
+//   BM_EmbreeBox/rays:N                     Embree rtcIntersect16 on one user-geometry box with the
+//                                           scalar box.slab callback (perf's direct path)
+//   BM_EmbreeBoxOracle/rays:N               the same box through the oracle (its overhead)
 //   BM_EmbreeTriangle/rays:N/Q, BM_EmbreeQuad/rays:N/Q     Embree on one native triangle / quad
 //                                           (perf's direct path; rtcOccluded16 for any)
 //   BM_EmbreeTriangleOracle/rays:N/closest  the same triangle through the oracle (its overhead)
@@ -276,6 +278,9 @@ void register_baselines(std::size_t n) {
   if (embree(PrimitiveType::kBox).available())
     register_rate("BM_EmbreeBox/rays:" + std::to_string(n), n, PrimitiveType::kBox,
                   [](Batch& b) { embree(PrimitiveType::kBox).run(b.rays); });
+  if (embree(PrimitiveType::kBox, perf::EmbreePath::kOracle).available())
+    register_rate("BM_EmbreeBoxOracle/rays:" + std::to_string(n), n, PrimitiveType::kBox,
+                  [](Batch& b) { embree(PrimitiveType::kBox, perf::EmbreePath::kOracle).run(b.rays); });
   if (static_cast<double>(n) * perf::kBytesPerRay >= perf::kDramBatchBytes) {
     const std::string name = "BM_StreamProbe/rays:" + std::to_string(n);
     benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& state) {

@@ -449,19 +449,26 @@ TEST(PerfBench, QueryNamesRoundTrip) {
   EXPECT_EQ(perf::fields_name(kAllFields), "t,id,normal,uv");
 }
 
+// The box column on both paths (the oracle's one-box scene; perf's own user primitive), closest
+// and occlusion.
 TEST(PerfEmbree, AgreesWithPlainLoopAwayFromBoundary) {
-  const perf::EmbreeColumn e = perf::EmbreeColumn::create();
-  if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
-  const std::uint64_t seed = 99;
-  const RayBatch rays = mixed_rays(seed, 2000, 2000);
-  AlignedVector<float> t(rays.padded_size()), te(rays.padded_size());
-  AlignedVector<std::int32_t> s(rays.padded_size()), se(rays.padded_size());
-  perf::plain_slab_rays(rays, kUnitBox, t.data(), s.data());
-  e.trace(rays, te.data(), se.data());
-  for (std::size_t i = 0; i < rays.size(); ++i) {
-    ASSERT_EQ(s[i], se[i]) << "seed " << seed << " ray " << i << ": " << io::describe(rays.get(i));
-    if (s[i] == 1) {
-      ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << "seed " << seed << " ray " << i;
+  for (const perf::EmbreeColumn& e : {perf::EmbreeColumn::create(), perf::EmbreeColumn::create(PrimitiveType::kBox)}) {
+    if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
+    const std::uint64_t seed = 99;
+    const RayBatch rays = mixed_rays(seed, 2000, 2000);
+    AlignedVector<float> t(rays.padded_size()), te(rays.padded_size());
+    AlignedVector<std::int32_t> s(rays.padded_size()), se(rays.padded_size());
+    std::vector<std::int32_t> occluded;
+    perf::plain_slab_rays(rays, kUnitBox, t.data(), s.data());
+    e.trace(rays, te.data(), se.data());
+    e.occluded(rays, occluded);
+    const std::string_view path = perf::embree_path_name(e.path());
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(s[i], se[i]) << path << " seed " << seed << " ray " << i << ": " << io::describe(rays.get(i));
+      ASSERT_EQ(s[i], occluded[i]) << path << " occlusion, seed " << seed << " ray " << i;
+      if (s[i] == 1) {
+        ASSERT_NEAR(t[i], te[i], 1e-4f * std::max(1.0f, t[i])) << path << " seed " << seed << " ray " << i;
+      }
     }
   }
 }
@@ -918,7 +925,8 @@ TEST(PerfBaseline, PlainDiskAndPlaneLoopsAgreeWithTheStableKernels) {
 // Every primitive type benched without a plain loop (Baseline::kNone): its default variant calls
 // a hit exactly the rays built as hits (the aim points keep a margin inside the closed shape, the
 // misses never come within 2 of the box centre), through the registry and through the Embree
-// column (the oracle's user geometry).
+// column on both paths (the oracle's user geometry, perf's own user primitive), closest and
+// occlusion.
 TEST(PerfWorkload, TypesWithoutPlainLoopHitExactlyTheBuiltHits) {
   const std::uint64_t seed = 29;
   const std::size_t n = 4000;
@@ -934,20 +942,31 @@ TEST(PerfWorkload, TypesWithoutPlainLoopHitExactlyTheBuiltHits) {
     const Scene scene = perf::unit_scene(type);
     const Variant& v = default_variant(type);
     const TraceResult r = registry_trace(std::string(v.name).c_str(), scene, rays, kFieldT | kFieldId);
-    const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, perf::EmbreePath::kDirect);
-    perf::EmbreeHits h;
-    if (e.available()) {
-      EXPECT_EQ(e.path(), perf::EmbreePath::kOracle) << primitive_name(type);
-      e.trace(rays, h);
-    }
     std::size_t hits = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const bool built = perf::workload_ray_hits(seed, i);
       ASSERT_EQ(r.hits.status[i] == kHit, built) << v.name << " seed " << seed << " ray " << i << ": "
                                                  << io::describe(rays.get(i));
-      if (e.available()) ASSERT_EQ(h.status[i] == 1, built) << "Embree, " << v.name << " seed " << seed << " ray " << i;
       if (built) ASSERT_LT(r.hits.t[i], 4.0f) << v.name << " seed " << seed << " ray " << i;
       hits += built;
+    }
+    for (perf::EmbreePath path : {perf::EmbreePath::kDirect, perf::EmbreePath::kOracle}) {
+      const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, path);
+      if (!e.available()) continue;
+      EXPECT_EQ(e.path(), path) << primitive_name(type);
+      perf::EmbreeHits h;
+      std::vector<std::int32_t> occluded;
+      e.trace(rays, h);
+      e.occluded(rays, occluded);
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool built = perf::workload_ray_hits(seed, i);
+        ASSERT_EQ(h.status[i] == 1, built) << "Embree " << perf::embree_path_name(path) << ", " << v.name << " seed "
+                                           << seed << " ray " << i;
+        ASSERT_EQ(occluded[i] == 1, built) << "Embree " << perf::embree_path_name(path) << " occlusion, " << v.name
+                                           << " seed " << seed << " ray " << i;
+        // The callback is the fast variant, the registry ran the default one: t agrees to rounding.
+        if (built) ASSERT_NEAR(h.t[i], r.hits.t[i], 1e-4f * std::max(1.0f, r.hits.t[i])) << "Embree " << perf::embree_path_name(path) << ", " << v.name << " seed " << seed << " ray " << i;
+      }
     }
     EXPECT_GT(hits, n * 45 / 100) << primitive_name(type);
     EXPECT_LT(hits, n * 55 / 100) << primitive_name(type);
@@ -1286,13 +1305,13 @@ TEST(PerfEmbree, SphereColumnAgreesWithPlainLoop) {
 }
 
 // Disks: Embree's native oriented disc on the direct path, the oracle's disc otherwise; planes:
-// the oracle's user-geometry plane whatever the path asks (Embree has no plane geometry).
+// user geometry (Embree has no plane geometry), perf's own or the oracle's.
 TEST(PerfEmbree, DiskAndPlaneColumnsAgreeWithThePlainLoops) {
   for (PrimitiveType type : {PrimitiveType::kDisk, PrimitiveType::kPlane})
     for (perf::EmbreePath path : {perf::EmbreePath::kDirect, perf::EmbreePath::kOracle}) {
       const perf::EmbreeColumn e = perf::EmbreeColumn::create(type, path);
       if (!e.available()) GTEST_SKIP() << "Embree column unavailable: " << e.status();
-      EXPECT_EQ(e.path(), type == PrimitiveType::kPlane ? perf::EmbreePath::kOracle : path);
+      EXPECT_EQ(e.path(), path);
       const std::uint64_t seed = 47;
       const RayBatch rays = perf::make_rays(2000, seed, type);
       const std::size_t padded = rays.padded_size();

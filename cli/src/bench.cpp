@@ -36,7 +36,7 @@ constexpr OptionSpec kBenchOptions[] = {
     {"--min-time", "S", "seconds per repetition (default: 0.1)"},
     {"--seed", "S", "workload seed (default: 1)"},
     {"--no-embree", "", "leave out the Embree column"},
-    {"--embree-path", "P", "direct | oracle: how triangles and quads reach Embree (default: direct)"},
+    {"--embree-path", "P", "direct | oracle: how the one-primitive scene reaches Embree (default: direct)"},
     {"--crossover", "", "brute force over M triangles vs Embree's BVH of them, M from --sizes"},
     {"--sizes", "M[,M...]", "with --crossover: triangles per scene (default: 1,16,256,4096)"},
     {"--json", "FILE", "write the JSON document here (replaced only on success)"},

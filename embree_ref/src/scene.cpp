@@ -198,6 +198,29 @@ int type_index(PrimitiveType t) { return static_cast<int>(t); }
 
 }  // namespace
 
+bool user_bounds(const isect::Scene& scene, PrimitiveType type, std::size_t index, RTCBounds& out) {
+  bool ok = true;
+  switch (type) {
+    case PrimitiveType::kBox: out = box_bounds(scene.boxes.items.at(index)); break;
+    case PrimitiveType::kObb: ok = obb_bounds(scene.obbs.items.at(index), out); break;
+    case PrimitiveType::kPlane: ok = plane_bounds(scene.planes.items.at(index), out); break;
+    case PrimitiveType::kCylinder: out = cylinder_bounds(scene.cylinders.items.at(index)); break;
+    case PrimitiveType::kEllipsoid: out = ellipsoid_box(scene.ellipsoids.items.at(index)); break;
+    case PrimitiveType::kCone: {
+      const Cone& co = scene.cones.items.at(index);
+      out = cylinder_bounds(Cylinder{co.p0, co.p1, std::max(co.r0, co.r1), co.caps});
+      break;
+    }
+    case PrimitiveType::kQuadric: {
+      const Quadric& q = scene.quadrics.items.at(index);
+      out = padded(q.lo.x, q.lo.y, q.lo.z, q.hi.x, q.hi.y, q.hi.z);
+      break;
+    }
+    default: return false;  // grids (one primitive per cell) and native geometry
+  }
+  return ok && representable(out);
+}
+
 Box grid_cell_box(const Grid& g, std::int64_t cell) {
   const std::int64_t nx = g.cells.x, ny = g.cells.y;
   const int c[3] = {static_cast<int>(cell % nx), static_cast<int>((cell / nx) % ny), static_cast<int>(cell / (nx * ny))};

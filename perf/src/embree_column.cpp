@@ -1,10 +1,11 @@
-// EmbreeColumn (see embree_column.h): the oracle's scenes, or perf's direct native-geometry path.
+// EmbreeColumn (see embree_column.h): the oracle's scenes, or perf's direct path (native geometry,
+// or one user primitive).
 //
 // Timing set-up, chosen to give Embree its best case rather than the oracle's strictest one:
 // a single-threaded device ("threads=1", like our kernels), RTC_SCENE_FLAG_NONE (Embree's own
 // default traversal and, for native triangles, its Möller–Trumbore test, not the oracle's robust
-// flag), FTZ/DAZ on during the trace as Embree's manual recommends. The box column runs the scalar
-// box.slab test as the user-geometry callback, closest hit with t only.
+// flag), FTZ/DAZ on during the trace as Embree's manual recommends. User geometry (the box family's
+// unit box and the shapes Embree lacks) runs the library's scalar fast kernel as its callback.
 #include "isect/perf/embree_column.h"
 
 #include <embree3/rtcore.h>
@@ -12,6 +13,8 @@
 #include <exception>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include "isect/embree/ftz.h"
 #include "isect/embree/handles.h"
@@ -30,6 +33,7 @@ struct EmbreeColumn::Impl {
   virtual ~Impl() = default;
   virtual void run(const RayBatch& rays, Query q, Fields f) const = 0;
   virtual void closest(const RayBatch& rays, EmbreeHits& out) const = 0;
+  virtual void occluded(const RayBatch& rays, std::vector<std::int32_t>& status) const = 0;
 };
 
 namespace {
@@ -71,15 +75,93 @@ struct OracleImpl final : EmbreeColumn::Impl {
       h.id[i] = out.hits.id[i];
     }
   }
+  void occluded(const RayBatch& rays, std::vector<std::int32_t>& status) const override {
+    {
+      const embree::ScopedFtzDaz ftz;
+      embree::trace(scene, rays, TraceRequest{Query::kAny, 0}, embree::EntryPoint::k16, out);
+    }
+    status.assign(rays.padded_size(), 0);
+    for (std::size_t i = 0; i < status.size() && i < out.hits.status.size(); ++i) status[i] = out.hits.status[i] == kHit;
+  }
 };
 
-// perf's own integration: native geometry, no filters, SoA rays copied into Embree's packets.
+// A primitive Embree has no geometry for, as perf's lean user geometry: one primitive, the
+// oracle's padded bounds, and the library's scalar kernel (embree::kernel_callbacks(), the same
+// test the oracle's kernel scenes run) called lane by lane from callbacks that take packets of any
+// width N. No filter, no per-ray bookkeeping: what a renderer that adds such a shape to Embree pays.
+struct UserPrimitive {
+  Scene scene;  // owns the primitive `prim` points into
+  const void* prim = nullptr;
+  embree::PrimitiveFn test = nullptr;
+  RTCBounds bounds{};
+};
+
+void user_bounds_fn(const RTCBoundsFunctionArguments* a) {
+  *a->bounds_o = static_cast<const UserPrimitive*>(a->geometryUserPtr)->bounds;
+}
+
+Ray user_ray(RTCRayN* rays, unsigned n, unsigned l) {
+  Ray r;
+  r.org = glm::vec3(RTCRayN_org_x(rays, n, l), RTCRayN_org_y(rays, n, l), RTCRayN_org_z(rays, n, l));
+  r.dir = glm::vec3(RTCRayN_dir_x(rays, n, l), RTCRayN_dir_y(rays, n, l), RTCRayN_dir_z(rays, n, l));
+  r.tnear = RTCRayN_tnear(rays, n, l);
+  r.tfar = RTCRayN_tfar(rays, n, l);
+  return r;
+}
+
+void user_intersect_fn(const RTCIntersectFunctionNArguments* a) {
+  const auto& up = *static_cast<const UserPrimitive*>(a->geometryUserPtr);
+  RTCRayN* rays = RTCRayHitN_RayN(a->rayhit, a->N);
+  RTCHitN* hits = RTCRayHitN_HitN(a->rayhit, a->N);
+  for (unsigned l = 0; l < a->N; ++l) {
+    if (a->valid[l] == 0) continue;
+    embree::UserHit h;
+    if (!up.test(user_ray(rays, a->N, l), up.prim, h)) continue;
+    RTCRayN_tfar(rays, a->N, l) = h.t;
+    RTCHitN_Ng_x(hits, a->N, l) = h.ng.x;
+    RTCHitN_Ng_y(hits, a->N, l) = h.ng.y;
+    RTCHitN_Ng_z(hits, a->N, l) = h.ng.z;
+    RTCHitN_u(hits, a->N, l) = h.u;
+    RTCHitN_v(hits, a->N, l) = h.v;
+    RTCHitN_primID(hits, a->N, l) = a->primID;
+    RTCHitN_geomID(hits, a->N, l) = a->geomID;
+    RTCHitN_instID(hits, a->N, l, 0) = a->context->instID[0];
+  }
+}
+
+void user_occluded_fn(const RTCOccludedFunctionNArguments* a) {
+  const auto& up = *static_cast<const UserPrimitive*>(a->geometryUserPtr);
+  for (unsigned l = 0; l < a->N; ++l) {
+    if (a->valid[l] == 0) continue;
+    embree::UserHit h;
+    if (up.test(user_ray(a->ray, a->N, l), up.prim, h)) RTCRayN_tfar(a->ray, a->N, l) = -kInfinity;
+  }
+}
+
+/// The library's scalar kernel for a user-geometry type (the fast variant, as the oracle's kernel
+/// scenes use), and the one primitive of `s` it reads.
+std::pair<embree::PrimitiveFn, const void*> user_test(const Scene& s, PrimitiveType type) {
+  const embree::CallbackTable& k = embree::kernel_callbacks();
+  switch (type) {
+    case PrimitiveType::kBox: return {k.box, &s.boxes.items.at(0)};
+    case PrimitiveType::kObb: return {k.obb, &s.obbs.items.at(0)};
+    case PrimitiveType::kPlane: return {k.plane, &s.planes.items.at(0)};
+    case PrimitiveType::kCylinder: return {k.cylinder, &s.cylinders.items.at(0)};
+    case PrimitiveType::kEllipsoid: return {k.ellipsoid, &s.ellipsoids.items.at(0)};
+    case PrimitiveType::kCone: return {k.cone, &s.cones.items.at(0)};
+    case PrimitiveType::kQuadric: return {k.quadric, &s.quadrics.items.at(0)};
+    default: throw std::invalid_argument("no user-geometry column for " + std::string(primitive_name(type)) + "s");
+  }
+}
+
+// perf's own integration: native geometry or one user primitive, no filters, SoA rays copied into Embree's packets.
 struct DirectImpl final : EmbreeColumn::Impl {
   embree::Device device{"threads=1"};
   embree::Scene scene{device, RTC_SCENE_FLAG_NONE, RTC_BUILD_QUALITY_MEDIUM};
   // Outputs, owned here so that a timed call allocates nothing.
   mutable std::vector<std::int32_t> status, id;
   mutable std::vector<float> t, u, v, ng[3];
+  std::unique_ptr<UserPrimitive> user;  // user geometry only: what its callbacks read
 
   // corners: 3 (triangles) or 4 (quads) vertices per primitive, primitive after primitive.
   DirectImpl(const std::vector<glm::vec3>& corners, unsigned per_prim) {
@@ -127,6 +209,25 @@ struct DirectImpl final : EmbreeColumn::Impl {
       nb[a] = dk.normal[a];
     }
     vb[3] = dk.radius;
+    geom.commit();
+    geom.attach(scene);
+    scene.commit();
+  }
+
+  // One user-geometry primitive: the one primitive of unit_scene(type), tested by the scalar kernel.
+  explicit DirectImpl(PrimitiveType type) : user(std::make_unique<UserPrimitive>()) {
+    user->scene = unit_scene(type);
+    std::tie(user->test, user->prim) = user_test(user->scene, type);
+    if (user->test == nullptr) throw std::invalid_argument("no scalar kernel callback for this type");
+    if (!embree::user_bounds(user->scene, type, 0, user->bounds))
+      throw std::invalid_argument("the oracle has no bounds for this primitive");
+    embree::Geometry geom(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geom.get(), 1);
+    rtcSetGeometryUserData(geom.get(), user.get());
+    rtcSetGeometryBoundsFunction(geom.get(), user_bounds_fn, nullptr);
+    rtcSetGeometryIntersectFunction(geom.get(), user_intersect_fn);
+    rtcSetGeometryOccludedFunction(geom.get(), user_occluded_fn);
+    geom.check("rtcSetGeometry*(user)");
     geom.commit();
     geom.attach(scene);
     scene.commit();
@@ -215,6 +316,10 @@ struct DirectImpl final : EmbreeColumn::Impl {
     h.t = t;
     h.id = id;
   }
+  void occluded(const RayBatch& rays, std::vector<std::int32_t>& out) const override {
+    run(rays, Query::kAny, 0);
+    out = status;
+  }
 };
 
 std::vector<glm::vec3> corners_of(const std::vector<Triangle>& tris) {
@@ -232,20 +337,18 @@ EmbreeColumn EmbreeColumn::create(PrimitiveType type, EmbreePath path) {
   const bool box = workload_family(type) == PrimitiveType::kBox;
   // Embree has native triangles, quads, spheres and discs; anything else only the oracle's user
   // geometry can hold.
-  const bool native = type == PrimitiveType::kTriangle || type == PrimitiveType::kQuad ||
-                      type == PrimitiveType::kSphere || type == PrimitiveType::kDisk;
-  c.path_ = native ? path : EmbreePath::kOracle;
+  c.path_ = path;
   try {
-    if (box) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
-    else if (c.path_ == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);
+    if (box && path == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(PrimitiveType::kBox), true);
+    else if (box) c.impl_ = std::make_shared<DirectImpl>(PrimitiveType::kBox);
+    else if (path == EmbreePath::kOracle) c.impl_ = std::make_shared<OracleImpl>(unit_scene(type), false);
     else if (type == PrimitiveType::kTriangle) c.impl_ = std::make_shared<DirectImpl>(corners_of({kUnitTriangle}), 3);
     else if (type == PrimitiveType::kSphere) c.impl_ = std::make_shared<DirectImpl>(kUnitSphere);
     else if (type == PrimitiveType::kDisk) c.impl_ = std::make_shared<DirectImpl>(kUnitDisk);
     else if (type == PrimitiveType::kQuad)
       c.impl_ = std::make_shared<DirectImpl>(
           std::vector<glm::vec3>{kUnitQuad.v0, kUnitQuad.v1, kUnitQuad.v2, kUnitQuad.v3}, 4);
-    else
-      throw std::invalid_argument("no direct Embree column for " + std::string(primitive_name(type)) + "s");
+    else c.impl_ = std::make_shared<DirectImpl>(type);  // user geometry
     c.status_ = "measured";
   } catch (const std::exception& e) {
     c.impl_.reset();
@@ -291,6 +394,11 @@ void EmbreeColumn::trace(const RayBatch& rays, float* t, std::int32_t* status) c
     status[i] = h.status[i];
     t[i] = h.t[i];
   }
+}
+
+void EmbreeColumn::occluded(const RayBatch& rays, std::vector<std::int32_t>& status) const {
+  if (!impl_) throw std::logic_error("EmbreeColumn::occluded: column unavailable (" + status_ + ")");
+  impl_->occluded(rays, status);
 }
 
 void EmbreeColumn::run(const RayBatch& rays, Query query, Fields fields) const {

@@ -238,8 +238,8 @@ nlohmann::json run_campaign(const ReportOptions& o, const std::optional<std::str
       b.min_time = min_time;
       b.seed = o.seed;
       // An L1-sized batch, then one past kDramBatchBytes (4 Mi rays, 160 MiB of ray input); --quick
-      // times the DRAM batch at the widest ISA only and without the Embree column (one Embree call on
-      // 4 Mi rays through the oracle's user geometry takes seconds: most of a quick report's time).
+      // times the DRAM batch at the widest ISA only and without the Embree column (Embree on 4 Mi
+      // rays for every shape would be most of a quick report's time).
       b.batches = {2048};
       nlohmann::json j = perf::to_json(perf::run_bench(b));
       if (o.progress) o.progress(5, "throughput", 1, 3);

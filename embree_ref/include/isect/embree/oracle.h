@@ -145,6 +145,13 @@ inline constexpr float kPlaneExtent = 0x1p60f;
 /// Most grid cells the oracle turns into user primitives (one BVH leaf each).
 inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 
+/// The bounds the oracle gives Embree for primitive `index` of `type` in `scene`, for the types it
+/// builds as user geometry (box, OBB, plane, cylinder, ellipsoid, cone, general quadric), padded
+/// outward as above. False when it would leave the primitive out for its bounds (a singular OBB, a
+/// plane whose flat coordinate is beyond kPlaneExtent, bounds beyond kEmbreeMaxCoordinate) and for
+/// the other types. Degenerate primitives are not checked here: pass the ones the scene keeps.
+bool user_bounds(const isect::Scene& scene, PrimitiveType type, std::size_t index, RTCBounds& out);
+
 struct BuildOptions {
   /// RTC_SCENE_FLAG_ROBUST (conservative BVH node tests and, for native triangles and quads,
   /// Embree's robust Plücker test; the oracle's default) or RTC_SCENE_FLAG_NONE (Embree's fast
