@@ -6,6 +6,10 @@ foreach(src IN LISTS ISECT_TEST_SOURCES)
   add_executable(${name} ${src})
   # GoogleTest macros inside if/else trip GCC 12's -Wdangling-else.
   target_compile_options(${name} PRIVATE -Wno-dangling-else)
+  if(name STREQUAL "scalar_o3_test")
+    # The scalar entry points as a -O3 user build compiles them, whatever this build's type.
+    target_compile_options(${name} PRIVATE -O3)
+  endif()
   target_link_libraries(${name} PRIVATE isect_report isect_perf isect_campaign isect_io isect_embree_ref isect_reference isect_raygen
                         isect_dispatch GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ISECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
