@@ -150,9 +150,10 @@ void trace_spheres_mode(const Job<P>& j) {
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   Broadcasts<P> prims(j);
+  RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
-    const RayK<kK> rk = load_rays<kK>(rays, i);
-    const typename Kernel::Ray p = Kernel::precompute(rk);
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
     F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
@@ -230,9 +231,10 @@ void trace_one_sphere_mode(const Job<P>& j) {
   const F zero(0.0f);
   const auto s = broadcast_prim(j.prims[0]);
   const I id(j.ids[0]);
+  RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
-    const RayK<kK> rk = load_rays<kK>(rays, i);
-    const typename Kernel::Ray p = Kernel::precompute(rk);
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
     const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
     const B hit = h.hit0 | h.hit1;
     store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
@@ -291,9 +293,10 @@ void trace_planar_mode(const Job<P>& j) {
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   Broadcasts<P> prims(j);
+  RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
-    const RayK<kK> rk = load_rays<kK>(rays, i);
-    const typename Kernel::Ray p = Kernel::precompute(rk);
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
     F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
     I best_id(-1), count(0);
     B hit = splat_mask<kK>(false);
@@ -383,9 +386,10 @@ void trace_cylinders_mode(const Job<P>& j) {
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   Broadcasts<P> prims(j);
+  RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
-    const RayK<kK> rk = load_rays<kK>(rays, i);
-    const typename Kernel::Ray p = Kernel::precompute(rk);
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
     F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);

@@ -116,9 +116,10 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
+  RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
-    const RayK<kK> r = load_rays<kK>(rays, i);
-    const typename A::Pre p = A::pre(r);
+    RayK<kK> r = load_rays<kK>(arrays, i);
+    typename A::Pre p = A::pre(r);
     F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);

@@ -110,15 +110,34 @@ ISECT_INLINE RayK<K> make_ray(const vfloat<K> (&o)[3], const vfloat<K> (&d)[3], 
   return r;
 }
 
+/// The array pointers of a RayBatch, read once before a loop over its packets. A loop that reads
+/// them from the batch in every packet reloads all eight after each output store: the SIMD
+/// stores may alias any object, the batch's own pointers included.
+struct RayArrays {
+  const float* org[3];
+  const float* dir[3];
+  const float* tnear;
+  const float* tfar;
+};
+ISECT_INLINE RayArrays ray_arrays(const RayBatch& b) {
+  return RayArrays{{b.org(0), b.org(1), b.org(2)}, {b.dir(0), b.dir(1), b.dir(2)}, b.tnear(), b.tfar()};
+}
+
 /// Rays first … first+K−1 of a batch (first is a multiple of K).
+/// Loops hold the result (and what they compute from it) in non-const locals: GCC 12 does not
+/// split a const aggregate into registers, and keeps storing it to the stack in every packet.
 template <int K>
-ISECT_INLINE RayK<K> load_rays(const RayBatch& b, std::size_t first) {
+ISECT_INLINE RayK<K> load_rays(const RayArrays& b, std::size_t first) {
   vfloat<K> o[3], d[3];
   for (int a = 0; a < 3; ++a) {
-    o[a] = load<K>(b.org(a) + first);
-    d[a] = load<K>(b.dir(a) + first);
+    o[a] = load<K>(b.org[a] + first);
+    d[a] = load<K>(b.dir[a] + first);
   }
-  return make_ray<K>(o, d, load<K>(b.tnear() + first), load<K>(b.tfar() + first));
+  return make_ray<K>(o, d, load<K>(b.tnear + first), load<K>(b.tfar + first));
+}
+template <int K>
+ISECT_INLINE RayK<K> load_rays(const RayBatch& b, std::size_t first) {
+  return load_rays<K>(ray_arrays(b), first);
 }
 
 /// One ray in every lane.
