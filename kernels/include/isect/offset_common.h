@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 
+#include "isect/platform.h"
+
 namespace isect::offset_detail {
 
 struct Dvec {
@@ -22,7 +24,7 @@ inline double norm(Dvec a) { return std::sqrt(dot(a, a)); }
 /// x rounded to float, then moved one float further when the rounding went against `towards`
 /// (> 0: not below x; < 0: not above x; 0: nearest).
 inline float round_away(double x, double towards) {
-  const float f = static_cast<float>(x);
+  const float f = narrow_to_float(x);
   if (towards > 0.0 && static_cast<double>(f) < x) return std::nextafter(f, std::numeric_limits<float>::infinity());
   if (towards < 0.0 && static_cast<double>(f) > x) return std::nextafter(f, -std::numeric_limits<float>::infinity());
   return f;

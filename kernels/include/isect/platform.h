@@ -34,6 +34,21 @@
 
 namespace isect {
 
+/// x rounded to float (nearest-even), and kept a float. GCC 12 at -O3 (its SLP vectorizer) was
+/// seen to drop the rounding in a double → float → double round trip in scalar code: the float
+/// read back as a double kept the double's bits (tests/scalar_o3_test.cpp). The empty asm makes
+/// the rounded value opaque to the optimizer, so it is what every later use reads. Scalar set-up
+/// code and the K = 1 kernels narrow through this; the SIMD conversions are intrinsics.
+ISECT_INLINE float narrow_to_float(double x) {
+  float f = static_cast<float>(x);
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  __asm__("" : "+x"(f));
+#elif defined(__GNUC__)
+  __asm__("" : "+r"(f));
+#endif
+  return f;
+}
+
 /// Widest SIMD width any kernel uses; ray batches are padded to a multiple of it.
 inline constexpr int kMaxWidth = 16;
 /// Alignment of every SoA array handed to a kernel (one AVX-512 register, one cache line).

@@ -49,7 +49,7 @@ ISECT_INLINE ConeK<K> broadcast_cone(const Cone& c) {
   const double a[3] = {double(c.p1.x) - c.p0.x, double(c.p1.y) - c.p0.y, double(c.p1.z) - c.p0.z};
   const double len = __builtin_sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
   k.slope_d = (double(c.r1) - double(c.r0)) / len;
-  const float slope = static_cast<float>(k.slope_d);
+  const float slope = narrow_to_float(k.slope_d);
   k.r0 = vfloat<K>(c.r0);
   k.r1 = vfloat<K>(c.r1);
   const RadiusScale scale = radius_scale(rmax);
@@ -61,7 +61,7 @@ ISECT_INLINE ConeK<K> broadcast_cone(const Cone& c) {
   {
     // Power-of-two scalings in double: exact.
     const double half = len * double(inv) * 0.5, rs = double(rmax) * double(inv);
-    k.shift_min2 = vfloat<K>(static_cast<float>(1.0625 * (half * half + rs * rs)));
+    k.shift_min2 = vfloat<K>(narrow_to_float(1.0625 * (half * half + rs * rs)));
   }
   k.cap0 = c.caps && c.r0 > 0.0f;
   k.cap1 = c.caps && c.r1 > 0.0f;

@@ -56,13 +56,13 @@ ISECT_INLINE CylinderK<K> broadcast_cylinder(const Cylinder& c) {
     k.b1[i] = vfloat<K>(b1[i]);
     k.b2[i] = vfloat<K>(b2[i]);
   }
-  k.len = vfloat<K>(static_cast<float>(len));
+  k.len = vfloat<K>(narrow_to_float(len));
   k.r = vfloat<K>(c.radius);
   const RadiusScale rs = radius_scale(c.radius);
   k.inv_scale = vfloat<K>(rs.inv_scale);
   k.scale = vfloat<K>(rs.scale);
   k.r_scaled = vfloat<K>(c.radius * rs.inv_scale);  // exact (power-of-two scaling, as in broadcast_sphere)
-  k.len_scaled = vfloat<K>(static_cast<float>(len * double(rs.inv_scale)));
+  k.len_scaled = vfloat<K>(narrow_to_float(len * double(rs.inv_scale)));
   k.caps = c.caps;
   return k;
 }

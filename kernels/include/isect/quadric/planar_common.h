@@ -54,9 +54,9 @@ ISECT_INLINE void frame_d(double nx, double ny, double nz, float (&un)[3], float
   const double t2[3] = {b, sign + y * y * a, -y};
   const double u[3] = {x, y, z};
   for (int i = 0; i < 3; ++i) {
-    un[i] = static_cast<float>(u[i]);
-    b1[i] = static_cast<float>(t1[i]);
-    b2[i] = static_cast<float>(t2[i]);
+    un[i] = narrow_to_float(u[i]);
+    b1[i] = narrow_to_float(t1[i]);
+    b2[i] = narrow_to_float(t2[i]);
   }
 }
 /// frame_d of a float normal.

@@ -95,7 +95,7 @@ ISECT_INLINE QuadricK<K> broadcast_quadric(const Quadric& g) {
   for (int a = 0; a < 3; ++a) {
     k.lo[a] = vfloat<K>(g.lo[a]);
     k.hi[a] = vfloat<K>(g.hi[a]);
-    const float mf = static_cast<float>((double(g.lo[a]) + double(g.hi[a])) * 0.5);
+    const float mf = narrow_to_float((double(g.lo[a]) + double(g.hi[a])) * 0.5);
     k.m[a] = vfloat<K>(mf);
     m[a] = mf;
     const double w = double(g.hi[a]) - double(g.lo[a]);
@@ -131,11 +131,11 @@ ISECT_INLINE QuadricK<K> broadcast_quadric(const Quadric& g) {
     big = v > big ? v : big;
   }
   const int kexp = big > 0.0 && big <= 0x1p+1000 ? __builtin_ilogb(big) : 0;
-  for (int i = 0; i < 10; ++i) k.s[i] = vfloat<K>(static_cast<float>(__builtin_ldexp(s[i], -kexp)));
-  for (int i = 0; i < 3; ++i) k.stwo[i] = vfloat<K>(static_cast<float>(__builtin_ldexp(s[i], 1 - kexp)));
+  for (int i = 0; i < 10; ++i) k.s[i] = vfloat<K>(narrow_to_float(__builtin_ldexp(s[i], -kexp)));
+  for (int i = 0; i < 3; ++i) k.stwo[i] = vfloat<K>(narrow_to_float(__builtin_ldexp(s[i], 1 - kexp)));
   for (int a = 0; a < 3; ++a) {
-    k.blo[a] = vfloat<K>(static_cast<float>(__builtin_ldexp(double(g.lo[a]) - m[a], -e)));
-    k.bhi[a] = vfloat<K>(static_cast<float>(__builtin_ldexp(double(g.hi[a]) - m[a], -e)));
+    k.blo[a] = vfloat<K>(narrow_to_float(__builtin_ldexp(double(g.lo[a]) - m[a], -e)));
+    k.bhi[a] = vfloat<K>(narrow_to_float(__builtin_ldexp(double(g.hi[a]) - m[a], -e)));
   }
   return k;
 }

@@ -87,7 +87,7 @@ inline glm::vec3 sphere_offset_origin(const Sphere& s, const Ray& ray, float t, 
   const double len = norm(f);
   const double delta = sphere_offset_distance(s, c);
   if (delta == 0.0 || !(len > 0.0) || !std::isfinite(len))
-    return glm::vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+    return glm::vec3(narrow_to_float(p.x), narrow_to_float(p.y), narrow_to_float(p.z));
   const Dvec n{f.x / len, f.y / len, f.z / len};
   const double r = s.radius;
   const Dvec q{cen.x + r * n.x, cen.y + r * n.y, cen.z + r * n.z};

@@ -41,7 +41,7 @@ ISECT_INLINE float fmadd(float a, float b, float c) {
   const bool tiny = std::fabs(r) < 0x1p-126 && r != 0.0;
   if (midpoint || tiny) [[unlikely]]
     return std::fma(a, b, c);
-  return static_cast<float>(r);
+  return narrow_to_float(r);
 #endif
 }
 /// a * b - c with one rounding.

@@ -221,7 +221,7 @@ ISECT_INLINE vdouble<K> to_double(vfloat<K> x) {
 /// K doubles rounded to float (nearest-even, as the current rounding mode says).
 template <int K>
 ISECT_INLINE vfloat<K> to_float(const vdouble<K>& x) {
-  if constexpr (K == 1) return static_cast<float>(x);
+  if constexpr (K == 1) return narrow_to_float(x);
 #if ISECT_HAS_K4
   else if constexpr (K == 4) return _mm_movelh_ps(_mm_cvtpd_ps((__m128d)x.lo), _mm_cvtpd_ps((__m128d)x.hi));
 #endif

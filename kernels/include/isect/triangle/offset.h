@@ -96,7 +96,7 @@ inline glm::vec3 offset_origin(const Triangle& tri, float u, float v, const glm:
   const Dvec v0 = d(tri.v0), e1 = sub(d(tri.v1), v0), e2 = sub(d(tri.v2), v0);
   const Dvec p{v0.x + (u * e1.x + v * e2.x), v0.y + (u * e1.y + v * e2.y), v0.z + (u * e1.z + v * e2.z)};
   const double delta = offset_distance(tri, c);
-  if (delta == 0.0) return glm::vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  if (delta == 0.0) return glm::vec3(narrow_to_float(p.x), narrow_to_float(p.y), narrow_to_float(p.z));
   const Dvec n = cross(e1, e2);
   // The side as the kernels read the direction: subnormal components are zeros (ray.h).
   const Dvec w{canonical_dir(dir.x), canonical_dir(dir.y), canonical_dir(dir.z)};
