@@ -92,6 +92,8 @@ for t in "${targets[@]}" fuzz_make_seeds; do
   [ -x "$build/fuzz/$t" ] || die "$build/fuzz/$t is missing (build the $preset preset first, or drop --no-build)"
 done
 
+# The commit the targets were built from: read before the campaign, which may outlast later commits.
+rev=$(git rev-parse --short HEAD 2> /dev/null || echo unknown)
 findings_dir=out/fuzz-findings
 run_dir=$(mktemp -d "${TMPDIR:-/tmp}/isect-fuzz.XXXXXX")
 trap 'rm -rf "$run_dir"' EXIT
@@ -125,7 +127,6 @@ done
 wait
 
 stamp=$(date -u +%Y-%m-%dT%H:%M:%SZ)
-rev=$(git rev-parse --short HEAD 2> /dev/null || echo unknown)
 status=0
 printf '%-16s %8s %12s %9s %7s %8s %7s %8s\n' target seconds execs exec/s cov ft corpus findings
 rows=()

@@ -13,6 +13,7 @@ args=("$@")
 out=$(mktemp)
 trap 'rm -f "$out" "$out.lines" "$out.section"' EXIT
 status=0
+rev=$(git rev-parse --short HEAD)  # the commit the campaign builds and runs, read before it starts
 ledger=docs/fuzz-campaigns.log
 [ -f "$ledger" ] || { echo "update-reliability-doc.sh: $ledger is missing" >&2; exit 2; }
 bash scripts/fuzz-long.sh "${args[@]}" --markdown --log "$out.lines" > "$out" || status=$?
@@ -23,7 +24,7 @@ fi
 table=$(sed -n '/^| target |/,/^$/p' "$out" | grep '^|')
 [ -n "$table" ] || { echo "update-reliability-doc.sh: no table in the campaign output" >&2; exit 1; }
 {
-  echo "Generated $(date -u +%Y-%m-%d) on \`$(hostname)\` ($(nproc) cores, $(uname -m)) at commit $(git rev-parse --short HEAD) by \`scripts/fuzz-long.sh ${args[*]} --markdown\`. Do not edit by hand."
+  echo "Generated $(date -u +%Y-%m-%d) on \`$(hostname)\` ($(nproc) cores, $(uname -m)) at commit $rev by \`scripts/fuzz-long.sh ${args[*]} --markdown\`. Do not edit by hand."
   echo
   echo "$table"
   echo
