@@ -93,7 +93,8 @@ def bench_tables(bn):
     triangle = any(b != "plain_slab_rays" for b in baselines)
     if not triangle:
         what = ("`plain` is the compiler-vectorized SoA slab loop (`-O3 -march=native`), `Embree` the one-box "
-                "user-geometry scene through rtcIntersect16.")
+                "user-geometry scene through rtcIntersect16 (" + ", ".join(sorted({f"{r['embree_path']} path" for r in rows
+                if r.get("embree_path")})) + "; docs/performance.md).")
     else:
         what = ("`plain` is the loop of the variant's family: " +
                 "; ".join(f"`{b}`: {BASELINES.get(b, b)}" for b in baselines) + ". `Embree` is the one-primitive "
