@@ -32,9 +32,9 @@
 //  * sub-indices: grid cells of the grid, 0 or 1 (the root) for spheres, ellipsoids and general quadrics, 0 for disks and planes,
 //    0 … 3 (the piece) for cylinders, −1 otherwise;
 //  * Embree (embree/oracle.h) on the same scene: invalid rays kInvalid; records with ids in the
-//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, cylinders, ellipsoids, general quadrics), the entry point
+//    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, cylinders, ellipsoids, cones, general quadrics), the entry point
 //    the input picks (4, 8, 16, 1M) gives the bits of rtcIntersect1; with the exact reference as the
-//    callback, the boxes, OBBs, planes, cylinders, ellipsoids and quadrics Embree reports are exactly those the exact segment touches,
+//    callback, the boxes, OBBs, planes, cylinders, ellipsoids, cones and quadrics Embree reports are exactly those the exact segment touches,
 //    each at the reference's t (rays Embree cannot represent, or with a direction component below
 //    embree::kEmbreeMinDirection, are not compared; nor are plane hits beyond embree::kPlaneExtent / 2).
 // Mixed scenes (a Box and an Obb, a Triangle and a Quad) run each variant together with the
