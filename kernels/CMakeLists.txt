@@ -57,3 +57,8 @@ target_link_libraries(isect_dispatch PUBLIC isect_kernels)
 install(TARGETS isect_kernels isect_dispatch EXPORT isectTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/isect dispatch/include/isect DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The per-ISA flags, for tests that build their own per-ISA units (tests/CMakeLists.txt).
+foreach(isa RANGE 0 3)
+  set(ISECT_ISA_FLAGS_${isa} "${ISECT_ISA_FLAGS_${isa}}" PARENT_SCOPE)
+endforeach()

@@ -34,3 +34,12 @@ foreach(cap avx2 sse4)
   add_test(NAME BoxKernelsMaxIsa_${cap} COMMAND box_kernels_test)
   set_tests_properties(BoxKernelsMaxIsa_${cap} PROPERTIES ENVIRONMENT ISECT_MAX_ISA=${cap} TIMEOUT 300)
 endforeach()
+
+# simd_lanes_test compares the lane operations of every width: one object per ISA, with its flags.
+foreach(isa RANGE 0 3)
+  add_library(isect_lanes_${isa} OBJECT simd_lanes/lanes_isa.cpp)
+  target_compile_definitions(isect_lanes_${isa} PRIVATE LANES_ISA=${isa})
+  target_compile_options(isect_lanes_${isa} PRIVATE ${ISECT_ISA_FLAGS_${isa}})
+  target_link_libraries(isect_lanes_${isa} PRIVATE isect_kernels)
+  target_sources(simd_lanes_test PRIVATE $<TARGET_OBJECTS:isect_lanes_${isa}>)
+endforeach()

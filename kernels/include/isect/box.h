@@ -80,7 +80,7 @@ struct RayK {
 /// Subnormal components become a zero of the same sign (ray.h).
 template <int K>
 ISECT_INLINE vfloat<K> canonical_dir(vfloat<K> d) {
-  return select(abs(d) < vfloat<K>(kMinNormal), copysign(vfloat<K>(0.0f), d), d);
+  return flush_subnormal(d);
 }
 
 /// acc + x·0: stays ±0 while every x is finite and becomes NaN at the first NaN or ±inf, so one
@@ -100,13 +100,25 @@ ISECT_INLINE RayK<K> make_ray(const vfloat<K> (&o)[3], const vfloat<K> (&d)[3], 
   }
   r.tnear = tn;
   r.tfar = tf;
-  // Four independent x·0 + y·0 pairs summed as a tree: the same exact classification as one
-  // accumulator, with a dependency chain of 3 operations instead of 8 (this check is a quarter of
-  // the cost of a one-box trace).
+  // The same exact classification in any order of the sums (every term is ±0 or NaN). This check
+  // is a large share of a one-box trace, so it is written for the fewest operations per width.
   const vfloat<K> z(0.0f);
-  const vfloat<K> a0 = accumulate_nonfinite<K>(o[0] * z, o[1]), a1 = accumulate_nonfinite<K>(o[2] * z, d[0]);
-  const vfloat<K> a2 = accumulate_nonfinite<K>(d[1] * z, d[2]), a3 = accumulate_nonfinite<K>(tn * z, tf);
-  r.valid = (tn <= tf) & (((a0 + a1) + (a2 + a3)) == z);
+  if constexpr (K >= 8) {
+    // With FMA: two chains of four x·0 + acc and one sum (9 operations, chains of 4).
+    vfloat<K> a = o[0] * z, b = d[1] * z;
+    a = accumulate_nonfinite<K>(a, o[1]);
+    b = accumulate_nonfinite<K>(b, d[2]);
+    a = accumulate_nonfinite<K>(a, o[2]);
+    b = accumulate_nonfinite<K>(b, tn);
+    a = accumulate_nonfinite<K>(a, d[0]);
+    b = accumulate_nonfinite<K>(b, tf);
+    r.valid = (tn <= tf) & ((a + b) == z);
+  } else {
+    // Without FMA: four x·0 + y·0 pairs summed as a tree (12 operations, chains of 4).
+    const vfloat<K> a0 = accumulate_nonfinite<K>(o[0] * z, o[1]), a1 = accumulate_nonfinite<K>(o[2] * z, d[0]);
+    const vfloat<K> a2 = accumulate_nonfinite<K>(d[1] * z, d[2]), a3 = accumulate_nonfinite<K>(tn * z, tf);
+    r.valid = (tn <= tf) & (((a0 + a1) + (a2 + a3)) == z);
+  }
   return r;
 }
 

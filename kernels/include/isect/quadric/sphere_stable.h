@@ -51,7 +51,17 @@ namespace sphere_detail {
 /// The roots t'' of |f + t''·d|² = rad² by the formulation above, in the units of the scaled
 /// problem (the caller multiplies them back): a = d·d ≥ 2^-126 where real, inv_a = 1/a. Shared with
 /// ellipsoid.stable, which calls it in the ellipsoid's unit-sphere frame (rad = 1).
-template <int K>
+///
+/// kScaledRay: the caller guarantees what sphere.stable's scaling gives every valid ray: f is never
+/// NaN, |d_i| < 4 and a is 0 or in [1, 48), rad ∈ [2^-23, 4). Then three of the finiteness tests
+/// are implied by the others, and they are left out (the same `real` on every valid ray, proved
+/// here; an invalid ray's lanes are masked by RayK::valid whatever `real` holds):
+///   - c finite ⇒ f·f finite ⇒ every |f_i| < 2^64 ⇒ |b| < 3·2^66, finite (fb);
+///   - b finite and a ∈ [1, 48) ⇒ inv_a ∈ (1/48, 1] ⇒ k finite (fk); a = 0 fails a ≥ 2^-126;
+///   - then l is finite, l·l may overflow to +inf but is never NaN, so rad² − l·l ∈ [−inf, 16) and
+///     Δ' ∈ [−inf, 768): never NaN or +inf, and Δ' ≥ 0 alone rejects −inf (fd);
+///   - and c ≥ −rad² is never −inf, and NaN only for a NaN f, so c < +inf is the test of fc.
+template <int K, bool kScaledRay = false>
 ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
                                          vfloat<K> rad) {
   using F = vfloat<K>;
@@ -64,8 +74,12 @@ ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K
   const F zero(0.0f);
   SphereRoots<K> res;
   // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
-  const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
-  res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
+  if constexpr (kScaledRay) {
+    res.real = (a >= F(kMinNormal)) & (c < F(kInf)) & (disc >= zero);
+  } else {
+    const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
+    res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
+  }
   const F root = sqrt(max(disc, zero));
   const F q = -(b + copysign(root, b));
   const F tq = q * inv_a;
@@ -94,7 +108,7 @@ struct SphereStableKernel {
     Ray r;
     r.base = sphere_ray_base<K>(rk);
     const F* d = r.base.dir;
-    r.sd = sphere_detail::inv_pow2_floor<K>(max(max(abs(d[0]), abs(d[1])), abs(d[2])));
+    r.sd = sphere_detail::inv_pow2_floor<K>(abs_max(abs_max(d[0], d[1]), d[2]));
     // Exact, except that a component below 2^-126 of the largest one would become subnormal:
     // such components are read as zeros (canonical_dir), whatever the FTZ/DAZ mode.
     for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
@@ -109,7 +123,7 @@ struct SphereStableKernel {
     // of the radius, read as zeros.
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.c[i]) * s.inv_scale);
-    SphereRoots<K> res = sphere_detail::stable_roots<K>(f, ray.dir, ray.a, ray.inv_a, s.r_scaled);
+    SphereRoots<K> res = sphere_detail::stable_roots<K, true>(f, ray.dir, ray.a, ray.inv_a, s.r_scaled);
     // Back to the ray's parameter: the scaled line is f + t''·dir with dir = d·sd and f in units
     // of s.scale, so t = t''·sd·scale (two exact power-of-two products unless t leaves the range).
     res.t0 = (res.t0 * ray.sd) * s.scale;

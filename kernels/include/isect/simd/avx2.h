@@ -70,6 +70,12 @@ ISECT_INLINE vfloat8 sqrt(vfloat8 a) { return _mm256_sqrt_ps(a); }
 ISECT_INLINE vfloat8 select(vbool8 m, vfloat8 a, vfloat8 b) { return _mm256_blendv_ps(b, a, m); }
 ISECT_INLINE vbool8 is_finite(vfloat8 a) { return _mm256_cmp_ps(abs(a), _mm256_set1_ps(3.40282347e+38f), _CMP_LE_OQ); }
 ISECT_INLINE vbool8 is_nan(vfloat8 a) { return _mm256_cmp_ps(a, a, _CMP_UNORD_Q); }
+ISECT_INLINE vfloat8 abs_max(vfloat8 a, vfloat8 b) { return max(abs(a), abs(b)); }  // scalar.h
+/// flush_subnormal (scalar.h): |a| < 2^-126 → a & sign (four operations).
+ISECT_INLINE vfloat8 flush_subnormal(vfloat8 a) {
+  const __m256 s = _mm256_set1_ps(-0.0f);
+  return _mm256_blendv_ps(a, _mm256_and_ps(a, s), _mm256_cmp_ps(_mm256_andnot_ps(s, a), _mm256_set1_ps(0x1p-126f), _CMP_LT_OQ));
+}
 ISECT_INLINE vfloat8 copysign(vfloat8 b, vfloat8 a) {
   const __m256 s = _mm256_set1_ps(-0.0f);
   return _mm256_or_ps(_mm256_andnot_ps(s, b), _mm256_and_ps(s, a));

@@ -70,8 +70,18 @@ ISECT_INLINE vfloat16 max(vfloat16 a, vfloat16 b) { return _mm512_max_ps(a, b); 
 ISECT_INLINE vfloat16 abs(vfloat16 a) { return _mm512_abs_ps(a); }
 ISECT_INLINE vfloat16 sqrt(vfloat16 a) { return _mm512_sqrt_ps(a); }
 ISECT_INLINE vfloat16 select(vbool16 m, vfloat16 a, vfloat16 b) { return _mm512_mask_blend_ps(m, b, a); }
-ISECT_INLINE vbool16 is_finite(vfloat16 a) { return _mm512_cmp_ps_mask(abs(a), _mm512_set1_ps(3.40282347e+38f), _CMP_LE_OQ); }
+/// Neither NaN nor ±inf: one classification (0x99 = QNaN | +inf | −inf | SNaN), not affected by DAZ.
+ISECT_INLINE vbool16 is_finite(vfloat16 a) { return _knot_mask16(_mm512_fpclass_ps_mask(a, 0x99)); }
 ISECT_INLINE vbool16 is_nan(vfloat16 a) { return _mm512_cmp_ps_mask(a, a, _CMP_UNORD_Q); }
+/// max(|a|, |b|) in one operation (VRANGEPS: larger magnitude, sign cleared); scalar.h.
+ISECT_INLINE vfloat16 abs_max(vfloat16 a, vfloat16 b) { return _mm512_range_ps(a, b, 0x0b); }
+/// flush_subnormal (scalar.h) in two operations: lanes whose exponent field is 0 (zeros and
+/// subnormals) keep only their sign bit.
+ISECT_INLINE vfloat16 flush_subnormal(vfloat16 a) {
+  const __m512i x = _mm512_castps_si512(a);
+  const __mmask16 tiny = _mm512_testn_epi32_mask(x, _mm512_set1_epi32(0x7f800000));
+  return _mm512_castsi512_ps(_mm512_mask_and_epi32(x, tiny, x, _mm512_set1_epi32(static_cast<int>(0x80000000u))));
+}
 ISECT_INLINE vfloat16 copysign(vfloat16 b, vfloat16 a) {
   const __m512i s = _mm512_set1_epi32(static_cast<int>(0x80000000u));
   // (s & a) | (~s & b)

@@ -54,6 +54,12 @@ ISECT_INLINE bool select(bool m, bool a, bool b) { return m ? a : b; }
 /// True for finite values; false for NaN and ±inf.
 ISECT_INLINE bool is_finite(float a) { return std::fabs(a) <= 3.40282347e+38f; }
 ISECT_INLINE bool is_nan(float a) { return a != a; }
+/// A subnormal or zero a becomes a zero of a's sign; anything else is returned as is (NaN
+/// included). The same bits at every width, whatever the FTZ/DAZ mode: the widths below test the
+/// exponent field (an integer test) or compare |a| after an exact bit operation.
+ISECT_INLINE float flush_subnormal(float a) { return std::fabs(a) < 0x1p-126f ? std::copysign(0.0f, a) : a; }
+/// max(|a|, |b|), +0 for two zeros (callers pass no NaN: which operand a NaN gives is unspecified).
+ISECT_INLINE float abs_max(float a, float b) { return max(abs(a), abs(b)); }
 /// Sign bit of a moved onto |b| (works on ±0 and NaN like the bit operation it is).
 ISECT_INLINE float copysign(float b, float a) { return std::copysign(b, a); }
 /// Exclusive-or of the sign of a into b: b * sign(a) without a multiply (and without NaN for a = ±0).

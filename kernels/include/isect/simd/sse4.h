@@ -81,6 +81,12 @@ ISECT_INLINE vfloat4 sqrt(vfloat4 a) { return _mm_sqrt_ps(a); }
 ISECT_INLINE vfloat4 select(vbool4 m, vfloat4 a, vfloat4 b) { return _mm_blendv_ps(b, a, m); }
 ISECT_INLINE vbool4 is_finite(vfloat4 a) { return _mm_cmple_ps(abs(a), _mm_set1_ps(3.40282347e+38f)); }
 ISECT_INLINE vbool4 is_nan(vfloat4 a) { return _mm_cmpunord_ps(a, a); }
+ISECT_INLINE vfloat4 abs_max(vfloat4 a, vfloat4 b) { return max(abs(a), abs(b)); }  // scalar.h
+/// flush_subnormal (scalar.h): |a| < 2^-126 → a & sign (four operations).
+ISECT_INLINE vfloat4 flush_subnormal(vfloat4 a) {
+  const __m128 s = _mm_set1_ps(-0.0f);
+  return _mm_blendv_ps(a, _mm_and_ps(a, s), _mm_cmplt_ps(_mm_andnot_ps(s, a), _mm_set1_ps(0x1p-126f)));
+}
 ISECT_INLINE vfloat4 copysign(vfloat4 b, vfloat4 a) {
   const __m128 s = _mm_set1_ps(-0.0f);
   return _mm_or_ps(_mm_andnot_ps(s, b), _mm_and_ps(s, a));
