@@ -1,5 +1,6 @@
-// The lane operations that replaced longer sequences at some widths (flush_subnormal, abs_max,
-// is_finite): every width against the plain scalar definition, on every class of float (zeros,
+// Lane operations whose wide forms are not the scalar formula written lane-wise (flush_subnormal
+// and abs_max at K = 16 are bit operations and VRANGEPS; is_finite beside them): every width
+// against K = 1 and K = 1 against the plain definition, on every class of float (zeros,
 // subnormals on both sides of 2^-126, normals, ±inf, NaN) and on random bit patterns, with and
 // without FTZ/DAZ. Widths this CPU lacks skip visibly.
 #include <gtest/gtest.h>

@@ -83,9 +83,15 @@ struct CylinderStableKernel {
     const F k = b * inv_a;
     const F l[3] = {fp[0] - k * dp[0], fp[1] - k * dp[1], fp[2] - k * dp[2]};
     const F disc = a * (c.r2 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
-    // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
-    const B fb = is_finite(b), fc = is_finite(cc), fk = is_finite(k), fd = is_finite(disc);
-    c.real = usable & fb & fc & fk & fd & (disc >= zero);
+    // Of the finiteness tests b', c', b'/a and Δ' of the header, two are implied on every valid
+    // ray, as in sphere_detail::stable_roots: f is never NaN, |d_i| < 4 and |â_i| ≤ 1 + 2^-23, so
+    // |d⊥_i| < 17 and a < 3·17²; c' ≥ −r² is never −inf, and NaN only when f⊥ is; c' < +inf ⇒
+    // f⊥·f⊥ finite ⇒ |f⊥_i| < 2^64 ⇒ b' finite; then b'/a (1/a ≤ 2^126 where usable) is finite or
+    // ±inf, never NaN, so it keeps its test; with it finite l is never NaN, and l·l ≤ +inf gives
+    // Δ' ∈ [−inf, 3·17²·r²): never NaN or +inf, and Δ' ≥ 0 rejects −inf. The same `real` on
+    // every valid ray (invalid rays are masked by RayK::valid).
+    const B fk = is_finite(k);  // a named value: with K = 1 masks are bools, and & on calls reads like &&
+    c.real = usable & (cc < F(kInf)) & fk & (disc >= zero);
     const F root = sqrt(max(disc, zero));
     const F q = -(b + copysign(root, b));
     const F tq = q * inv_a;

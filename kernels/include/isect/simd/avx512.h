@@ -70,8 +70,7 @@ ISECT_INLINE vfloat16 max(vfloat16 a, vfloat16 b) { return _mm512_max_ps(a, b); 
 ISECT_INLINE vfloat16 abs(vfloat16 a) { return _mm512_abs_ps(a); }
 ISECT_INLINE vfloat16 sqrt(vfloat16 a) { return _mm512_sqrt_ps(a); }
 ISECT_INLINE vfloat16 select(vbool16 m, vfloat16 a, vfloat16 b) { return _mm512_mask_blend_ps(m, b, a); }
-/// Neither NaN nor ±inf: one classification (0x99 = QNaN | +inf | −inf | SNaN), not affected by DAZ.
-ISECT_INLINE vbool16 is_finite(vfloat16 a) { return _knot_mask16(_mm512_fpclass_ps_mask(a, 0x99)); }
+ISECT_INLINE vbool16 is_finite(vfloat16 a) { return _mm512_cmp_ps_mask(abs(a), _mm512_set1_ps(3.40282347e+38f), _CMP_LE_OQ); }
 ISECT_INLINE vbool16 is_nan(vfloat16 a) { return _mm512_cmp_ps_mask(a, a, _CMP_UNORD_Q); }
 /// max(|a|, |b|) in one operation (VRANGEPS: larger magnitude, sign cleared); scalar.h.
 ISECT_INLINE vfloat16 abs_max(vfloat16 a, vfloat16 b) { return _mm512_range_ps(a, b, 0x0b); }
