@@ -205,6 +205,40 @@ TEST(BoxSlabRobust, ClearMissesAreMisses) {
   }
 }
 
+// Frozen case: a direction component in (−2^-64, 0] has 1/d clamped to −2^64 (box.h). A clamp
+// written for one width only (K = 16) once kept the magnitude and lost the sign, so rays with a −0
+// or tiny negative component went the wrong way at that width alone. Known answers at every width.
+TEST(BoxSlab, TinyNegativeDirectionComponentsKeepTheirSign) {
+  Scene scene;
+  scene.add(Box{{0, 0, 0}, {1, 1, 1}});
+  // With the sign lost, an origin on the hi plane x = 1 gets the x interval [−2^64, 0] instead of
+  // [0, 2^64], and the rays that run along that face miss.
+  const Ray rays[] = {
+      Ray{{1, 0.5f, -3}, {-0.0f, 0, 1}, 0, kMaxFloat},             // on the face x = 1, −0 in x
+      Ray{{1, 0.5f, -3}, {-0x1p-70f, 0, 1}, 0, kMaxFloat},         // on it, leaving only near t = 2^70
+      Ray{{0.5f, 0.5f, -3}, {-0x1p-70f, -0.0f, 1}, 0, kMaxFloat},  // inside both slabs: enters at z = 0
+      Ray{{1.5f, 0.5f, -3}, {-0x1p-70f, -0.0f, 1}, 0, kMaxFloat},  // reaches x = 1 only near t = 2^69
+      Ray{{0.5f, 1.5f, -3}, {0.0f, -0.0f, 1}, 0, kMaxFloat},      // −0 in y, outside the y slab
+  };
+  const int expected_status[] = {kHit, kHit, kHit, kMiss, kMiss};
+  RayBatch batch(std::size(rays));
+  for (std::size_t i = 0; i < std::size(rays); ++i) batch.set(i, rays[i]);
+  const Variant* chosen[] = {find_variant("box.slab")};
+  ASSERT_NE(chosen[0], nullptr);
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) {
+      std::printf("[ SKIPPED  ] box.slab: %s not supported on this CPU\n", std::string(isa_name(isa)).c_str());
+      continue;
+    }
+    TraceResult got;
+    trace_scene(scene, batch, TraceRequest{Query::kClosest, kFieldT}, isa, chosen, got);
+    for (std::size_t i = 0; i < std::size(rays); ++i) {
+      EXPECT_EQ(got.hits.status[i], expected_status[i]) << isa_name(isa) << " " << describe(rays[i]);
+      if (expected_status[i] == kHit) EXPECT_EQ(got.hits.t[i], 3.0f) << isa_name(isa) << " " << describe(rays[i]);
+    }
+  }
+}
+
 TEST(BoxSlab, EntryNormalAndUV) {
   const Box b{{0, 0, 0}, {2, 4, 8}};
   const SingleHit h = intersect_single<BoxFast>(Ray{{-1, 1, 2}, {1, 0, 0}, 0, kMaxFloat}, b);

@@ -1,6 +1,6 @@
-// Lane operations whose wide forms are not the scalar formula written lane-wise (flush_subnormal
-// and abs_max at K = 16 are bit operations and VRANGEPS; is_finite beside them): every width
-// against K = 1 and K = 1 against the plain definition, on every class of float (zeros,
+// Lane operations whose wide forms are not the scalar formula written lane-wise (at K = 16
+// flush_subnormal is a bit operation, abs_max and clamp_abs are VRANGEPS; is_finite beside them):
+// every width against K = 1 and K = 1 against the plain definition, on every class of float (zeros,
 // subnormals on both sides of 2^-126, normals, ±inf, NaN) and on random bit patterns, with and
 // without FTZ/DAZ. Widths this CPU lacks skip visibly.
 #include <gtest/gtest.h>
@@ -23,6 +23,7 @@ struct LaneOut {
   float* flush;
   float* abs_max;
   std::uint8_t* finite;
+  float* clamp;
 };
 template <int IsaIndex>
 void lane_ops(const float* a, const float* b, std::size_t n, const LaneOut& out);
@@ -62,23 +63,25 @@ std::vector<float> inputs() {
 }
 
 struct Expected {
-  float flush, abs_max;
+  float flush, abs_max, clamp;
   bool finite;
 };
 Expected scalar_reference(float a, float b) {
+  const float m = std::fabs(b);
   return {std::fabs(a) < 0x1p-126f ? std::copysign(0.0f, a) : a, std::fmax(std::fabs(a), std::fabs(b)),
-          std::isfinite(a)};
+          a > m ? m : a < -m ? -m : a, std::isfinite(a)};
 }
 
 struct Outputs {
   AlignedVector<float> flush, abs_max;
   std::vector<std::uint8_t> finite;
+  AlignedVector<float> clamp;
 };
 
 Outputs run_width(Isa isa, const AlignedVector<float>& a, const AlignedVector<float>& b, bool ftz) {
   const std::size_t n = a.size();
-  Outputs o{AlignedVector<float>(n), AlignedVector<float>(n), std::vector<std::uint8_t>(n)};
-  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data()};
+  Outputs o{AlignedVector<float>(n), AlignedVector<float>(n), std::vector<std::uint8_t>(n), AlignedVector<float>(n)};
+  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data(), o.clamp.data()};
   const unsigned saved = _mm_getcsr();
   if (ftz) _mm_setcsr(saved | 0x8040u);  // FTZ (bit 15) and DAZ (bit 6)
   switch (isa) {
@@ -108,10 +111,16 @@ void check_width(Isa isa, bool ftz) {
     EXPECT_EQ(bits_of(got.flush[i]), bits_of(ref.flush[i])) << "flush_subnormal";
     EXPECT_EQ(ref.finite[i] != 0, e.finite) << "is_finite, K = 1";
     EXPECT_EQ(got.finite[i], ref.finite[i]) << "is_finite";
-    // abs_max: callers pass no NaN (scalar.h); its value for NaN inputs is unspecified.
+    // abs_max, clamp_abs: callers pass no NaN (scalar.h); their values for NaN inputs are unspecified.
     if (std::isnan(a[i]) || std::isnan(b[i])) continue;
-    if (!ftz) EXPECT_EQ(bits_of(ref.abs_max[i]), bits_of(e.abs_max)) << "abs_max, K = 1";
+    if (!ftz) {
+      EXPECT_EQ(bits_of(ref.abs_max[i]), bits_of(e.abs_max)) << "abs_max, K = 1";
+      if (std::fabs(b[i]) >= 0x1p-126f) EXPECT_EQ(bits_of(ref.clamp[i]), bits_of(e.clamp)) << "clamp_abs, K = 1";
+    }
     EXPECT_EQ(bits_of(got.abs_max[i]), bits_of(ref.abs_max[i])) << "abs_max";
+    // clamp_abs takes a normal or infinite m (for m = 0, or a subnormal m under DAZ, the sign of
+    // a zero result is unspecified).
+    if (std::fabs(b[i]) >= 0x1p-126f) EXPECT_EQ(bits_of(got.clamp[i]), bits_of(ref.clamp[i])) << "clamp_abs";
   }
 }
 

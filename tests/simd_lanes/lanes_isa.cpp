@@ -18,6 +18,7 @@ struct LaneOut {
   float* flush;        ///< flush_subnormal(a[i])
   float* abs_max;      ///< abs_max(a[i], b[i])
   std::uint8_t* finite;  ///< is_finite(a[i])
+  float* clamp;          ///< clamp_abs(a[i], |b[i]|)
 };
 
 template <int IsaIndex>
@@ -27,11 +28,12 @@ template <>
 void lane_ops<LANES_ISA>(const float* a, const float* b, std::size_t n, const LaneOut& out) {
   for (std::size_t i = 0; i + kK <= n; i += kK) {
     const vfloat<kK> x = load<kK>(a + i), y = load<kK>(b + i);
-    const vfloat<kK> f = flush_subnormal(x), m = abs_max(x, y);
+    const vfloat<kK> f = flush_subnormal(x), m = abs_max(x, y), c = clamp_abs(x, abs(y));
     const std::uint32_t fin = movemask(is_finite(x));
     for (int l = 0; l < kK; ++l) {
       out.flush[i + l] = extract(f, l);
       out.abs_max[i + l] = extract(m, l);
+      out.clamp[i + l] = extract(c, l);
       out.finite[i + l] = static_cast<std::uint8_t>((fin >> l) & 1u);
     }
   }

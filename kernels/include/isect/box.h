@@ -184,10 +184,10 @@ ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
       p.rdir[a] = vfloat<K>(1.0f) / p.dir[a];
     } else {
       // |d| < 2^-64 acts as ±2^-64 (this also covers the subnormals canonical_dir would zero):
-      // 1/d clamped to ±2^64 is exactly 1/(±2^-64) there, ±0 included (1/±0 = ±inf).
-      const vfloat<K> big(0x1p64f);
+      // 1/d clamped to ±2^64 is exactly 1/(±2^-64) there, ±0 included (1/±0 = ±inf). A NaN d
+      // (an invalid ray, masked) gives an unspecified rdir.
       p.dir[a] = r.dir[a];
-      p.rdir[a] = min(max(vfloat<K>(1.0f) / r.dir[a], -big), big);
+      p.rdir[a] = clamp_abs(vfloat<K>(1.0f) / r.dir[a], vfloat<K>(0x1p64f));
       p.org_rdir[a] = r.org[a] * p.rdir[a];
     }
     // The sign of 1/d, not d < 0: −0 gives −inf and must pick hi as the near plane.

@@ -95,10 +95,12 @@ struct CylinderStableKernel {
     const F root = sqrt(max(disc, zero));
     const F q = -(b + copysign(root, b));
     const F tq = q * inv_a;
-    const F tc = select(q != zero, cc / q, tq);
+    // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
     c.tangent = disc == zero;
-    c.t0 = select(c.tangent, tq, min(tq, tc));
-    c.t1 = select(c.tangent, tq, max(tq, tc));
+    const B divide = q != zero, secant = !c.tangent;
+    const F tc = select(divide & secant, cc / q, tq);
+    c.t0 = min(tq, tc);
+    c.t1 = max(tq, tc);
     c.len = s.len_scaled;
     return cylinder_hits<K>(r, s, c, ray.sd, s.scale);
   }

@@ -83,10 +83,12 @@ ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K
   const F root = sqrt(max(disc, zero));
   const F q = -(b + copysign(root, b));
   const F tq = q * inv_a;
-  const F tc = select(q != zero, c / q, tq);
+  // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
   res.tangent = disc == zero;
-  res.t0 = select(res.tangent, tq, min(tq, tc));
-  res.t1 = select(res.tangent, tq, max(tq, tc));
+  const B divide = q != zero, secant = !res.tangent;
+  const F tc = select(divide & secant, c / q, tq);
+  res.t0 = min(tq, tc);
+  res.t1 = max(tq, tc);
   return res;
 }
 
@@ -108,10 +110,18 @@ struct SphereStableKernel {
     Ray r;
     r.base = sphere_ray_base<K>(rk);
     const F* d = r.base.dir;
-    r.sd = sphere_detail::inv_pow2_floor<K>(abs_max(abs_max(d[0], d[1]), d[2]));
-    // Exact, except that a component below 2^-126 of the largest one would become subnormal:
-    // such components are read as zeros (canonical_dir), whatever the FTZ/DAZ mode.
-    for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
+    const F largest = abs_max(abs_max(d[0], d[1]), d[2]);
+    r.sd = sphere_detail::inv_pow2_floor<K>(largest);
+    if (all(largest < F(2.0f))) {
+      // The common case (unit directions): sd ≥ 1 in every lane, and each d_i is ±0 or at least
+      // 2^-126 in magnitude (canonical), so d_i·sd is exact and never subnormal — canonical_dir
+      // below would change nothing. (NaN and inf fail the test.)
+      for (int i = 0; i < 3; ++i) r.dir[i] = d[i] * r.sd;
+    } else {
+      // Exact, except that a component below 2^-126 of the largest one would become subnormal:
+      // such components are read as zeros (canonical_dir), whatever the FTZ/DAZ mode.
+      for (int i = 0; i < 3; ++i) r.dir[i] = canonical_dir<K>(d[i] * r.sd);
+    }
     r.a = r.dir[0] * r.dir[0] + r.dir[1] * r.dir[1] + r.dir[2] * r.dir[2];
     r.inv_a = F(1.0f) / r.a;
     return r;

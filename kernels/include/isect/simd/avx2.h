@@ -71,6 +71,7 @@ ISECT_INLINE vfloat8 select(vbool8 m, vfloat8 a, vfloat8 b) { return _mm256_blen
 ISECT_INLINE vbool8 is_finite(vfloat8 a) { return _mm256_cmp_ps(abs(a), _mm256_set1_ps(3.40282347e+38f), _CMP_LE_OQ); }
 ISECT_INLINE vbool8 is_nan(vfloat8 a) { return _mm256_cmp_ps(a, a, _CMP_UNORD_Q); }
 ISECT_INLINE vfloat8 abs_max(vfloat8 a, vfloat8 b) { return max(abs(a), abs(b)); }  // scalar.h
+ISECT_INLINE vfloat8 clamp_abs(vfloat8 a, vfloat8 m) { return min(max(a, -m), m); }  // scalar.h
 /// flush_subnormal (scalar.h): |a| < 2^-126 → a & sign (four operations).
 ISECT_INLINE vfloat8 flush_subnormal(vfloat8 a) {
   const __m256 s = _mm256_set1_ps(-0.0f);

@@ -74,6 +74,8 @@ ISECT_INLINE vbool16 is_finite(vfloat16 a) { return _mm512_cmp_ps_mask(abs(a), _
 ISECT_INLINE vbool16 is_nan(vfloat16 a) { return _mm512_cmp_ps_mask(a, a, _CMP_UNORD_Q); }
 /// max(|a|, |b|) in one operation (VRANGEPS: larger magnitude, sign cleared); scalar.h.
 ISECT_INLINE vfloat16 abs_max(vfloat16 a, vfloat16 b) { return _mm512_range_ps(a, b, 0x0b); }
+/// clamp_abs (scalar.h) in one operation: VRANGEPS, smaller magnitude, sign of a.
+ISECT_INLINE vfloat16 clamp_abs(vfloat16 a, vfloat16 m) { return _mm512_range_ps(a, m, 0x02); }
 /// flush_subnormal (scalar.h) in two operations: lanes whose exponent field is 0 (zeros and
 /// subnormals) keep only their sign bit.
 ISECT_INLINE vfloat16 flush_subnormal(vfloat16 a) {

@@ -60,6 +60,10 @@ ISECT_INLINE bool is_nan(float a) { return a != a; }
 ISECT_INLINE float flush_subnormal(float a) { return std::fabs(a) < 0x1p-126f ? std::copysign(0.0f, a) : a; }
 /// max(|a|, |b|), +0 for two zeros (callers pass no NaN: which operand a NaN gives is unspecified).
 ISECT_INLINE float abs_max(float a, float b) { return max(abs(a), abs(b)); }
+/// min(max(a, −m), m) for a normal or infinite m > 0: a with its magnitude clamped to m (callers
+/// pass no NaN a: its value for NaN is unspecified; so is the sign of a zero result when m is 0,
+/// or subnormal under DAZ).
+ISECT_INLINE float clamp_abs(float a, float m) { return min(max(a, -m), m); }
 /// Sign bit of a moved onto |b| (works on ±0 and NaN like the bit operation it is).
 ISECT_INLINE float copysign(float b, float a) { return std::copysign(b, a); }
 /// Exclusive-or of the sign of a into b: b * sign(a) without a multiply (and without NaN for a = ±0).

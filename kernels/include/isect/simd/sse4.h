@@ -82,6 +82,7 @@ ISECT_INLINE vfloat4 select(vbool4 m, vfloat4 a, vfloat4 b) { return _mm_blendv_
 ISECT_INLINE vbool4 is_finite(vfloat4 a) { return _mm_cmple_ps(abs(a), _mm_set1_ps(3.40282347e+38f)); }
 ISECT_INLINE vbool4 is_nan(vfloat4 a) { return _mm_cmpunord_ps(a, a); }
 ISECT_INLINE vfloat4 abs_max(vfloat4 a, vfloat4 b) { return max(abs(a), abs(b)); }  // scalar.h
+ISECT_INLINE vfloat4 clamp_abs(vfloat4 a, vfloat4 m) { return min(max(a, -m), m); }  // scalar.h
 /// flush_subnormal (scalar.h): |a| < 2^-126 → a & sign (four operations).
 ISECT_INLINE vfloat4 flush_subnormal(vfloat4 a) {
   const __m128 s = _mm_set1_ps(-0.0f);
