@@ -89,6 +89,31 @@ TEST(FuzzRegression, GridClosestTiesGoToTheSmallestCell) {
   }
 }
 
+// fuzz_box: a grid whose extent hi − lo overflows float on an axis (here ±FLT_MAX in x) has
+// infinite interior boundaries (grid_boundary: size = (hi − lo)/n = inf), and the exact
+// reference's DDA turned an infinite boundary into a GMP integer: SIGFPE. Such a grid is now
+// degenerate (primitives.h), so the kernels, the reference and the oracle all skip it.
+TEST(FuzzRegression, GridWiderThanTheFloatRangeIsDegenerate) {
+  const Grid g{{-0x1.fffffep+127f, 0, 0}, {0x1.fffffep+127f, 1, 1}, {2, 1, 1}};
+  ASSERT_TRUE(is_degenerate(g)) << io::describe(g);
+  const Ray r{{0, 0x1p-1f, 0x1p-1f}, {1, 0, 0}, 0, 0x1.fffffep+127f};
+  EXPECT_TRUE(ref::grid_cells(r, g).empty());
+  Scene s;
+  s.add(g);
+  RayBatch rays(1);
+  rays.set(0, r);
+  const Variant* chosen[] = {find_variant("grid.dda")};
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    TraceResult out;
+    trace_scene(s, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, isa, chosen, out);
+    EXPECT_TRUE(out.all.empty()) << isa_name(isa);
+  }
+  // One axis wide, the others ordinary: still degenerate; a grid that fits is not.
+  EXPECT_TRUE(is_degenerate(Grid{{0, 0, -0x1p+127f}, {1, 1, 0x1p+127f}, {1, 1, 4}}));
+  EXPECT_FALSE(is_degenerate(Grid{{0, 0, -0x1p+126f}, {1, 1, 0x1p+126f}, {1, 1, 4}}));
+}
+
 // fuzz_box, Embree check: with the exact reference as the boxes' callback, Embree missed a box the
 // exact segment touches. The ray's direction components are about 1e-19: Embree's traversal raises
 // nonzero components below 1e-18 in magnitude to 1e-18 before taking reciprocals, and the node

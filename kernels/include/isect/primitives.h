@@ -33,8 +33,9 @@ struct Obb {
 
 /// Uniform grid of cells[0]·cells[1]·cells[2] equal boxes spanning [lo, hi]. Cell (x, y, z) is the
 /// closed box lo + (x, y, z)·size … lo + (x+1, y+1, z+1)·size with size = (hi − lo) / cells,
-/// computed the way docs/box.md states. Degenerate when lo ≥ hi on an axis, a count is < 1, or a
-/// value is non-finite.
+/// computed the way docs/box.md states. Degenerate when lo ≥ hi on an axis, a count is < 1, a
+/// value is non-finite, or hi − lo overflows float on an axis (its interior boundaries would be
+/// infinite: grid_boundary).
 struct Grid {
   glm::vec3 lo{0.0f};
   glm::vec3 hi{1.0f};
@@ -191,7 +192,7 @@ inline bool is_degenerate(const Obb& b) {
 inline bool is_degenerate(const Grid& g) {
   if (!all_finite(g.lo) || !all_finite(g.hi)) return true;
   for (int a = 0; a < 3; ++a)
-    if (!(g.lo[a] < g.hi[a]) || g.cells[a] < 1) return true;
+    if (!(g.lo[a] < g.hi[a]) || g.cells[a] < 1 || !std::isfinite(g.hi[a] - g.lo[a])) return true;
   return false;
 }
 
