@@ -9,12 +9,12 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <random>
 #include <vector>
 
 #include "isect/aligned.h"
 #include "isect/dispatch.h"
+#include "float_bits.h"
 #include "isect/simd/simd.h"
 
 namespace isect::lanes_test {
@@ -40,16 +40,8 @@ namespace {
 
 constexpr std::uint64_t kSeed = 0x5eed51d0u;
 
-std::uint32_t bits_of(float f) {
-  std::uint32_t b;
-  std::memcpy(&b, &f, sizeof b);
-  return b;
-}
-float from_bits(std::uint32_t b) {
-  float f;
-  std::memcpy(&f, &b, sizeof f);
-  return f;
-}
+using isect::test::bits_of;
+using isect::test::from_bits;
 
 // Special values first, then random bit patterns (every exponent, both signs).
 std::vector<float> inputs() {
