@@ -1,5 +1,6 @@
 // Lane operations whose wide forms are not the scalar formula written lane-wise (at K = 16
-// flush_subnormal is a bit operation, abs_max and clamp_abs are VRANGEPS; is_finite beside them):
+// flush_subnormal is a bit operation, abs_max and clamp_abs are VRANGEPS; is_finite beside them;
+// sphere.stable's exponent read inv_pow2_floor, integer operations on the bits at every width):
 // every width against K = 1 and K = 1 against the plain definition, on every class of float (zeros,
 // subnormals on both sides of 2^-126, normals, ±inf, NaN) and on random bit patterns, with and
 // without FTZ/DAZ. Widths this CPU lacks skip visibly.
@@ -7,6 +8,7 @@
 
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -24,6 +26,7 @@ struct LaneOut {
   float* abs_max;
   std::uint8_t* finite;
   float* clamp;
+  float* pow2;
 };
 template <int IsaIndex>
 void lane_ops(const float* a, const float* b, std::size_t n, const LaneOut& out);
@@ -55,25 +58,34 @@ std::vector<float> inputs() {
 }
 
 struct Expected {
-  float flush, abs_max, clamp;
+  float flush, abs_max, clamp, pow2;
   bool finite;
 };
+
+// sphere_detail::inv_pow2_floor(x) for x = |a| by its definition: 2^-e, e = ilogb(x) clamped to
+// [−126, 126], with zeros and subnormals at −126 and inf and NaN at 126.
+float inv_pow2_reference(float x) {
+  int e = 126;
+  if (std::isfinite(x)) e = x < 0x1p-126f ? -126 : std::min(std::max(std::ilogb(x), -126), 126);
+  return std::ldexp(1.0f, -e);
+}
 Expected scalar_reference(float a, float b) {
   const float m = std::fabs(b);
   return {std::fabs(a) < 0x1p-126f ? std::copysign(0.0f, a) : a, std::fmax(std::fabs(a), std::fabs(b)),
-          a > m ? m : a < -m ? -m : a, std::isfinite(a)};
+          a > m ? m : a < -m ? -m : a, inv_pow2_reference(std::fabs(a)), std::isfinite(a)};
 }
 
 struct Outputs {
   AlignedVector<float> flush, abs_max;
   std::vector<std::uint8_t> finite;
-  AlignedVector<float> clamp;
+  AlignedVector<float> clamp, pow2;
 };
 
 Outputs run_width(Isa isa, const AlignedVector<float>& a, const AlignedVector<float>& b, bool ftz) {
   const std::size_t n = a.size();
-  Outputs o{AlignedVector<float>(n), AlignedVector<float>(n), std::vector<std::uint8_t>(n), AlignedVector<float>(n)};
-  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data(), o.clamp.data()};
+  Outputs o{AlignedVector<float>(n), AlignedVector<float>(n), std::vector<std::uint8_t>(n), AlignedVector<float>(n),
+            AlignedVector<float>(n)};
+  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data(), o.clamp.data(), o.pow2.data()};
   const unsigned saved = _mm_getcsr();
   if (ftz) _mm_setcsr(saved | 0x8040u);  // FTZ (bit 15) and DAZ (bit 6)
   switch (isa) {
@@ -103,6 +115,9 @@ void check_width(Isa isa, bool ftz) {
     EXPECT_EQ(bits_of(got.flush[i]), bits_of(ref.flush[i])) << "flush_subnormal";
     EXPECT_EQ(ref.finite[i] != 0, e.finite) << "is_finite, K = 1";
     EXPECT_EQ(got.finite[i], ref.finite[i]) << "is_finite";
+    // The exponent read is an integer operation: the same bits with and without FTZ/DAZ.
+    EXPECT_EQ(bits_of(ref.pow2[i]), bits_of(e.pow2)) << "inv_pow2_floor, K = 1";
+    EXPECT_EQ(bits_of(got.pow2[i]), bits_of(ref.pow2[i])) << "inv_pow2_floor";
     // abs_max, clamp_abs: callers pass no NaN (scalar.h); their values for NaN inputs are unspecified.
     if (std::isnan(a[i]) || std::isnan(b[i])) continue;
     if (!ftz) {

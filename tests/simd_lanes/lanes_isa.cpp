@@ -1,9 +1,10 @@
-// The lane operations of one width, over a caller's array of floats: compiled once per ISA with
+// The lane operations of one width (and the exponent read of sphere.stable's scaling), over a caller's array of floats: compiled once per ISA with
 // that ISA's flags (tests/CMakeLists.txt), so simd_lanes_test can compare every width with K = 1.
 // The arrays are 64-byte aligned and n a multiple of 16.
 #include <cstddef>
 #include <cstdint>
 
+#include "isect/quadric/sphere_common.h"
 #include "isect/simd/simd.h"
 
 #ifndef LANES_ISA
@@ -19,6 +20,7 @@ struct LaneOut {
   float* abs_max;      ///< abs_max(a[i], b[i])
   std::uint8_t* finite;  ///< is_finite(a[i])
   float* clamp;          ///< clamp_abs(a[i], |b[i]|)
+  float* pow2;           ///< sphere_detail::inv_pow2_floor(|a[i]|)
 };
 
 template <int IsaIndex>
@@ -30,10 +32,12 @@ void lane_ops<LANES_ISA>(const float* a, const float* b, std::size_t n, const La
     const vfloat<kK> x = load<kK>(a + i), y = load<kK>(b + i);
     const vfloat<kK> f = flush_subnormal(x), m = abs_max(x, y), c = clamp_abs(x, abs(y));
     const std::uint32_t fin = movemask(is_finite(x));
+    const vfloat<kK> p = sphere_detail::inv_pow2_floor<kK>(abs(x));
     for (int l = 0; l < kK; ++l) {
       out.flush[i + l] = extract(f, l);
       out.abs_max[i + l] = extract(m, l);
       out.clamp[i + l] = extract(c, l);
+      out.pow2[i + l] = extract(p, l);
       out.finite[i + l] = static_cast<std::uint8_t>((fin >> l) & 1u);
     }
   }

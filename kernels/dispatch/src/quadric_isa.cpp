@@ -86,6 +86,14 @@ template <class Policy, class Ray>
 ISECT_INLINE SphereTestResult<kK> test_two_root(const Ray& r, const EllipsoidK<kK>& e) {
   return ellipsoid_test<Policy, kK>(r, e);
 }
+/// Spheres and ellipsoids: the kernel's roots before the segment test (their hits are sphere_hits of
+/// them); general quadrics clip each root by their box, so they have no such form.
+template <class P>
+inline constexpr bool kSegmentRoots = std::is_same_v<P, Sphere> || std::is_same_v<P, Ellipsoid>;
+template <class Policy, class Ray, class S>
+ISECT_INLINE SphereRoots<kK> roots_two_root(const Ray& r, const S& s) {
+  return Policy::template Kernel<kK>::roots(r, s);
+}
 ISECT_INLINE SphereFinal<kK> finalize_two_root(const SphereRayBase<kK>& r, const SphereK<kK>& s, F t, Fields f) {
   return sphere_finalize<kK>(r, s, t, f);
 }
@@ -235,6 +243,26 @@ void trace_one_sphere_mode(const Job<P>& j) {
   for (std::size_t i = 0; i < n; i += kK) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
+    if constexpr (Q != Query::kCount && kSegmentRoots<P>) {
+      // Closest and any need only the first root in the segment (sphere_nearest: the same masks
+      // and t as the two-root form below).
+      const SphereNearest<kK> h = sphere_nearest<kK>(p.base, roots_two_root<Policy>(p, s));
+      store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+      if constexpr (Q == Query::kClosest) {
+        const F t = select(h.hit, h.t, zero);
+        store_f(out.t, i, t);
+        store_f(out.t_exit, i, t);
+        store_i(out.id, i, select(h.hit, id, I(-1)));
+        store_i(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
+        if constexpr (kWantFields) {
+          const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
+          for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero));
+          store_f(out.u, i, select(h.hit, fin.u, zero));
+          store_f(out.v, i, select(h.hit, fin.v, zero));
+        }
+      }
+      continue;
+    }
     const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
     const B hit = h.hit0 | h.hit1;
     store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));

@@ -135,38 +135,41 @@ ISECT_INLINE vdouble<K> sqrt_d(const vdouble<K>& x) {
 
 /// 2^-e per lane for x ≥ 0 with e = ilogb(x) clamped to [−126, 126] (x = 0 and subnormal x give
 /// 2^126): a normal power of two, so x·result is exact and lies in [1, 4) for normal x ≤ 2^127.
-/// Read from the exponent bits (the same integer operations at every width).
+/// Read from the exponent bits in place (the same four integer operations at every width): the
+/// exponent field E·2^23 clamped to [2^23, 253·2^23], and the result's bits 254·2^23 − that, which
+/// is the float 2^(127 − E). x's sign bit is not read (x ≥ 0; a NaN x gives 2^-126).
 template <int K>
 ISECT_INLINE vfloat<K> inv_pow2_floor(vfloat<K> x) {
+  constexpr std::int32_t kExp = 0x7f800000, kLo = 1 << 23, kHi = 253 << 23, kBias2 = 254 << 23;
   if constexpr (K == 1) {
-    std::uint32_t b;
+    std::int32_t b;
     __builtin_memcpy(&b, &x, 4);
-    std::uint32_t eb = b >> 23;
-    eb = eb < 1 ? 1 : eb > 253 ? 253 : eb;
-    const std::uint32_t r = (254u - eb) << 23;
+    std::int32_t e = b & kExp;
+    e = e < kLo ? kLo : e > kHi ? kHi : e;
+    const std::int32_t r = kBias2 - e;
     float f;
     __builtin_memcpy(&f, &r, 4);
     return f;
   }
 #if ISECT_HAS_K4
   else if constexpr (K == 4) {
-    __m128i eb = _mm_srli_epi32(_mm_castps_si128(x.v), 23);
-    eb = _mm_min_epi32(_mm_max_epi32(eb, _mm_set1_epi32(1)), _mm_set1_epi32(253));
-    return vfloat4(_mm_castsi128_ps(_mm_slli_epi32(_mm_sub_epi32(_mm_set1_epi32(254), eb), 23)));
+    __m128i e = _mm_and_si128(_mm_castps_si128(x.v), _mm_set1_epi32(kExp));
+    e = _mm_min_epi32(_mm_max_epi32(e, _mm_set1_epi32(kLo)), _mm_set1_epi32(kHi));
+    return vfloat4(_mm_castsi128_ps(_mm_sub_epi32(_mm_set1_epi32(kBias2), e)));
   }
 #endif
 #if ISECT_HAS_K8
   else if constexpr (K == 8) {
-    __m256i eb = _mm256_srli_epi32(_mm256_castps_si256(x.v), 23);
-    eb = _mm256_min_epi32(_mm256_max_epi32(eb, _mm256_set1_epi32(1)), _mm256_set1_epi32(253));
-    return vfloat8(_mm256_castsi256_ps(_mm256_slli_epi32(_mm256_sub_epi32(_mm256_set1_epi32(254), eb), 23)));
+    __m256i e = _mm256_and_si256(_mm256_castps_si256(x.v), _mm256_set1_epi32(kExp));
+    e = _mm256_min_epi32(_mm256_max_epi32(e, _mm256_set1_epi32(kLo)), _mm256_set1_epi32(kHi));
+    return vfloat8(_mm256_castsi256_ps(_mm256_sub_epi32(_mm256_set1_epi32(kBias2), e)));
   }
 #endif
 #if ISECT_HAS_K16
   else if constexpr (K == 16) {
-    __m512i eb = _mm512_srli_epi32(_mm512_castps_si512(x.v), 23);
-    eb = _mm512_min_epi32(_mm512_max_epi32(eb, _mm512_set1_epi32(1)), _mm512_set1_epi32(253));
-    return vfloat16(_mm512_castsi512_ps(_mm512_slli_epi32(_mm512_sub_epi32(_mm512_set1_epi32(254), eb), 23)));
+    __m512i e = _mm512_and_si512(_mm512_castps_si512(x.v), _mm512_set1_epi32(kExp));
+    e = _mm512_min_epi32(_mm512_max_epi32(e, _mm512_set1_epi32(kLo)), _mm512_set1_epi32(kHi));
+    return vfloat16(_mm512_castsi512_ps(_mm512_sub_epi32(_mm512_set1_epi32(kBias2), e)));
   }
 #endif
 }
@@ -218,6 +221,26 @@ ISECT_INLINE SphereTestResult<K> sphere_hits(const SphereRayBase<K>& r, const Sp
   h.t0 = q.t0;
   h.t1 = q.t1;
   return h;
+}
+
+/// The first root in [tnear, tfar]: the hit and t of sphere_hits' "hit0, else hit1" (`first`: it
+/// is t0), from three comparisons instead of four, with the same result on every lane. Where
+/// valid and real: if t0 ≥ tnear, t0 is the hit when t0 ≤ tfar, and otherwise t1 ≥ t0 > tfar is
+/// outside too; if t0 < tnear or t0 is NaN (sphere.double's mark for a root outside the segment),
+/// t1 is tested, and on a tangent ray t1 = t0 fails as t0 did, as !tangent makes hit1 fail. Only
+/// the contract of SphereRoots is used (t0 ≤ t1 where both are numbers, tangent ⇒ t1 = t0).
+template <int K>
+struct SphereNearest {
+  vbool<K> hit, first;
+  vfloat<K> t;
+};
+template <int K>
+ISECT_INLINE SphereNearest<K> sphere_nearest(const SphereRayBase<K>& r, const SphereRoots<K>& q) {
+  SphereNearest<K> n;
+  n.first = q.t0 >= r.tnear;
+  n.t = select(n.first, q.t0, q.t1);
+  n.hit = (r.valid & q.real) & (n.t >= r.tnear) & (n.t <= r.tfar);
+  return n;
 }
 
 /// A kernel's roots and hit masks for K rays against one sphere.

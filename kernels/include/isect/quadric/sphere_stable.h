@@ -84,9 +84,11 @@ ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K
   const F q = -(b + copysign(root, b));
   const F tq = q * inv_a;
   // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
+  // Where `real`, q = 0 only on a tangent ray (b = ±0 and √Δ' = 0, so Δ' = 0: the square root of
+  // a positive float is positive), so no secant lane of a real root divides by zero; on the lanes
+  // that are not real, t0 and t1 are never read (sphere_hits masks them).
   res.tangent = disc == zero;
-  const B divide = q != zero, secant = !res.tangent;
-  const F tc = select(divide & secant, c / q, tq);
+  const F tc = select(!res.tangent, c / q, tq);
   res.t0 = min(tq, tc);
   res.t1 = max(tq, tc);
   return res;
