@@ -375,9 +375,53 @@ void trace_planar_mode(const Job<P>& j) {
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
+/// Many rays × one disk or plane, for the closest, any and count queries: the same results as
+/// trace_planar_mode with one primitive, without the running closest hit and its branch.
+template <class Policy, class P, Query Q, bool kWantFields>
+void trace_one_planar_mode(const Job<P>& j) {
+  static_assert(Q != Query::kAll);
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  const PlanarK<kK> s = broadcast_prim(j.prims[0]);
+  const I id(j.ids[0]);
+  RayArrays arrays = ray_arrays(rays);
+  for (std::size_t i = 0; i < n; i += kK) {
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
+    const PlanarTestResult<kK> h = Kernel::test(p, s);
+    store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(h.hit, h.t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, select(h.hit, id, I(-1)));
+      store_i(out.sub, i, select(h.hit, I(0), I(-1)));
+      if constexpr (kWantFields) {
+        const PlanarFinal<kK> fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero));
+        store_f(out.u, i, select(h.hit, fin.u, zero));
+        store_f(out.v, i, select(h.hit, fin.v, zero));
+      }
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, select(h.hit, I(1), I(0)));
+  }
+}
+
 template <class Policy, class P>
 void trace_planar(const Job<P>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  if (j.count == 1) switch (j.query) {
+      case Query::kClosest:
+        return fields ? trace_one_planar_mode<Policy, P, Query::kClosest, true>(j)
+                      : trace_one_planar_mode<Policy, P, Query::kClosest, false>(j);
+      case Query::kAny: return trace_one_planar_mode<Policy, P, Query::kAny, false>(j);
+      case Query::kCount: return trace_one_planar_mode<Policy, P, Query::kCount, false>(j);
+      case Query::kAll: break;
+    }
   switch (j.query) {
     case Query::kClosest:
       return fields ? trace_planar_mode<Policy, P, Query::kClosest, true>(j)
@@ -473,9 +517,62 @@ void trace_cylinders_mode(const Job<P>& j) {
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
+/// Many rays × one cylinder or cone, for the closest query without normal or (u, v), any and count:
+/// the same results as trace_cylinders_mode with one primitive, without its branches on which
+/// pieces a packet hits (with rays in every direction they go either way from packet to packet).
+/// Pieces in sub order and a strict t < best keep the first of equal t, as there.
+template <class Policy, class P, Query Q>
+void trace_one_cylinder_mode(const Job<P>& j) {
+  static_assert(Q != Query::kAll);
+  using Kernel = typename Policy::template Kernel<kK>;
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const HitOut out = j.out;
+  const F zero(0.0f);
+  const auto s = broadcast_prim(j.prims[0]);
+  const I id(j.ids[0]);
+  RayArrays arrays = ray_arrays(rays);
+  for (std::size_t i = 0; i < n; i += kK) {
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
+    const CylinderTestResult<kK> h = Kernel::test(p, s);
+    F best_t(kInf);
+    I best_sub(-1), count(0);
+    B hit = splat_mask<kK>(false);
+    for (int piece = 0; piece < kCylPieces; ++piece) {
+      const B hp = h.hit[piece];
+      if constexpr (Q == Query::kClosest) {
+        const B upd = hp & (h.t[piece] < best_t);
+        best_t = select(upd, h.t[piece], best_t);
+        best_sub = select(upd, I(piece), best_sub);
+      } else if constexpr (Q == Query::kCount) {
+        count = select(hp, count + I(1), count);
+      }
+      hit = hit | hp;
+    }
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      const F t = select(hit, best_t, zero);
+      store_f(out.t, i, t);
+      store_f(out.t_exit, i, t);
+      store_i(out.id, i, select(hit, id, I(-1)));
+      store_i(out.sub, i, best_sub);
+    }
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+  }
+}
+
 template <class Policy, class P>
 void trace_cylinders(const Job<P>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  if (j.count == 1) switch (j.query) {
+      case Query::kClosest:
+        if (!fields) return trace_one_cylinder_mode<Policy, P, Query::kClosest>(j);
+        break;
+      case Query::kAny: return trace_one_cylinder_mode<Policy, P, Query::kAny>(j);
+      case Query::kCount: return trace_one_cylinder_mode<Policy, P, Query::kCount>(j);
+      case Query::kAll: break;
+    }
   switch (j.query) {
     case Query::kClosest:
       return fields ? trace_cylinders_mode<Policy, P, Query::kClosest, true>(j)
