@@ -96,9 +96,10 @@ struct CylinderStableKernel {
     const F q = -(b + copysign(root, b));
     const F tq = q * inv_a;
     // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
+    // Where real, q = 0 only on a tangent ray (as in sphere_detail::stable_roots), and the side
+    // roots of lanes that are not real are never read (axial_hits masks them with c.real).
     c.tangent = disc == zero;
-    const B divide = q != zero, secant = !c.tangent;
-    const F tc = select(divide & secant, cc / q, tq);
+    const F tc = select(!c.tangent, cc / q, tq);
     c.t0 = min(tq, tc);
     c.t1 = max(tq, tc);
     c.len = s.len_scaled;
