@@ -1,8 +1,11 @@
 // Plain compiler-vectorized baselines and the streaming-bandwidth probe (see baseline.h).
 //
-// This TU alone is compiled with -O3 -march=native (and the global -ffp-contract=off); it holds no
-// intrinsics on purpose, since its loops are the "what the compiler gives for free" bar. The
-// __restrict qualifiers are what lets the auto-vectorizer ignore aliasing between the arrays.
+// This TU alone is compiled with -O3 -march=native (and the global -ffp-contract=off); its plain
+// loops hold no intrinsics on purpose, since they are the "what the compiler gives for free" bar.
+// The __restrict qualifiers are what lets the auto-vectorizer ignore aliasing between the arrays.
+// The bandwidth probe is the exception: it is the roof, written with the stores that reach it.
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -428,22 +431,53 @@ void plain_plane_rays(const RayBatch& rays, const Plane& plane, const PlainSpher
 }
 
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i) {
+  // The roof the kernels are held to, not a baseline: its stores are non-temporal like the
+  // kernels' on batches of kStreamingStoreRays or more (dispatch.h), so that neither side reads
+  // an output line before writing it. Lanes of the widest vector this TU is compiled for; the sum
+  // is the same expression in every lane and at every width.
   const std::size_t n = rays.padded_size();
-  const float* __restrict ox = rays.org(0);
-  const float* __restrict oy = rays.org(1);
-  const float* __restrict oz = rays.org(2);
-  const float* __restrict dx = rays.dir(0);
-  const float* __restrict dy = rays.dir(1);
-  const float* __restrict dz = rays.dir(2);
-  const float* __restrict tn = rays.tnear();
-  const float* __restrict tf = rays.tfar();
-  float* __restrict of = out_f;
-  std::int32_t* __restrict oi = out_i;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float s = ((ox[i] + oy[i]) + (oz[i] + dx[i])) + ((dy[i] + dz[i]) + (tn[i] + tf[i]));
-    of[i] = s;
-    oi[i] = s > 0.0f ? 1 : 0;
+  const float* ox = rays.org(0);
+  const float* oy = rays.org(1);
+  const float* oz = rays.org(2);
+  const float* dx = rays.dir(0);
+  const float* dy = rays.dir(1);
+  const float* dz = rays.dir(2);
+  const float* tn = rays.tnear();
+  const float* tf = rays.tfar();
+#if defined(__AVX512F__)
+  for (std::size_t i = 0; i < n; i += 16) {
+    const __m512 s = _mm512_add_ps(
+        _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(ox + i), _mm512_load_ps(oy + i)),
+                      _mm512_add_ps(_mm512_load_ps(oz + i), _mm512_load_ps(dx + i))),
+        _mm512_add_ps(_mm512_add_ps(_mm512_load_ps(dy + i), _mm512_load_ps(dz + i)),
+                      _mm512_add_ps(_mm512_load_ps(tn + i), _mm512_load_ps(tf + i))));
+    _mm512_stream_ps(out_f + i, s);
+    const __mmask16 pos = _mm512_cmp_ps_mask(s, _mm512_setzero_ps(), _CMP_GT_OQ);
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(out_i + i), _mm512_maskz_set1_epi32(pos, 1));
   }
+#elif defined(__AVX2__)
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m256 s = _mm256_add_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(ox + i), _mm256_load_ps(oy + i)),
+                      _mm256_add_ps(_mm256_load_ps(oz + i), _mm256_load_ps(dx + i))),
+        _mm256_add_ps(_mm256_add_ps(_mm256_load_ps(dy + i), _mm256_load_ps(dz + i)),
+                      _mm256_add_ps(_mm256_load_ps(tn + i), _mm256_load_ps(tf + i))));
+    _mm256_stream_ps(out_f + i, s);
+    const __m256i pos = _mm256_castps_si256(_mm256_cmp_ps(s, _mm256_setzero_ps(), _CMP_GT_OQ));
+    _mm256_stream_si256(reinterpret_cast<__m256i*>(out_i + i), _mm256_and_si256(pos, _mm256_set1_epi32(1)));
+  }
+#else
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m128 s = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_load_ps(ox + i), _mm_load_ps(oy + i)),
+                                           _mm_add_ps(_mm_load_ps(oz + i), _mm_load_ps(dx + i))),
+                                _mm_add_ps(_mm_add_ps(_mm_load_ps(dy + i), _mm_load_ps(dz + i)),
+                                           _mm_add_ps(_mm_load_ps(tn + i), _mm_load_ps(tf + i))));
+    _mm_stream_ps(out_f + i, s);
+    const __m128i pos = _mm_castps_si128(_mm_cmpgt_ps(s, _mm_setzero_ps()));
+    _mm_stream_si128(reinterpret_cast<__m128i*>(out_i + i), _mm_and_si128(pos, _mm_set1_epi32(1)));
+  }
+#endif
+  _mm_sfence();
 }
 
 }  // namespace isect::perf

@@ -80,11 +80,17 @@ struct ObbAdapter {
   }
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
-  if (p) store<kK>(p + i, v);
+/// One packet of an output array (skipped when the array was not asked for); `nt`: non-temporal
+/// (HitOut::stream, a predictable branch).
+ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
-  if (p) store<kK>(p + i, v);
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
 
 /// Many rays × M primitives of one type for one query mode; the mode and whether normal/uv are
@@ -173,19 +179,19 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
         }
       }
     }
-    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
-      store_f(out.t, i, select(hit, best_t, zero));
-      store_f(out.t_exit, i, select(hit, best_exit, zero));
-      store_i(out.id, i, best_id);
-      store_i(out.sub, i, I(-1));
+      store_f(out.t, i, select(hit, best_t, zero), out.stream);
+      store_f(out.t_exit, i, select(hit, best_exit, zero), out.stream);
+      store_i(out.id, i, best_id, out.stream);
+      store_i(out.sub, i, I(-1), out.stream);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
-        store_f(out.u, i, u);
-        store_f(out.v, i, v);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
+        store_f(out.u, i, u, out.stream);
+        store_f(out.v, i, v, out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -263,17 +269,17 @@ void trace_grids(const Job<Grid>& j) {
         return false;
       });
     }
-    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), j.out.stream);
     if (j.query == Query::kClosest) {
-      store_f(j.out.t, i, select(hit, best_t, zero));
-      store_f(j.out.t_exit, i, select(hit, best_exit, zero));
-      store_i(j.out.id, i, best_id);
-      store_i(j.out.sub, i, best_cell);
-      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a]);
-      store_f(j.out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
-      store_f(j.out.v, i, zero);
+      store_f(j.out.t, i, select(hit, best_t, zero), j.out.stream);
+      store_f(j.out.t_exit, i, select(hit, best_exit, zero), j.out.stream);
+      store_i(j.out.id, i, best_id, j.out.stream);
+      store_i(j.out.sub, i, best_cell, j.out.stream);
+      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a], j.out.stream);
+      store_f(j.out.u, i, zero, j.out.stream);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
+      store_f(j.out.v, i, zero, j.out.stream);
     }
-    if (j.query == Query::kCount) store_i(j.out.count, i, count);
+    if (j.query == Query::kCount) store_i(j.out.count, i, count, j.out.stream);
   }
 }
 

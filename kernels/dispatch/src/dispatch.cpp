@@ -4,6 +4,8 @@
 
 #include <cpuid.h>
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
@@ -308,11 +310,13 @@ void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const 
   job.query = req.query;
   job.fields = req.fields;
   job.out = hit_out(out.hits);
+  job.out.stream = rays.padded_size() >= kStreamingStoreRays;
   job.sink = detail::HitSink{emit_records, &out.all};
   job.subs = prep.view_subs;
   job.bw = prep.bw.empty() ? nullptr : prep.bw.data();
   job.halves = prep.halves.empty() ? nullptr : prep.halves.data();
   fn(job);
+  if (job.out.stream) _mm_sfence();  // order the non-temporal stores before what the caller does next
   if (req.query == Query::kAll) std::sort(out.all.begin(), out.all.end(), record_less);
   if constexpr (std::is_same_v<P, Grid>) {
     if (req.fields & kFieldUV) {

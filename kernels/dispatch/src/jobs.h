@@ -28,6 +28,7 @@ struct HitOut {
   float* u = nullptr;
   float* v = nullptr;
   std::int32_t* count = nullptr;
+  bool stream = false;  ///< non-temporal stores (batches of at least kStreamingStoreRays rays)
 };
 
 /// Receives all-hits records (defined in dispatch.cpp).

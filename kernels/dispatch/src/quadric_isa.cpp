@@ -46,11 +46,17 @@ class RecordBuffer {
   std::size_t n_ = 0;
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
-  if (p) store<kK>(p + i, v);
+/// One packet of an output array (skipped when the array was not asked for); `nt`: non-temporal
+/// (HitOut::stream, a predictable branch).
+ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
-  if (p) store<kK>(p + i, v);
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
 
 /// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal, PlanarFinal or
@@ -207,20 +213,20 @@ void trace_spheres_mode(const Job<P>& j) {
         }
       }
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, best_id);
-      store_i(out.sub, i, best_sub);
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, best_id, out.stream);
+      store_i(out.sub, i, best_sub, out.stream);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
-        store_f(out.u, i, u);
-        store_f(out.v, i, v);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
+        store_f(out.u, i, u, out.stream);
+        store_f(out.v, i, v, out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -247,40 +253,40 @@ void trace_one_sphere_mode(const Job<P>& j) {
       // Closest and any need only the first root in the segment (sphere_nearest: the same masks
       // and t as the two-root form below).
       const SphereNearest<kK> h = sphere_nearest<kK>(p.base, roots_two_root<Policy>(p, s));
-      store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+      store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
       if constexpr (Q == Query::kClosest) {
         const F t = select(h.hit, h.t, zero);
-        store_f(out.t, i, t);
-        store_f(out.t_exit, i, t);
-        store_i(out.id, i, select(h.hit, id, I(-1)));
-        store_i(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
+        store_f(out.t, i, t, out.stream);
+        store_f(out.t_exit, i, t, out.stream);
+        store_i(out.id, i, select(h.hit, id, I(-1)), out.stream);
+        store_i(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)), out.stream);
         if constexpr (kWantFields) {
           const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
-          for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero));
-          store_f(out.u, i, select(h.hit, fin.u, zero));
-          store_f(out.v, i, select(h.hit, fin.v, zero));
+          for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero), out.stream);
+          store_f(out.u, i, select(h.hit, fin.u, zero), out.stream);
+          store_f(out.v, i, select(h.hit, fin.v, zero), out.stream);
         }
       }
       continue;
     }
     const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
     const B hit = h.hit0 | h.hit1;
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(h.hit0, h.t0, select(h.hit1, h.t1, zero));
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, select(hit, id, I(-1)));
-      store_i(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))));
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, select(hit, id, I(-1)), out.stream);
+      store_i(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))), out.stream);
       if constexpr (kWantFields) {
         const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(hit, fin.ng[a], zero));
-        store_f(out.u, i, select(hit, fin.u, zero));
-        store_f(out.v, i, select(hit, fin.v, zero));
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(hit, fin.ng[a], zero), out.stream);
+        store_f(out.u, i, select(hit, fin.u, zero), out.stream);
+        store_f(out.v, i, select(hit, fin.v, zero), out.stream);
       }
     }
     if constexpr (Q == Query::kCount)
-      store_i(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)));
+      store_i(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)), out.stream);
   }
 }
 
@@ -357,20 +363,20 @@ void trace_planar_mode(const Job<P>& j) {
         emit(*records, h.hit, i, j.ids[m], 0, h.t, fin, f);
       }
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, best_id);
-      store_i(out.sub, i, select(hit, I(0), I(-1)));
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, best_id, out.stream);
+      store_i(out.sub, i, select(hit, I(0), I(-1)), out.stream);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
-        store_f(out.u, i, u);
-        store_f(out.v, i, v);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
+        store_f(out.u, i, u, out.stream);
+        store_f(out.v, i, v, out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -393,21 +399,21 @@ void trace_one_planar_mode(const Job<P>& j) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
     const PlanarTestResult<kK> h = Kernel::test(p, s);
-    store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(h.hit, h.t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, select(h.hit, id, I(-1)));
-      store_i(out.sub, i, select(h.hit, I(0), I(-1)));
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, select(h.hit, id, I(-1)), out.stream);
+      store_i(out.sub, i, select(h.hit, I(0), I(-1)), out.stream);
       if constexpr (kWantFields) {
         const PlanarFinal<kK> fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero));
-        store_f(out.u, i, select(h.hit, fin.u, zero));
-        store_f(out.v, i, select(h.hit, fin.v, zero));
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero), out.stream);
+        store_f(out.u, i, select(h.hit, fin.u, zero), out.stream);
+        store_f(out.v, i, select(h.hit, fin.v, zero), out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, select(h.hit, I(1), I(0)));
+    if constexpr (Q == Query::kCount) store_i(out.count, i, select(h.hit, I(1), I(0)), out.stream);
   }
 }
 
@@ -499,20 +505,20 @@ void trace_cylinders_mode(const Job<P>& j) {
       if constexpr (Q == Query::kAny)
         if (all(hit | !rk.valid)) break;
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, best_id);
-      store_i(out.sub, i, best_sub);
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, best_id, out.stream);
+      store_i(out.sub, i, best_sub, out.stream);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
-        store_f(out.u, i, u);
-        store_f(out.v, i, v);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
+        store_f(out.u, i, u, out.stream);
+        store_f(out.v, i, v, out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -550,15 +556,15 @@ void trace_one_cylinder_mode(const Job<P>& j) {
       }
       hit = hit | hp;
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, select(hit, id, I(-1)));
-      store_i(out.sub, i, best_sub);
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, select(hit, id, I(-1)), out.stream);
+      store_i(out.sub, i, best_sub, out.stream);
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
 }
 

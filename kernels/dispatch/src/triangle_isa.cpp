@@ -82,11 +82,17 @@ struct QuadAdapter {
   }
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v) {
-  if (p) store<kK>(p + i, v);
+/// One packet of an output array (skipped when the array was not asked for); `nt`: non-temporal
+/// (HitOut::stream, a predictable branch).
+ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v) {
-  if (p) store<kK>(p + i, v);
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) {
+  if (!p) return;
+  if (nt) stream<kK>(p + i, v);
+  else store<kK>(p + i, v);
 }
 
 /// Many rays × M triangles or quads for one query mode; the mode and whether normal/uv are wanted
@@ -189,20 +195,20 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
         }
       }
     }
-    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t);
-      store_f(out.t_exit, i, t);
-      store_i(out.id, i, best_id);
-      store_i(out.sub, i, best_sub);
+      store_f(out.t, i, t, out.stream);
+      store_f(out.t_exit, i, t, out.stream);
+      store_i(out.id, i, best_id, out.stream);
+      store_i(out.sub, i, best_sub, out.stream);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a]);
-        store_f(out.u, i, u);
-        store_f(out.v, i, v);
+        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
+        store_f(out.u, i, u, out.stream);
+        store_f(out.v, i, v, out.stream);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count);
+    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }

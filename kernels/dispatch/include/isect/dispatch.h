@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <string>
@@ -55,6 +56,14 @@ struct TraceResult {
   HitBuffer hits;               ///< closest, any, count
   std::vector<HitRecord> all;   ///< all: sorted by ray, then t, then id, then sub
 };
+
+/// Batches of at least this many rays (padded) get their closest, any and count results through
+/// non-temporal stores, which bypass the caches: 2^21 rays are 64 MiB of ray data, more than a
+/// last-level cache holds, so results written through the caches would be evicted before they are
+/// read and cost a read of each output line besides its write. The values are the same either way;
+/// the trace entry points end with a store fence, so the results are ordered before anything the
+/// caller does next (another thread may read them). Smaller batches keep their results cached.
+inline constexpr std::size_t kStreamingStoreRays = std::size_t(1) << 21;
 
 /// Traces every ray of the batch against the primitives of one type in the scene.
 using TraceFn = void (*)(const Scene&, const RayBatch&, const TraceRequest&, TraceResult&);

@@ -26,6 +26,7 @@ struct vfloat8 {
   ISECT_INLINE static vfloat8 load(const float* p) { return _mm256_load_ps(p); }
   ISECT_INLINE static vfloat8 loadu(const float* p) { return _mm256_loadu_ps(p); }
   ISECT_INLINE void store(float* p) const { _mm256_store_ps(p, v); }
+  ISECT_INLINE void stream(float* p) const { _mm256_stream_ps(p, v); }
 };
 
 struct vint8 {
@@ -37,6 +38,7 @@ struct vint8 {
   ISECT_INLINE static vint8 load(const std::int32_t* p) { return _mm256_load_si256(reinterpret_cast<const __m256i*>(p)); }
   ISECT_INLINE static vint8 step() { return _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7); }
   ISECT_INLINE void store(std::int32_t* p) const { _mm256_store_si256(reinterpret_cast<__m256i*>(p), v); }
+  ISECT_INLINE void stream(std::int32_t* p) const { _mm256_stream_si256(reinterpret_cast<__m256i*>(p), v); }
 };
 
 ISECT_INLINE vbool8 operator&(vbool8 a, vbool8 b) { return _mm256_and_ps(a, b); }

@@ -26,6 +26,7 @@ struct vfloat16 {
   ISECT_INLINE static vfloat16 load(const float* p) { return _mm512_load_ps(p); }
   ISECT_INLINE static vfloat16 loadu(const float* p) { return _mm512_loadu_ps(p); }
   ISECT_INLINE void store(float* p) const { _mm512_store_ps(p, v); }
+  ISECT_INLINE void stream(float* p) const { _mm512_stream_ps(p, v); }
 };
 
 struct vint16 {
@@ -37,6 +38,7 @@ struct vint16 {
   ISECT_INLINE static vint16 load(const std::int32_t* p) { return _mm512_load_si512(p); }
   ISECT_INLINE static vint16 step() { return _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
   ISECT_INLINE void store(std::int32_t* p) const { _mm512_store_si512(p, v); }
+  ISECT_INLINE void stream(std::int32_t* p) const { _mm512_stream_si512(reinterpret_cast<__m512i*>(p), v); }
 };
 
 ISECT_INLINE vbool16 operator&(vbool16 a, vbool16 b) { return _kand_mask16(a, b); }

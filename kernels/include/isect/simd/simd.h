@@ -91,6 +91,20 @@ ISECT_INLINE void store(std::int32_t* p, vint<K> v) {
   if constexpr (K == 1) *p = v;
   else v.store(p);
 }
+/// store(), bypassing the caches (non-temporal stores: a full line at K = 16, half or a quarter
+/// of one at K = 8 and 4) for outputs too large to stay cached; K = 1 stores plainly (a four-byte
+/// non-temporal store writes a partial line). The same values; a reader on another thread needs a
+/// store fence first (the trace entry points issue one, dispatch.cpp).
+template <int K>
+ISECT_INLINE void stream(float* p, vfloat<K> v) {
+  if constexpr (K == 1) *p = v;
+  else v.stream(p);
+}
+template <int K>
+ISECT_INLINE void stream(std::int32_t* p, vint<K> v) {
+  if constexpr (K == 1) *p = v;
+  else v.stream(p);
+}
 /// Lane indices 0, 1, …, K−1.
 template <int K>
 ISECT_INLINE vint<K> lane_index() {

@@ -33,6 +33,7 @@ struct vfloat4 {
   ISECT_INLINE static vfloat4 load(const float* p) { return _mm_load_ps(p); }
   ISECT_INLINE static vfloat4 loadu(const float* p) { return _mm_loadu_ps(p); }
   ISECT_INLINE void store(float* p) const { _mm_store_ps(p, v); }
+  ISECT_INLINE void stream(float* p) const { _mm_stream_ps(p, v); }
 };
 
 struct vint4 {
@@ -44,6 +45,7 @@ struct vint4 {
   ISECT_INLINE static vint4 load(const std::int32_t* p) { return _mm_load_si128(reinterpret_cast<const __m128i*>(p)); }
   ISECT_INLINE static vint4 step() { return _mm_setr_epi32(0, 1, 2, 3); }
   ISECT_INLINE void store(std::int32_t* p) const { _mm_store_si128(reinterpret_cast<__m128i*>(p), v); }
+  ISECT_INLINE void stream(std::int32_t* p) const { _mm_stream_si128(reinterpret_cast<__m128i*>(p), v); }
 };
 
 // --- vbool4

@@ -181,7 +181,8 @@ void plain_sphere_block(const Ray& ray, const SphereArray& spheres, float* t, st
 
 /// Streaming-bandwidth probe: reads the 8 SoA arrays of the batch and writes one float and one
 /// int per lane, kBytesPerRay per lane in all, doing a trivial sum so that no load is elided.
-/// `out_f` and `out_i` hold padded_size() entries.
+/// `out_f` and `out_i` hold padded_size() entries, 64-byte aligned (AlignedVector). The stores are
+/// non-temporal (no read of an output line before its write), like the kernels' on large batches.
 void stream_probe(const RayBatch& rays, float* out_f, std::int32_t* out_i);
 
 }  // namespace isect::perf
