@@ -179,7 +179,8 @@ std::vector<std::vector<HitRecord>> per_ray(const TraceResult& r, std::size_t n)
 long first_difference(const HitBuffer& a, const HitBuffer& b, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     if (a.status[i] != b.status[i]) return static_cast<long>(i);
-    if (!a.t.empty() && (a.t[i] != b.t[i] || a.t_exit[i] != b.t_exit[i])) return static_cast<long>(i);
+    if (!a.t.empty() && (a.t[i] != b.t[i] || a.exit(i) != b.exit(i) || a.t_exit.size() != b.t_exit.size()))
+      return static_cast<long>(i);
     if (!a.id.empty() && (a.id[i] != b.id[i] || a.sub[i] != b.sub[i])) return static_cast<long>(i);
     if (!a.ng[0].empty() && (a.ng[0][i] != b.ng[0][i] || a.ng[1][i] != b.ng[1][i] || a.ng[2][i] != b.ng[2][i]))
       return static_cast<long>(i);
@@ -451,7 +452,7 @@ TEST(EmbreeOracle, ClosestAndAllHitsEqualBruteForce) {
     bool ok = closest.hits.status[i] == (bf.empty() ? kMiss : kHit) && count.hits.count[i] == static_cast<int>(bf.size());
     if (ok && !bf.empty())
       ok = closest.hits.id[i] == bf[0].id && closest.hits.sub[i] == bf[0].sub && closest.hits.t[i] == bf[0].t &&
-           closest.hits.t_exit[i] == bf[0].t_exit && closest.hits.ng[0][i] == bf[0].ng.x &&
+           closest.hits.exit(i) == bf[0].t_exit && closest.hits.ng[0][i] == bf[0].ng.x &&
            closest.hits.ng[1][i] == bf[0].ng.y && closest.hits.ng[2][i] == bf[0].ng.z && closest.hits.u[i] == bf[0].u &&
            closest.hits.v[i] == bf[0].v;
     for (const auto* list : {&all16[i], &all1[i]}) {

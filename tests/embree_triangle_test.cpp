@@ -306,7 +306,9 @@ TEST(EmbreeTriangles, HandBuiltColumnAtEveryEntryPointAndQuery) {
         ASSERT_EQ(h.status[i], kHit) << at << " ray " << i;
         expect_hit(x, h.id[i], h.sub[i], h.t[i], {h.ng[0][i], h.ng[1][i], h.ng[2][i]}, h.u[i], h.v[i],
                    at + " ray " + std::to_string(i));
-        EXPECT_EQ(h.t_exit[i], h.t[i]) << at << " ray " << i;  // a surface: t_exit = t
+        // The scene holds a box, so t_exit is there; a surface's is its t.
+        ASSERT_FALSE(h.t_exit.empty()) << at;
+        EXPECT_EQ(h.t_exit[i], h.t[i]) << at << " ray " << i;
       };
       closest(0, all_hits_up(0)[0]);
       closest(1, all_hits_up(1)[0]);

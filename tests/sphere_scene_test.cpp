@@ -100,6 +100,35 @@ TEST(SphereScene, MixedLineEveryQuery) {
   }
 }
 
+// t_exit is an array only when the scene holds primitives whose hits are intervals (hit.h): the
+// box's exit in the line scene, a surface's own t beside it, and no array for scenes of surfaces.
+TEST(SphereScene, ExitTimesOnlyWhereHitsAreIntervals) {
+  RayBatch rays(2);
+  rays.set(0, Ray{{0, 0, -10}, {0, 0, 1}, 0, kMaxFloat});  // the box first, entered at 4, left at 5
+  rays.set(1, Ray{{0, 0, -10}, {0, 0, 1}, 6.0f, 12.0f});   // past the box: the triangle at 8
+  Scene surfaces = line_scene();
+  surfaces.boxes = {};
+  Scene one_sphere;
+  one_sphere.add(Sphere{{0, 0, 0}, 1});
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    SCOPED_TRACE(std::string(isa_name(isa)));
+    const TraceResult mixed = trace(line_scene(), rays, Query::kClosest, kFieldT, isa);
+    ASSERT_EQ(mixed.hits.t_exit.size(), mixed.hits.t.size());
+    EXPECT_EQ(mixed.hits.t[0], 4.0f);
+    EXPECT_EQ(mixed.hits.t_exit[0], 5.0f);
+    EXPECT_EQ(mixed.hits.t[1], 8.0f);
+    EXPECT_EQ(mixed.hits.t_exit[1], 8.0f);
+    for (const Scene* s : {&surfaces, &one_sphere}) {
+      const TraceResult r = trace(*s, rays, Query::kClosest, kAllFields, isa);
+      EXPECT_FALSE(r.hits.t.empty());
+      EXPECT_TRUE(r.hits.t_exit.empty());
+      for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(r.hits.exit(i), r.hits.t[i]);
+    }
+    EXPECT_EQ(trace(surfaces, rays, Query::kClosest, kFieldT, isa).hits.t[1], 8.0f);
+  }
+}
+
 TEST(SphereScene, NamedSphereKernelAndErrors) {
   const Scene s = line_scene();
   RayBatch rays(1);

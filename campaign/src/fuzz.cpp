@@ -485,7 +485,7 @@ class Campaign {
               fail("false miss");
             }
             if (kh) {
-              const float t = got.hits.t[i], te = got.hits.t_exit[i];
+              const float t = got.hits.t[i], te = got.hits.exit(i);
               if (!(t >= ray.tnear && t <= te && te <= ray.tfar)) {
                 ++c.nan_results;
                 fail("t not inside [tnear, tfar]");

@@ -527,7 +527,9 @@ void trace(const EmbreeScene& scene, const RayBatch& rays, const TraceRequest& r
   const EmbreeScene::Impl& im = scene.impl();
   const std::size_t n = rays.size();
   const Fields f = request.fields;
-  out.hits.reset(rays.padded_size(), f, request.query);
+  // As the library does (hit.h): t_exit only when the scene holds primitives whose hits are intervals.
+  const bool intervals = !im.scene.boxes.empty() || !im.scene.obbs.empty() || !im.scene.grids.empty();
+  out.hits.reset(rays.padded_size(), f, request.query, intervals);
   out.all.clear();
 
   std::vector<Ray> original(n);
@@ -600,7 +602,7 @@ void trace(const EmbreeScene& scene, const RayBatch& rays, const TraceRequest& r
       hb.status[i] = kHit;
       if (f & kFieldT) {
         hb.t[i] = b.h.t;
-        hb.t_exit[i] = b.h.t_exit;
+        if (!hb.t_exit.empty()) hb.t_exit[i] = b.h.t_exit;
       }
       if (f & kFieldId) {
         hb.id[i] = b.id;

@@ -453,7 +453,7 @@ class Checker {
 
   // What a closest query with every field holds for a miss or an invalid ray (hit.h).
   static bool miss_values(const HitBuffer& h) {
-    bool clean = h.t[0] == 0.0f && h.t_exit[0] == 0.0f && h.id[0] == -1 && h.sub[0] == -1 && h.u[0] == 0.0f && h.v[0] == 0.0f;
+    bool clean = h.t[0] == 0.0f && h.exit(0) == 0.0f && h.id[0] == -1 && h.sub[0] == -1 && h.u[0] == 0.0f && h.v[0] == 0.0f;
     for (int a = 0; a < 3; ++a) clean = clean && h.ng[a][0] == 0.0f;
     return clean;
   }
@@ -504,7 +504,7 @@ class Checker {
     }
     query_ = "closest";
     if (hit) {
-      check_t(closest.t[0], closest.t_exit[0], "closest hit");
+      check_t(closest.t[0], closest.exit(0), "closest hit");
       check_against_reference(closest.id[0], closest.sub[0], closest.t[0], "closest hit");
       const HitRecord& first = all.front();
       std::string differ;
@@ -512,7 +512,7 @@ class Checker {
         if (!bits_equal(a, b)) differ += std::string(" ") + name + " " + hex(a) + " vs " + hex(b);
       };
       field("t", closest.t[0], first.t);
-      field("t_exit", closest.t_exit[0], first.t_exit);
+      field("t_exit", closest.exit(0), first.t_exit);
       if (closest.id[0] != first.id || closest.sub[0] != first.sub)
         differ += " id/sub " + std::to_string(closest.id[0]) + "/" + std::to_string(closest.sub[0]) + " vs " +
                   std::to_string(first.id) + "/" + std::to_string(first.sub);
@@ -538,7 +538,7 @@ class Checker {
     const HitBuffer& extra = res[4].hits;
     const Fields f = requests_[4].req.fields;
     bool same = extra.status[0] == closest.status[0];
-    if (f & kFieldT) same = same && bits_equal(extra.t[0], closest.t[0]) && bits_equal(extra.t_exit[0], closest.t_exit[0]);
+    if (f & kFieldT) same = same && bits_equal(extra.t[0], closest.t[0]) && bits_equal(extra.exit(0), closest.exit(0));
     if (f & kFieldId) same = same && extra.id[0] == closest.id[0] && extra.sub[0] == closest.sub[0];
     if (f & kFieldNormal)
       for (int a = 0; a < 3; ++a) same = same && bits_equal(extra.ng[a][0], closest.ng[a][0]);

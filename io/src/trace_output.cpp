@@ -37,7 +37,7 @@ HitView view_of(const HitBuffer& b, std::size_t i) {
   HitView h{};
   if (b.fields & kFieldT) {
     h.t = b.t.at(i);
-    h.t_exit = b.t_exit.at(i);
+    h.t_exit = b.t_exit.empty() ? b.t.at(i) : b.t_exit.at(i);  // points: the exit is t (hit.h)
   }
   if (b.fields & kFieldId) {
     h.id = b.id.at(i);

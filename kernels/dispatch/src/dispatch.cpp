@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "jobs.h"
 #include "quadric_jobs.h"
@@ -299,7 +300,9 @@ void run_variant(const PrimitiveArray<P>& arr, void (*fn)(const Job<P>&), const 
   check_request(req);
   Prepared<P> prep = prepare(arr);
   prepare_surfaces(prep, baldwin_weber);
-  out.hits.shape(rays.padded_size(), req.fields, req.query);  // the kernels write every entry
+  // The kernels write every entry; t_exit only for the primitives whose hits are intervals.
+  constexpr bool kIntervals = std::is_same_v<P, Box> || std::is_same_v<P, Obb> || std::is_same_v<P, Grid>;
+  out.hits.shape(rays.padded_size(), req.fields, req.query, kIntervals);
   out.all.clear();
   Job<P> job;
   job.prims = prep.view;
@@ -699,7 +702,8 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
   }
   TraceRequest inner = req;
   if (req.query == Query::kClosest && types > 1) inner.fields |= kFieldT | kFieldId;
-  out.hits.reset(rays.padded_size(), inner.fields, req.query);
+  const bool intervals = !scene.boxes.empty() || !scene.obbs.empty() || !scene.grids.empty();
+  out.hits.reset(rays.padded_size(), inner.fields, req.query, intervals);
   out.all.clear();
   HitBuffer& h = out.hits;
 
@@ -731,7 +735,7 @@ void trace_scene(const Scene& scene, const RayBatch& rays, const TraceRequest& r
             if (!src.empty()) dst[i] = src[i];
           };
           copy(h.t, p.t);
-          copy(h.t_exit, p.t_exit);
+          if (!h.t_exit.empty() && !p.t.empty()) h.t_exit[i] = p.exit(i);  // a point's exit is its t
           copy(h.id, p.id);
           copy(h.sub, p.sub);
           for (int a = 0; a < 3; ++a) copy(h.ng[a], p.ng[a]);

@@ -24,7 +24,7 @@ enum class Query : std::uint8_t {
 
 /// Hit fields as a bit set. The hit status is always written.
 enum Field : unsigned {
-  kFieldT = 1u << 0,       ///< t of the hit (and t_exit for solids and cells)
+  kFieldT = 1u << 0,       ///< t of the hit (and t_exit for boxes, OBBs and grid cells)
   kFieldId = 1u << 1,      ///< primitive id (index in the scene) and sub-index (grid cell, …)
   kFieldNormal = 1u << 2,  ///< geometric normal (unit for boxes; family docs say which)
   kFieldUV = 1u << 3,      ///< parametric coordinates (family docs say which)
@@ -37,10 +37,16 @@ enum HitStatus : std::int32_t { kMiss = 0, kHit = 1, kInvalid = -1 };
 /// Per-ray results of a closest, any or count query, structure of arrays, padded like RayBatch.
 /// Arrays of fields not requested stay empty. On a miss, fields hold t = 0, id = sub = −1, normal
 /// and (u, v) = 0.
+///
+/// t_exit is the far end of a hit that is an interval: a box, an OBB or a grid cell. Scenes
+/// without those primitives hit only points (triangles, quads, quadric surfaces), where the exit
+/// would equal t, and leave t_exit empty, so that no array is written that repeats another; exit(i)
+/// reads it either way.
 struct HitBuffer {
   Fields fields = 0;
   AlignedVector<std::int32_t> status;  ///< HitStatus
-  AlignedVector<float> t, t_exit;      ///< kFieldT
+  AlignedVector<float> t;              ///< kFieldT
+  AlignedVector<float> t_exit;         ///< kFieldT, scenes with boxes, OBBs or grids (else empty)
   AlignedVector<std::int32_t> id, sub; ///< kFieldId (−1 on a miss)
   AlignedVector<float> ng[3];          ///< kFieldNormal
   AlignedVector<float> u, v;           ///< kFieldUV
@@ -49,15 +55,15 @@ struct HitBuffer {
   /// Sizes the arrays for a query and fills them with the miss values. Field arrays exist for
   /// closest queries only (all-hits records carry their own fields); the count array for count
   /// queries.
-  void reset(std::size_t padded, Fields f, Query q) {
-    shape(padded, f, q);
+  void reset(std::size_t padded, Fields f, Query q, bool intervals = true) {
+    shape(padded, f, q, intervals);
     std::fill(status.begin(), status.end(), kMiss);
     for (auto* a : {&t, &t_exit, &ng[0], &ng[1], &ng[2], &u, &v}) std::fill(a->begin(), a->end(), 0.0f);
     for (auto* a : {&id, &sub}) std::fill(a->begin(), a->end(), -1);
     std::fill(count.begin(), count.end(), 0);
   }
   /// Sizes the arrays like reset() without writing them: for writers that set every entry.
-  void shape(std::size_t padded, Fields f, Query q) {
+  void shape(std::size_t padded, Fields f, Query q, bool intervals = true) {
     fields = f;
     status.resize(padded);
     const bool closest = q == Query::kClosest;
@@ -66,7 +72,7 @@ struct HitBuffer {
       else a.clear();
     };
     sized(t, closest && (f & kFieldT));
-    sized(t_exit, closest && (f & kFieldT));
+    sized(t_exit, closest && (f & kFieldT) && intervals);
     sized(id, closest && (f & kFieldId));
     sized(sub, closest && (f & kFieldId));
     for (auto& n : ng) sized(n, closest && (f & kFieldNormal));
@@ -74,6 +80,8 @@ struct HitBuffer {
     sized(v, closest && (f & kFieldUV));
     sized(count, q == Query::kCount);
   }
+  /// The exit of ray i's hit: t_exit[i], or t[i] when the scene's hits are points (t_exit empty).
+  float exit(std::size_t i) const { return t_exit.empty() ? t[i] : t_exit[i]; }
 };
 
 /// One hit of an all-hits query.
