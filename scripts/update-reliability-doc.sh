@@ -6,6 +6,10 @@
 #   committed ledger docs/fuzz-campaigns.log, and the totals over every campaign in it (per target:
 #   campaigns, seconds, executions, findings) replace the second generated section.
 # usage: scripts/update-reliability-doc.sh [--seconds S | --hours H] [--targets a,b] [--jobs N]
+#        scripts/update-reliability-doc.sh --append-log FILE
+#   --append-log FILE: no campaign; the summary lines of a campaign already run with
+#   scripts/fuzz-long.sh --log FILE are appended to the ledger and the totals are recomputed (the
+#   results table, which shows the last campaign this script ran, is left as it is).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 args=("$@")
@@ -13,24 +17,31 @@ args=("$@")
 out=$(mktemp)
 trap 'rm -f "$out" "$out.lines" "$out.section"' EXIT
 status=0
-rev=$(git rev-parse --short HEAD)  # the commit the campaign builds and runs, read before it starts
 ledger=docs/fuzz-campaigns.log
 [ -f "$ledger" ] || { echo "update-reliability-doc.sh: $ledger is missing" >&2; exit 2; }
-bash scripts/fuzz-long.sh "${args[@]}" --markdown --log "$out.lines" > "$out" || status=$?
-if [ "$status" -gt 1 ]; then
-  echo "update-reliability-doc.sh: scripts/fuzz-long.sh failed (status $status)" >&2
-  exit "$status"
+if [ "${args[0]}" = "--append-log" ]; then
+  [ ${#args[@]} -eq 2 ] || { echo "update-reliability-doc.sh: --append-log takes one file and nothing else" >&2; exit 2; }
+  grep -E '^[0-9]{4}-[0-9]{2}-[0-9]{2}T[^ ]+ rev=[^ ]+ .*target=[^ ]+ seconds=[0-9]+ execs=[0-9]+ .*findings=' "${args[1]}" > "$out.lines" ||
+    { echo "update-reliability-doc.sh: ${args[1]} holds no summary lines of scripts/fuzz-long.sh" >&2; exit 2; }
+  : > "$out.section"  # empty: the results table stays
+else
+  rev=$(git rev-parse --short HEAD)  # the commit the campaign builds and runs, read before it starts
+  bash scripts/fuzz-long.sh "${args[@]}" --markdown --log "$out.lines" > "$out" || status=$?
+  if [ "$status" -gt 1 ]; then
+    echo "update-reliability-doc.sh: scripts/fuzz-long.sh failed (status $status)" >&2
+    exit "$status"
+  fi
+  table=$(sed -n '/^| target |/,/^$/p' "$out" | grep '^|')
+  [ -n "$table" ] || { echo "update-reliability-doc.sh: no table in the campaign output" >&2; exit 1; }
+  {
+    echo "Generated $(date -u +%Y-%m-%d) on \`$(hostname)\` ($(nproc) cores, $(uname -m)) at commit $rev by \`scripts/fuzz-long.sh ${args[*]} --markdown\`. Do not edit by hand."
+    echo
+    echo "$table"
+    echo
+    echo "Total executions: $(echo "$table" | awk -F'|' 'NR > 2 { gsub(/ /, "", $4); s += $4 } END { printf "%d", s }')."
+  } > "$out.section"
+  [ -s "$out.lines" ] || { echo "update-reliability-doc.sh: the campaign wrote no summary lines" >&2; exit 1; }
 fi
-table=$(sed -n '/^| target |/,/^$/p' "$out" | grep '^|')
-[ -n "$table" ] || { echo "update-reliability-doc.sh: no table in the campaign output" >&2; exit 1; }
-{
-  echo "Generated $(date -u +%Y-%m-%d) on \`$(hostname)\` ($(nproc) cores, $(uname -m)) at commit $rev by \`scripts/fuzz-long.sh ${args[*]} --markdown\`. Do not edit by hand."
-  echo
-  echo "$table"
-  echo
-  echo "Total executions: $(echo "$table" | awk -F'|' 'NR > 2 { gsub(/ /, "", $4); s += $4 } END { printf "%d", s }')."
-} > "$out.section"
-[ -s "$out.lines" ] || { echo "update-reliability-doc.sh: the campaign wrote no summary lines" >&2; exit 1; }
 cat "$out.lines" >> "$ledger"
 python3 - "$out.section" "$ledger" <<'PY'
 import re, sys
@@ -63,6 +74,8 @@ p = "docs/reliability.md"
 s = open(p).read()
 for begin, end, text in (("<!-- BEGIN GENERATED fuzz-results -->", "<!-- END GENERATED fuzz-results -->", section),
                          ("<!-- BEGIN GENERATED fuzz-totals -->", "<!-- END GENERATED fuzz-totals -->", ledger)):
+    if not text:
+        continue  # --append-log: the results table stays
     if begin not in s or end not in s:
         sys.exit(f"update-reliability-doc.sh: {p} lacks the marker {begin}")
     i, j = s.index(begin) + len(begin), s.index(end)
