@@ -8,11 +8,11 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "float_bits.h"
 #include "isect/dispatch.h"
 #include "isect/raygen.h"
 #include "isect/raygen_cone.h"
@@ -25,14 +25,10 @@
 namespace isect {
 namespace {
 
+using isect::test::bits_of;
+
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::uint64_t kPrimitivesPerDist = 6;
-
-std::uint32_t bits(float x) {
-  std::uint32_t b;
-  std::memcpy(&b, &x, 4);
-  return b;
-}
 
 // One primitive of a distribution, its rays, and the two scenes: {P} and {P, P}.
 struct Case {
@@ -70,7 +66,7 @@ Case case_for(PrimitiveType type, gen::Dist d, std::uint64_t k) {
 void expect_same_floats(const AlignedVector<float>& a, const AlignedVector<float>& b, std::size_t n, const char* what) {
   ASSERT_EQ(a.empty(), b.empty()) << what;
   if (a.empty()) return;
-  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(bits(a[i]), bits(b[i])) << what << ", ray " << i;
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(bits_of(a[i]), bits_of(b[i])) << what << ", ray " << i;
 }
 
 template <class T, class A>

@@ -7,10 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "float_bits.h"
 #include "isect/dispatch.h"
 #include "isect/raygen.h"
 #include "isect/raygen_cylinder.h"
@@ -21,17 +21,13 @@
 namespace isect {
 namespace {
 
+using isect::test::bits_of;
+
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::size_t kRays = kStreamingStoreRays + 37;  // padded: at least the threshold
 constexpr std::size_t kChunk = 1 << 16;
 constexpr gen::Dist kMix[] = {gen::Dist::kTargeted, gen::Dist::kTargeted, gen::Dist::kGrazing, gen::Dist::kUniform,
                               gen::Dist::kInvalid};
-
-std::uint32_t bits(float x) {
-  std::uint32_t b;
-  std::memcpy(&b, &x, 4);
-  return b;
-}
 
 struct Setup {
   Scene one, two;
@@ -77,7 +73,7 @@ void expect_slice(const V& big, const V& small, std::size_t first, std::size_t n
   if (big.empty()) return;
   for (std::size_t i = 0; i < n; ++i) {
     if constexpr (std::is_same_v<typename V::value_type, float>) {
-      if (bits(big[first + i]) != bits(small[i])) {
+      if (bits_of(big[first + i]) != bits_of(small[i])) {
         ADD_FAILURE() << what << " differs at ray " << first + i << ": " << big[first + i] << " against " << small[i];
         return;
       }

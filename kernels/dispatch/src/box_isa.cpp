@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "jobs.h"
+#include "store_out.h"
 #include "isect/box.h"
 #include "isect/box_block.h"
 #include "isect/grid.h"
@@ -80,18 +81,8 @@ struct ObbAdapter {
   }
 };
 
-/// One packet of an output array (skipped when the array was not asked for); `nt`: non-temporal
-/// (HitOut::stream, a predictable branch).
-ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) {
-  if (!p) return;
-  if (nt) stream<kK>(p + i, v);
-  else store<kK>(p + i, v);
-}
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) {
-  if (!p) return;
-  if (nt) stream<kK>(p + i, v);
-  else store<kK>(p + i, v);
-}
+ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_out<kK>(p, i, v, nt); }
 
 /// Many rays × M primitives of one type for one query mode; the mode and whether normal/uv are
 /// wanted are template parameters so each combination compiles to its own lean loop.

@@ -9,6 +9,7 @@
 
 #include "isect/quadric.h"
 #include "quadric_jobs.h"
+#include "store_out.h"
 
 #ifndef ISECT_TARGET_ISA
 #error "ISECT_TARGET_ISA must be defined by the build"
@@ -46,18 +47,8 @@ class RecordBuffer {
   std::size_t n_ = 0;
 };
 
-/// One packet of an output array (skipped when the array was not asked for); `nt`: non-temporal
-/// (HitOut::stream, a predictable branch).
-ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) {
-  if (!p) return;
-  if (nt) stream<kK>(p + i, v);
-  else store<kK>(p + i, v);
-}
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) {
-  if (!p) return;
-  if (nt) stream<kK>(p + i, v);
-  else store<kK>(p + i, v);
-}
+ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
+ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_out<kK>(p, i, v, nt); }
 
 /// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal, PlanarFinal or
 /// CylinderFinal).
