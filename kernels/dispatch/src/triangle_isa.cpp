@@ -63,6 +63,7 @@ struct TriangleAdapter {
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return triangle_finalize<Policy, kK>(p, s, h, f);
   }
+  static constexpr bool kStreamStores = true;  ///< see QuadAdapter
 };
 
 template <class Policy>
@@ -81,6 +82,13 @@ struct QuadAdapter {
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return quad_finalize<Policy, kK>(p, s, h, f);
   }
+  /// Whether the loop may use the non-temporal stores of large batches (HitOut::stream). At K = 16
+  /// the quad loops of the Plücker, watertight and double-precision tests keep much of their two
+  /// halves' state on the stack, and with streaming stores they ran much slower than with ordinary
+  /// ones on large batches (docs/performance.md); they are compute-bound there anyway.
+  static constexpr bool kStreamStores =
+      !(kK == 16 && (std::is_same_v<Policy, TrianglePluecker> || std::is_same_v<Policy, TriangleWatertight> ||
+                     std::is_same_v<Policy, TriangleMollerDouble>));
 };
 
 ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
@@ -98,7 +106,8 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
-  const HitOut out = j.out;
+  HitOut out = j.out;
+  if constexpr (!A::kStreamStores) out.stream = false;
   const std::int32_t* ids = j.ids;
   const std::int32_t* subs = j.subs;
   const std::size_t count_m = kSingle ? 1 : j.count;
