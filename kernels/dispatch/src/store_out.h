@@ -14,16 +14,17 @@ namespace {
 /// One packet of K results at index i of an output array, skipped when the array was not asked
 /// for (null); `nt`: with non-temporal stores (HitOut::stream; the same for every packet of a
 /// trace, so the branch is predicted).
+/// K = 1 has no streaming store (simd.h), so it does not test `nt`.
 template <int K>
 ISECT_INLINE void store_out(float* p, std::size_t i, vfloat<K> v, bool nt) {
   if (!p) return;
-  if (nt) stream<K>(p + i, v);
+  if (K > 1 && nt) stream<K>(p + i, v);
   else store<K>(p + i, v);
 }
 template <int K>
 ISECT_INLINE void store_out(std::int32_t* p, std::size_t i, vint<K> v, bool nt) {
   if (!p) return;
-  if (nt) stream<K>(p + i, v);
+  if (K > 1 && nt) stream<K>(p + i, v);
   else store<K>(p + i, v);
 }
 
