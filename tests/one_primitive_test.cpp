@@ -1,15 +1,19 @@
-// The one-primitive loops of the quadric family (dispatch/src/quadric_isa.cpp: trace_one_sphere_mode,
-// trace_one_cylinder_mode, trace_one_planar_mode) against the general loop over primitives: a
-// scene of one primitive P takes the first, a scene {P, P} the second. With the copy second, every
-// closest hit of {P, P} is P's own (ties keep the lower id), `any` is the same flag and `count`
-// is twice P's. Every quadric-family variant, every ray distribution, every supported ISA, the
-// closest query with t and id and with every field, any and count; fixed seed, printed on failure.
+// The one-primitive loops (dispatch/src: box_isa.cpp trace_one_prim_mode, triangle_isa.cpp the
+// kSingle loops, quadric_isa.cpp trace_one_sphere_mode, trace_one_cylinder_mode,
+// trace_one_planar_mode) against the general loop over primitives: a scene of one primitive P
+// takes the first, a scene {P, P} the second. With the copy second, every closest hit of {P, P} is
+// P's own (ties keep the lower id), `any` is the same flag and `count` is twice P's. Every box,
+// OBB, triangle, quad and quadric-family variant, every ray distribution, every supported ISA; the
+// closest query with t and id (every array present: the unchecked stores of store_out.h), with t
+// only, id only and no field (arrays absent: the checked stores) and with every field, any and
+// count; fixed seed, printed on failure.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "float_bits.h"
@@ -21,6 +25,7 @@
 #include "isect/raygen_planar.h"
 #include "isect/raygen_quadric.h"
 #include "isect/raygen_sphere.h"
+#include "isect/raygen_triangle.h"
 
 namespace isect {
 namespace {
@@ -59,7 +64,11 @@ Case case_for(PrimitiveType type, gen::Dist d, std::uint64_t k) {
     case PrimitiveType::kDisk: return make_case<Disk>(gen::disk_for, gen::disk_ray, d, k);
     case PrimitiveType::kPlane: return make_case<Plane>(gen::plane_for, gen::plane_ray, d, k);
     case PrimitiveType::kQuadric: return make_case<Quadric>(gen::quadric_for, gen::quadric_ray, d, k);
-    default: ADD_FAILURE() << "not a quadric-family type"; return {};
+    case PrimitiveType::kBox: return make_case<Box>(gen::box_for, gen::box_ray, d, k);
+    case PrimitiveType::kObb: return make_case<Obb>(gen::obb_for, gen::obb_ray, d, k);
+    case PrimitiveType::kTriangle: return make_case<Triangle>(gen::triangle_for, gen::triangle_ray, d, k);
+    case PrimitiveType::kQuad: return make_case<Quad>(gen::quad_for, gen::quad_ray, d, k);
+    default: ADD_FAILURE() << "no one-primitive loop for this type"; return {};
   }
 }
 
@@ -78,6 +87,9 @@ void expect_same(const std::vector<T, A>& a, const std::vector<T, A>& b, std::si
 
 void check_variant(const Variant& v) {
   const TraceRequest requests[] = {{Query::kClosest, kFieldT | kFieldId},
+                                   {Query::kClosest, kFieldT},
+                                   {Query::kClosest, kFieldId},
+                                   {Query::kClosest, 0},
                                    {Query::kClosest, kAllFields},
                                    {Query::kAny, 0},
                                    {Query::kCount, 0}};
@@ -129,20 +141,25 @@ TEST_P(OnePrimitiveLoops, MatchTheLoopOverPrimitives) {
   check_variant(*v);
 }
 
-std::vector<std::string> quadric_variants() {
+std::vector<std::string> one_primitive_variants(std::string_view family) {
   std::vector<std::string> names;
   for (const Variant& v : variants())
-    if (v.family == "quadric") names.emplace_back(v.name);
+    if (v.family == family && v.primitive != PrimitiveType::kGrid) names.emplace_back(v.name);
   return names;
 }
 
-INSTANTIATE_TEST_SUITE_P(QuadricFamily, OnePrimitiveLoops, testing::ValuesIn(quadric_variants()),
-                         [](const testing::TestParamInfo<std::string>& i) {
-                           std::string s = i.param;
-                           for (char& ch : s)
-                             if (ch == '.') ch = '_';
-                           return s;
-                         });
+std::string test_name(const testing::TestParamInfo<std::string>& i) {
+  std::string s = i.param;
+  for (char& ch : s)
+    if (ch == '.') ch = '_';
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(BoxFamily, OnePrimitiveLoops, testing::ValuesIn(one_primitive_variants("box")), test_name);
+INSTANTIATE_TEST_SUITE_P(TriangleFamily, OnePrimitiveLoops, testing::ValuesIn(one_primitive_variants("triangle")),
+                         test_name);
+INSTANTIATE_TEST_SUITE_P(QuadricFamily, OnePrimitiveLoops, testing::ValuesIn(one_primitive_variants("quadric")),
+                         test_name);
 
 }  // namespace
 }  // namespace isect

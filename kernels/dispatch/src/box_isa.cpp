@@ -81,13 +81,10 @@ struct ObbAdapter {
   }
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_out<kK>(p, i, v, nt); }
-
 /// Many rays × M primitives of one type for one query mode; the mode and whether normal/uv are
 /// wanted are template parameters so each combination compiles to its own lean loop.
-template <class A, Query Q, bool kWantFields, bool kSingle = false>
-void trace_prims_mode(const Job<typename A::Prim>& j) {
+template <class A, Query Q, bool kWantFields, class S>
+void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
@@ -109,23 +106,7 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
     for (std::size_t m = 0; m < count_m; ++m) {
       const typename A::Shape s = A::shape(prims[m]);
       const typename A::Test h = A::test(p, r, s);
-      if constexpr (kSingle) {
-        // One primitive, closest: its hit is the answer; no merge.
-        static_assert(Q == Query::kClosest);
-        best_t = h.t;
-        best_exit = h.t_exit;
-        best_id = select(h.hit, I(ids[m]), best_id);
-        if constexpr (kWantFields) {
-          const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
-          if (f & kFieldNormal)
-            for (int a = 0; a < 3; ++a) ng[a] = select(h.hit, fin.ng[a], zero);
-          if (f & kFieldUV) {
-            u = select(h.hit, fin.u, zero);
-            v = select(h.hit, fin.v, zero);
-          }
-        }
-        hit = h.hit;
-      } else if constexpr (Q == Query::kClosest) {
+      if constexpr (Q == Query::kClosest) {
         const B upd = h.hit & (h.t < best_t);
         if (none(upd)) continue;
         best_t = select(upd, h.t, best_t);
@@ -170,46 +151,87 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
         }
       }
     }
-    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
-      store_f(out.t, i, select(hit, best_t, zero), out.stream);
-      store_f(out.t_exit, i, select(hit, best_exit, zero), out.stream);
-      store_i(out.id, i, best_id, out.stream);
-      store_i(out.sub, i, I(-1), out.stream);
+      st.put(out.t, i, select(hit, best_t, zero));
+      st.put(out.t_exit, i, select(hit, best_exit, zero));
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, I(-1));
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
-        store_f(out.u, i, u, out.stream);
-        store_f(out.v, i, v, out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, u);
+        st.put(out.v, i, v);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+/// Many rays × one box or OBB, for the closest, any and count queries: the results of
+/// trace_prims_mode with one primitive (its hits are the answer; no merge), without the loop over
+/// primitives, the shape read once before the ray loop and the stores fixed for the trace.
+template <class A, Query Q, bool kWantFields, class S>
+void trace_one_prim_mode(const Job<typename A::Prim>& j, S st) {
+  static_assert(Q != Query::kAll);
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const Fields f = j.fields;
+  const detail::HitOut out = j.out;
+  const typename A::Shape s = A::shape(j.prims[0]);
+  const I id(j.ids[0]);
+  const F zero(0.0f);
+  RayArrays arrays = ray_arrays(rays);
+  for (std::size_t i = 0; i < n; i += kK) {
+    RayK<kK> r = load_rays<kK>(arrays, i);
+    typename A::Pre p = A::pre(r);
+    const typename A::Test h = A::test(p, r, s);
+    st.put(out.status, i, select(r.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      st.put(out.t, i, select(h.hit, h.t, zero));
+      st.put(out.t_exit, i, select(h.hit, h.t_exit, zero));
+      st.put(out.id, i, select(h.hit, id, I(-1)));
+      st.put(out.sub, i, I(-1));
+      if constexpr (kWantFields) {
+        const BoxFinal<kK> fin = A::finalize(p, r, s, h, f);
+        if (f & kFieldNormal)
+          for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(h.hit, fin.ng[a], zero));
+        if (f & kFieldUV) {
+          st.put(out.u, i, select(h.hit, fin.u, zero));
+          st.put(out.v, i, select(h.hit, fin.v, zero));
+        }
+      }
+    }
+    if constexpr (Q == Query::kCount) st.put(out.count, i, select(h.hit, I(1), I(0)));
+  }
 }
 
 /// Many rays × M primitives of one type, in every query mode.
 template <class A>
 void trace_prims(const Job<typename A::Prim>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  const HitOut& o = j.out;
+  // Box jobs have t_exit wherever they have t, and sub wherever id.
+  if (run_one_prim<kK, true>(j.count, j.query, j.fields, o.stream, o.t && o.t_exit && o.id && o.sub,
+                             [&]<Query Q, bool kWantFields>(auto st) { trace_one_prim_mode<A, Q, kWantFields>(j, st); }))
+    return;
+  const DynamicStores<kK> st{o.stream};
   switch (j.query) {
     case Query::kClosest:
-      if (j.count == 1)
-        return fields ? trace_prims_mode<A, Query::kClosest, true, true>(j)
-                      : trace_prims_mode<A, Query::kClosest, false, true>(j);
-      return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
-    case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j);
-    case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j);
+      return fields ? trace_prims_mode<A, Query::kClosest, true>(j, st) : trace_prims_mode<A, Query::kClosest, false>(j, st);
+    case Query::kAny: return trace_prims_mode<A, Query::kAny, false>(j, st);
+    case Query::kCount: return trace_prims_mode<A, Query::kCount, false>(j, st);
     case Query::kAll:
-      return fields ? trace_prims_mode<A, Query::kAll, true>(j) : trace_prims_mode<A, Query::kAll, false>(j);
+      return fields ? trace_prims_mode<A, Query::kAll, true>(j, st) : trace_prims_mode<A, Query::kAll, false>(j, st);
   }
 }
 
-/// Many rays × grids: the DDA walk, every cell reported as a hit of its grid (sub = cell).
 void trace_grids(const Job<Grid>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
   RecordBuffer records(j.sink);
+  const DynamicStores<kK> st{j.out.stream};
   const F zero(0.0f);
   RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
@@ -260,17 +282,17 @@ void trace_grids(const Job<Grid>& j) {
         return false;
       });
     }
-    store_i(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), j.out.stream);
+    st.put(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if (j.query == Query::kClosest) {
-      store_f(j.out.t, i, select(hit, best_t, zero), j.out.stream);
-      store_f(j.out.t_exit, i, select(hit, best_exit, zero), j.out.stream);
-      store_i(j.out.id, i, best_id, j.out.stream);
-      store_i(j.out.sub, i, best_cell, j.out.stream);
-      for (int a = 0; a < 3; ++a) store_f(j.out.ng[a], i, ng[a], j.out.stream);
-      store_f(j.out.u, i, zero, j.out.stream);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
-      store_f(j.out.v, i, zero, j.out.stream);
+      st.put(j.out.t, i, select(hit, best_t, zero));
+      st.put(j.out.t_exit, i, select(hit, best_exit, zero));
+      st.put(j.out.id, i, best_id);
+      st.put(j.out.sub, i, best_cell);
+      for (int a = 0; a < 3; ++a) st.put(j.out.ng[a], i, ng[a]);
+      st.put(j.out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
+      st.put(j.out.v, i, zero);
     }
-    if (j.query == Query::kCount) store_i(j.out.count, i, count, j.out.stream);
+    if (j.query == Query::kCount) st.put(j.out.count, i, count);
   }
 }
 

@@ -47,9 +47,6 @@ class RecordBuffer {
   std::size_t n_ = 0;
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_out<kK>(p, i, v, nt); }
-
 /// One record per lane of `mask`, root `sub` of primitive m (Final: SphereFinal, PlanarFinal or
 /// CylinderFinal).
 template <class Final>
@@ -143,8 +140,8 @@ class Broadcasts {
 
 /// Many rays × M spheres or ellipsoids for one query mode. Primitives are in id order, so keeping
 /// the first of equal t gives the tie rule of closest hits; within one t0 < t1 (or one tangent root).
-template <class Policy, class P, Query Q, bool kWantFields>
-void trace_spheres_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, bool kWantFields, class S>
+void trace_spheres_mode(const Job<P>& j, S st) {
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -204,20 +201,19 @@ void trace_spheres_mode(const Job<P>& j) {
         }
       }
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, best_id, out.stream);
-      store_i(out.sub, i, best_sub, out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, best_sub);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
-        store_f(out.u, i, u, out.stream);
-        store_f(out.v, i, v, out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, u);
+        st.put(out.v, i, v);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -225,8 +221,8 @@ void trace_spheres_mode(const Job<P>& j) {
 /// Many rays × one sphere or ellipsoid, for the closest, any and count queries: the same results
 /// as trace_spheres_mode with one primitive, without the loop over primitives and the running
 /// closest hit, so that the packet's work is the kernel's and nothing else.
-template <class Policy, class P, Query Q, bool kWantFields>
-void trace_one_sphere_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, bool kWantFields, class S>
+void trace_one_sphere_mode(const Job<P>& j, S st) {
   static_assert(Q != Query::kAll);
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
@@ -244,70 +240,65 @@ void trace_one_sphere_mode(const Job<P>& j) {
       // Closest and any need only the first root in the segment (sphere_nearest: the same masks
       // and t as the two-root form below).
       const SphereNearest<kK> h = sphere_nearest<kK>(p.base, roots_two_root<Policy>(p, s));
-      store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+      st.put(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
       if constexpr (Q == Query::kClosest) {
         const F t = select(h.hit, h.t, zero);
-        store_f(out.t, i, t, out.stream);
-        store_f(out.t_exit, i, t, out.stream);
-        store_i(out.id, i, select(h.hit, id, I(-1)), out.stream);
-        store_i(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)), out.stream);
+        st.put(out.t, i, t);
+        st.put(out.id, i, select(h.hit, id, I(-1)));
+        st.put(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
         if constexpr (kWantFields) {
           const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
-          for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero), out.stream);
-          store_f(out.u, i, select(h.hit, fin.u, zero), out.stream);
-          store_f(out.v, i, select(h.hit, fin.v, zero), out.stream);
+          for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(h.hit, fin.ng[a], zero));
+          st.put(out.u, i, select(h.hit, fin.u, zero));
+          st.put(out.v, i, select(h.hit, fin.v, zero));
         }
       }
       continue;
     }
     const SphereTestResult<kK> h = test_two_root<Policy>(p, s);
     const B hit = h.hit0 | h.hit1;
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(h.hit0, h.t0, select(h.hit1, h.t1, zero));
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, select(hit, id, I(-1)), out.stream);
-      store_i(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))), out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, select(hit, id, I(-1)));
+      st.put(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))));
       if constexpr (kWantFields) {
         const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(hit, fin.ng[a], zero), out.stream);
-        store_f(out.u, i, select(hit, fin.u, zero), out.stream);
-        store_f(out.v, i, select(hit, fin.v, zero), out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(hit, fin.ng[a], zero));
+        st.put(out.u, i, select(hit, fin.u, zero));
+        st.put(out.v, i, select(hit, fin.v, zero));
       }
     }
     if constexpr (Q == Query::kCount)
-      store_i(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)), out.stream);
+      st.put(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)));
   }
 }
 
 template <class Policy, class P = Sphere>
 void trace_spheres(const Job<P>& j) {
+  const HitOut& o = j.out;
+  if (run_one_prim<kK, true>(j.count, j.query, j.fields, o.stream, o.t && o.id && o.sub,
+                            [&]<Query Q, bool kWantFields>(auto st) { trace_one_sphere_mode<Policy, P, Q, kWantFields>(j, st); }))
+    return;
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
-  if (j.count == 1) switch (j.query) {
-      case Query::kClosest:
-        return fields ? trace_one_sphere_mode<Policy, P, Query::kClosest, true>(j)
-                      : trace_one_sphere_mode<Policy, P, Query::kClosest, false>(j);
-      case Query::kAny: return trace_one_sphere_mode<Policy, P, Query::kAny, false>(j);
-      case Query::kCount: return trace_one_sphere_mode<Policy, P, Query::kCount, false>(j);
-      case Query::kAll: break;
-    }
+  const DynamicStores<kK> st{o.stream};
   switch (j.query) {
     case Query::kClosest:
-      return fields ? trace_spheres_mode<Policy, P, Query::kClosest, true>(j)
-                    : trace_spheres_mode<Policy, P, Query::kClosest, false>(j);
-    case Query::kAny: return trace_spheres_mode<Policy, P, Query::kAny, false>(j);
-    case Query::kCount: return trace_spheres_mode<Policy, P, Query::kCount, false>(j);
+      return fields ? trace_spheres_mode<Policy, P, Query::kClosest, true>(j, st)
+                    : trace_spheres_mode<Policy, P, Query::kClosest, false>(j, st);
+    case Query::kAny: return trace_spheres_mode<Policy, P, Query::kAny, false>(j, st);
+    case Query::kCount: return trace_spheres_mode<Policy, P, Query::kCount, false>(j, st);
     case Query::kAll:
-      return fields ? trace_spheres_mode<Policy, P, Query::kAll, true>(j)
-                    : trace_spheres_mode<Policy, P, Query::kAll, false>(j);
+      return fields ? trace_spheres_mode<Policy, P, Query::kAll, true>(j, st)
+                    : trace_spheres_mode<Policy, P, Query::kAll, false>(j, st);
   }
 }
 
 /// Many rays × M disks or planes for one query mode: one root per primitive (sub 0), primitives
 /// in id order (the first of equal t is kept for closest hits).
-template <class Policy, class P, Query Q, bool kWantFields>
-void trace_planar_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, bool kWantFields, class S>
+void trace_planar_mode(const Job<P>& j, S st) {
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -354,28 +345,27 @@ void trace_planar_mode(const Job<P>& j) {
         emit(*records, h.hit, i, j.ids[m], 0, h.t, fin, f);
       }
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, best_id, out.stream);
-      store_i(out.sub, i, select(hit, I(0), I(-1)), out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, select(hit, I(0), I(-1)));
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
-        store_f(out.u, i, u, out.stream);
-        store_f(out.v, i, v, out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, u);
+        st.put(out.v, i, v);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
 /// Many rays × one disk or plane, for the closest, any and count queries: the same results as
 /// trace_planar_mode with one primitive, without the running closest hit and its branch.
-template <class Policy, class P, Query Q, bool kWantFields>
-void trace_one_planar_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, bool kWantFields, class S>
+void trace_one_planar_mode(const Job<P>& j, S st) {
   static_assert(Q != Query::kAll);
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
@@ -390,44 +380,40 @@ void trace_one_planar_mode(const Job<P>& j) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
     const PlanarTestResult<kK> h = Kernel::test(p, s);
-    store_i(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(h.hit, h.t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, select(h.hit, id, I(-1)), out.stream);
-      store_i(out.sub, i, select(h.hit, I(0), I(-1)), out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, select(h.hit, id, I(-1)));
+      st.put(out.sub, i, select(h.hit, I(0), I(-1)));
       if constexpr (kWantFields) {
         const PlanarFinal<kK> fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, select(h.hit, fin.ng[a], zero), out.stream);
-        store_f(out.u, i, select(h.hit, fin.u, zero), out.stream);
-        store_f(out.v, i, select(h.hit, fin.v, zero), out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(h.hit, fin.ng[a], zero));
+        st.put(out.u, i, select(h.hit, fin.u, zero));
+        st.put(out.v, i, select(h.hit, fin.v, zero));
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, select(h.hit, I(1), I(0)), out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, select(h.hit, I(1), I(0)));
   }
 }
 
 template <class Policy, class P>
 void trace_planar(const Job<P>& j) {
+  const HitOut& o = j.out;
+  if (run_one_prim<kK, true>(j.count, j.query, j.fields, o.stream, o.t && o.id && o.sub,
+                            [&]<Query Q, bool kWantFields>(auto st) { trace_one_planar_mode<Policy, P, Q, kWantFields>(j, st); }))
+    return;
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
-  if (j.count == 1) switch (j.query) {
-      case Query::kClosest:
-        return fields ? trace_one_planar_mode<Policy, P, Query::kClosest, true>(j)
-                      : trace_one_planar_mode<Policy, P, Query::kClosest, false>(j);
-      case Query::kAny: return trace_one_planar_mode<Policy, P, Query::kAny, false>(j);
-      case Query::kCount: return trace_one_planar_mode<Policy, P, Query::kCount, false>(j);
-      case Query::kAll: break;
-    }
+  const DynamicStores<kK> st{o.stream};
   switch (j.query) {
     case Query::kClosest:
-      return fields ? trace_planar_mode<Policy, P, Query::kClosest, true>(j)
-                    : trace_planar_mode<Policy, P, Query::kClosest, false>(j);
-    case Query::kAny: return trace_planar_mode<Policy, P, Query::kAny, false>(j);
-    case Query::kCount: return trace_planar_mode<Policy, P, Query::kCount, false>(j);
+      return fields ? trace_planar_mode<Policy, P, Query::kClosest, true>(j, st)
+                    : trace_planar_mode<Policy, P, Query::kClosest, false>(j, st);
+    case Query::kAny: return trace_planar_mode<Policy, P, Query::kAny, false>(j, st);
+    case Query::kCount: return trace_planar_mode<Policy, P, Query::kCount, false>(j, st);
     case Query::kAll:
-      return fields ? trace_planar_mode<Policy, P, Query::kAll, true>(j)
-                    : trace_planar_mode<Policy, P, Query::kAll, false>(j);
+      return fields ? trace_planar_mode<Policy, P, Query::kAll, true>(j, st)
+                    : trace_planar_mode<Policy, P, Query::kAll, false>(j, st);
   }
 }
 
@@ -443,8 +429,8 @@ ISECT_INLINE CylinderFinal<kK> finalize_axial(const SphereRayBase<kK>& r, const 
 /// Many rays × M cylinders or cones for one query mode: up to four pieces per primitive (sub 0, 1
 /// side roots, 2, 3 caps), primitives in id order and pieces in sub order, the first of equal t
 /// kept for closest hits.
-template <class Policy, class P, Query Q, bool kWantFields>
-void trace_cylinders_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, bool kWantFields, class S>
+void trace_cylinders_mode(const Job<P>& j, S st) {
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
@@ -496,20 +482,19 @@ void trace_cylinders_mode(const Job<P>& j) {
       if constexpr (Q == Query::kAny)
         if (all(hit | !rk.valid)) break;
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, best_id, out.stream);
-      store_i(out.sub, i, best_sub, out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, best_sub);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
-        store_f(out.u, i, u, out.stream);
-        store_f(out.v, i, v, out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, u);
+        st.put(out.v, i, v);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
@@ -518,8 +503,8 @@ void trace_cylinders_mode(const Job<P>& j) {
 /// the same results as trace_cylinders_mode with one primitive, without its branches on which
 /// pieces a packet hits (with rays in every direction they go either way from packet to packet).
 /// Pieces in sub order and a strict t < best keep the first of equal t, as there.
-template <class Policy, class P, Query Q>
-void trace_one_cylinder_mode(const Job<P>& j) {
+template <class Policy, class P, Query Q, class S>
+void trace_one_cylinder_mode(const Job<P>& j, S st) {
   static_assert(Q != Query::kAll);
   using Kernel = typename Policy::template Kernel<kK>;
   const RayBatch& rays = *j.rays;
@@ -547,38 +532,34 @@ void trace_one_cylinder_mode(const Job<P>& j) {
       }
       hit = hit | hp;
     }
-    store_i(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, select(hit, id, I(-1)), out.stream);
-      store_i(out.sub, i, best_sub, out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, select(hit, id, I(-1)));
+      st.put(out.sub, i, best_sub);
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
 }
 
 template <class Policy, class P>
 void trace_cylinders(const Job<P>& j) {
+  const HitOut& o = j.out;
+  if (run_one_prim<kK, false>(j.count, j.query, j.fields, o.stream, o.t && o.id && o.sub,
+                            [&]<Query Q, bool kWantFields>(auto st) { trace_one_cylinder_mode<Policy, P, Q>(j, st); }))
+    return;
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
-  if (j.count == 1) switch (j.query) {
-      case Query::kClosest:
-        if (!fields) return trace_one_cylinder_mode<Policy, P, Query::kClosest>(j);
-        break;
-      case Query::kAny: return trace_one_cylinder_mode<Policy, P, Query::kAny>(j);
-      case Query::kCount: return trace_one_cylinder_mode<Policy, P, Query::kCount>(j);
-      case Query::kAll: break;
-    }
+  const DynamicStores<kK> st{o.stream};
   switch (j.query) {
     case Query::kClosest:
-      return fields ? trace_cylinders_mode<Policy, P, Query::kClosest, true>(j)
-                    : trace_cylinders_mode<Policy, P, Query::kClosest, false>(j);
-    case Query::kAny: return trace_cylinders_mode<Policy, P, Query::kAny, false>(j);
-    case Query::kCount: return trace_cylinders_mode<Policy, P, Query::kCount, false>(j);
+      return fields ? trace_cylinders_mode<Policy, P, Query::kClosest, true>(j, st)
+                    : trace_cylinders_mode<Policy, P, Query::kClosest, false>(j, st);
+    case Query::kAny: return trace_cylinders_mode<Policy, P, Query::kAny, false>(j, st);
+    case Query::kCount: return trace_cylinders_mode<Policy, P, Query::kCount, false>(j, st);
     case Query::kAll:
-      return fields ? trace_cylinders_mode<Policy, P, Query::kAll, true>(j)
-                    : trace_cylinders_mode<Policy, P, Query::kAll, false>(j);
+      return fields ? trace_cylinders_mode<Policy, P, Query::kAll, true>(j, st)
+                    : trace_cylinders_mode<Policy, P, Query::kAll, false>(j, st);
   }
 }
 

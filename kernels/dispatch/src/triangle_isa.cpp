@@ -91,9 +91,6 @@ struct QuadAdapter {
                      std::is_same_v<Policy, TriangleMollerDouble>));
 };
 
-ISECT_INLINE void store_f(float* p, std::size_t i, F v, bool nt) { store_out<kK>(p, i, v, nt); }
-ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_out<kK>(p, i, v, nt); }
-
 /// Many rays × M triangles or quads for one query mode; the mode and whether normal/uv are wanted
 /// are template parameters so each combination compiles to its own loop. The primitives are in
 /// (id, sub) order, so keeping the first of equal t gives the tie rule of closest hits.
@@ -101,13 +98,12 @@ ISECT_INLINE void store_i(std::int32_t* p, std::size_t i, I v, bool nt) { store_
 /// in registers and the kernel's per-primitive arithmetic (edges, …) is hoisted out of the loop;
 /// read inside it, every output store may alias the primitive and forces a reload. The results are
 /// the same bits: the closest merge of one candidate keeps exactly its hits.
-template <class A, Query Q, bool kWantFields, bool kSingle = false>
-void trace_prims_mode(const Job<typename A::Prim>& j) {
+template <class A, Query Q, bool kWantFields, bool kSingle, class S>
+void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
-  HitOut out = j.out;
-  if constexpr (!A::kStreamStores) out.stream = false;
+  const HitOut out = j.out;
   const std::int32_t* ids = j.ids;
   const std::int32_t* subs = j.subs;
   const std::size_t count_m = kSingle ? 1 : j.count;
@@ -195,41 +191,43 @@ void trace_prims_mode(const Job<typename A::Prim>& j) {
         }
       }
     }
-    store_i(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)), out.stream);
+    st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
-      store_f(out.t, i, t, out.stream);
-      store_f(out.t_exit, i, t, out.stream);
-      store_i(out.id, i, best_id, out.stream);
-      store_i(out.sub, i, best_sub, out.stream);
+      st.put(out.t, i, t);
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, best_sub);
       if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) store_f(out.ng[a], i, ng[a], out.stream);
-        store_f(out.u, i, u, out.stream);
-        store_f(out.v, i, v, out.stream);
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, u);
+        st.put(out.v, i, v);
       }
     }
-    if constexpr (Q == Query::kCount) store_i(out.count, i, count, out.stream);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
 }
 
-/// Many rays × M primitives of one type, in every query mode.
+/// Many rays × M primitives of one type, in every query mode. One primitive: the kSingle loops
+/// with the stores fixed for the trace (store_out.h); surfaces have no t_exit array (hit.h).
 template <class A>
 void trace_prims(const Job<typename A::Prim>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
-  const bool single = j.count == 1;
+  const HitOut& o = j.out;
+  const bool stream = o.stream && A::kStreamStores;
+  if (run_one_prim<kK, true>(j.count, j.query, j.fields, stream, o.t && o.id && o.sub,
+                             [&]<Query Q, bool kWantFields>(auto st) { trace_prims_mode<A, Q, kWantFields, true>(j, st); }))
+    return;
+  const DynamicStores<kK> st{stream};
   switch (j.query) {
     case Query::kClosest:
-      if (single)
-        return fields ? trace_prims_mode<A, Query::kClosest, true, true>(j)
-                      : trace_prims_mode<A, Query::kClosest, false, true>(j);
-      return fields ? trace_prims_mode<A, Query::kClosest, true>(j) : trace_prims_mode<A, Query::kClosest, false>(j);
-    case Query::kAny:
-      return single ? trace_prims_mode<A, Query::kAny, false, true>(j) : trace_prims_mode<A, Query::kAny, false>(j);
-    case Query::kCount:
-      return single ? trace_prims_mode<A, Query::kCount, false, true>(j) : trace_prims_mode<A, Query::kCount, false>(j);
+      return fields ? trace_prims_mode<A, Query::kClosest, true, false>(j, st)
+                    : trace_prims_mode<A, Query::kClosest, false, false>(j, st);
+    case Query::kAny: return trace_prims_mode<A, Query::kAny, false, false>(j, st);
+    case Query::kCount: return trace_prims_mode<A, Query::kCount, false, false>(j, st);
     case Query::kAll:
-      return fields ? trace_prims_mode<A, Query::kAll, true>(j) : trace_prims_mode<A, Query::kAll, false>(j);
+      return fields ? trace_prims_mode<A, Query::kAll, true, false>(j, st)
+                    : trace_prims_mode<A, Query::kAll, false, false>(j, st);
   }
 }
 
