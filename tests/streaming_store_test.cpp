@@ -2,8 +2,8 @@
 // (dispatch.h); the bits must be those of the same rays traced in small batches, which keep the
 // cached stores. One variant of each trace loop (boxes, grids, triangles, quads, the two-root,
 // axial and planar quadric loops), one primitive and two (the one-primitive loops and the general
-// ones), the closest query with every field, any and count, at every supported ISA with vector
-// lanes (K = 1 stores plainly in both cases). Fixed seed, printed on failure.
+// ones), the closest query with every field and with t and id, any and count, at every supported
+// ISA with vector lanes (K = 1 stores plainly in both cases). Fixed seed, printed on failure.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -89,7 +89,10 @@ void check(const char* name) {
   ASSERT_NE(v, nullptr) << name;
   const Setup s = setup_for(v->primitive);
   ASSERT_GE(s.rays.padded_size(), kStreamingStoreRays);
-  const TraceRequest requests[] = {{Query::kClosest, kAllFields}, {Query::kAny, 0}, {Query::kCount, 0}};
+  // Closest with every field and with t, id only: the one-primitive loops store with and without
+  // the null tests (store_out.h).
+  const TraceRequest requests[] = {
+      {Query::kClosest, kAllFields}, {Query::kClosest, kFieldT | kFieldId}, {Query::kAny, 0}, {Query::kCount, 0}};
   std::size_t hits = 0;
   for (Isa isa : {Isa::kSse4, Isa::kAvx2, Isa::kAvx512}) {
     if (!isa_supported(isa) || v->trace[static_cast<int>(isa)] == nullptr) continue;
