@@ -63,7 +63,6 @@ struct TriangleAdapter {
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return triangle_finalize<Policy, kK>(p, s, h, f);
   }
-  static constexpr bool kStreamStores = true;  ///< see QuadAdapter
 };
 
 template <class Policy>
@@ -82,13 +81,6 @@ struct QuadAdapter {
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return quad_finalize<Policy, kK>(p, s, h, f);
   }
-  /// Whether the loop may use the non-temporal stores of large batches (HitOut::stream). At K = 16
-  /// the quad loops of the Plücker, watertight and double-precision tests keep much of their two
-  /// halves' state on the stack, and with streaming stores they ran much slower than with ordinary
-  /// ones on large batches (docs/performance.md); they are compute-bound there anyway.
-  static constexpr bool kStreamStores =
-      !(kK == 16 && (std::is_same_v<Policy, TrianglePluecker> || std::is_same_v<Policy, TriangleWatertight> ||
-                     std::is_same_v<Policy, TriangleMollerDouble>));
 };
 
 /// Many rays × M triangles or quads for one query mode; the mode and whether normal/uv are wanted
@@ -107,13 +99,18 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
   const std::int32_t* ids = j.ids;
   const std::int32_t* subs = j.subs;
   const std::size_t count_m = kSingle ? 1 : j.count;
-  [[maybe_unused]] typename A::Shape single{};
+  [[maybe_unused]] typename A::Shape single{}, current{};
   [[maybe_unused]] I single_id(-1), single_sub(-1);
   if constexpr (kSingle) {
     single = A::shape(j, 0);
     single_id = I(ids[0]);
     single_sub = I(subs ? subs[0] : -1);
   }
+  auto shape_of = [&](std::size_t m) -> const typename A::Shape& {
+    if constexpr (kSingle) return single;
+    current = A::shape(j, m);
+    return current;
+  };
   const F zero(0.0f);
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
@@ -126,7 +123,9 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < count_m; ++m) {
-      const typename A::Shape s = kSingle ? single : A::shape(j, m);
+      // A reference, not a copy: a quad's shape holds both halves' precomputed state (over a
+      // kilobyte at K = 16), and a copy per packet was a block copy (rep movs) in the loop.
+      const typename A::Shape& s = shape_of(m);
       const typename A::Test h = A::test(p, s);
       if constexpr (Q == Query::kClosest && kSingle) {
         // One candidate: its hits are the answer (h.t < +inf holds for every hit); no merge.
@@ -214,7 +213,7 @@ template <class A>
 void trace_prims(const Job<typename A::Prim>& j) {
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
   const HitOut& o = j.out;
-  const bool stream = o.stream && A::kStreamStores;
+  const bool stream = o.stream;
   if (run_one_prim<kK, true>(j.count, j.query, j.fields, stream, o.t && o.id && o.sub,
                              [&]<Query Q, bool kWantFields>(auto st) { trace_prims_mode<A, Q, kWantFields, true>(j, st); }))
     return;
