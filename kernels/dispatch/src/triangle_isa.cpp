@@ -106,10 +106,10 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
     single_id = I(ids[0]);
     single_sub = I(subs ? subs[0] : -1);
   }
+  // The shape of primitive m, built in place (a prvalue initializing `current` directly: no copy).
   auto shape_of = [&](std::size_t m) -> const typename A::Shape& {
     if constexpr (kSingle) return single;
-    current = A::shape(j, m);
-    return current;
+    else return *::new (static_cast<void*>(&current)) typename A::Shape(A::shape(j, m));
   };
   const F zero(0.0f);
   [[maybe_unused]] RecordBuffer* records = nullptr;
