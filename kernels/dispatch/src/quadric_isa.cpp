@@ -128,8 +128,8 @@ class Broadcasts {
   }
   ISECT_INLINE const PK& operator[](std::size_t m) {
     if (m < kCached) return cached_[m];
-    other_ = broadcast_prim(prims_[m]);
-    return other_;
+    // Built in place (a prvalue initializing other_ directly): an assignment would block-copy it.
+    return *::new (static_cast<void*>(&other_)) PK(broadcast_prim(prims_[m]));
   }
 
  private:
