@@ -106,9 +106,14 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
     single_id = I(ids[0]);
     single_sub = I(subs ? subs[0] : -1);
   }
-  // The shape of primitive m, built in place (a prvalue initializing `current` directly: no copy).
-  auto shape_of = [&](std::size_t m) -> const typename A::Shape& {
-    if constexpr (kSingle) return single;
+  // The shape of primitive m. One triangle: a copy per packet, which GCC keeps in registers (read
+  // through a reference, it reloads the shape from the stack in every packet). One quad: by
+  // reference; its shape holds both halves' state (over a kilobyte at K = 16) and a copy was a
+  // block copy (rep movs) in every packet. Several primitives: built in place (a prvalue
+  // initializing `current` directly, no copy).
+  auto shape_of = [&](std::size_t m) -> decltype(auto) {
+    if constexpr (kSingle && std::is_same_v<typename A::Prim, Triangle>) return typename A::Shape(single);
+    else if constexpr (kSingle) return static_cast<const typename A::Shape&>(single);
     else return *::new (static_cast<void*>(&current)) typename A::Shape(A::shape(j, m));
   };
   const F zero(0.0f);
@@ -123,8 +128,6 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
     I best_id(-1), best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < count_m; ++m) {
-      // A reference, not a copy: a quad's shape holds both halves' precomputed state (over a
-      // kilobyte at K = 16), and a copy per packet was a block copy (rep movs) in the loop.
       const typename A::Shape& s = shape_of(m);
       const typename A::Test h = A::test(p, s);
       if constexpr (Q == Query::kClosest && kSingle) {
