@@ -226,6 +226,7 @@ void trace_prims(const Job<typename A::Prim>& j) {
   }
 }
 
+/// Many rays × grids: the DDA walk, every cell reported as a hit of its grid (sub = cell).
 void trace_grids(const Job<Grid>& j) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
