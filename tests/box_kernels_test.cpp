@@ -383,6 +383,62 @@ TEST(GridDda, CellsAgreeWithRobustSlabTestsOverAllCells) {
   }
 }
 
+// The walk computes boundary planes (grid_plane) instead of reading a table of grid_boundary():
+// the two must give the same bits for every index, outside [0, n] included, on grids whose
+// size rounds (thirds, sevenths), tiny and huge extents, −0 as lo and counts up to 2^20.
+TEST(GridDda, PlaneFormulaIsGridBoundaryBitForBit) {
+  std::mt19937_64 rng(kSeed + 3);
+  std::uniform_real_distribution<float> mant(0.5f, 1.0f);
+  std::uniform_int_distribution<int> expo(-60, 60), cells(1, 1 << 20), small(1, 9), coin(0, 3);
+  std::vector<Grid> grids = {{{-0.0f, 0, 0}, {1, 2, 3}, {3, 7, 11}},
+                             {{-1e30f, -0x1p-120f, 1e6f}, {1e30f, 0x1p-120f, 1e6f + 64}, {7, 3, 1 << 20}}};
+  for (int k = 0; k < 300; ++k) {
+    Grid g;
+    for (int a = 0; a < 3; ++a) {
+      const float lo = std::ldexp(mant(rng), expo(rng)) * (coin(rng) == 0 ? -1.0f : 1.0f);
+      g.lo[a] = lo;
+      g.hi[a] = lo + std::ldexp(mant(rng), expo(rng)) * std::max(1.0f, std::fabs(lo));
+      g.cells[a] = coin(rng) == 0 ? cells(rng) : small(rng);
+    }
+    if (!is_degenerate(g)) grids.push_back(g);
+  }
+  for (const Grid& g : grids) {
+    const GridBoundaries gb = grid_boundaries(g);
+    for (int a = 0; a < 3; ++a) {
+      const int n = g.cells[a];
+      std::vector<int> idx = {-2, -1, 0, 1, 2, n - 2, n - 1, n, n + 1, n + 2};
+      for (int k = 0; k < 20; ++k) idx.push_back(std::uniform_int_distribution<int>(0, n)(rng));
+      for (int i : idx) {
+        const float want = grid_boundary(g, a, i), got = grid_plane<1>(gb, a, i);
+        ASSERT_TRUE(same_bits(&want, &got, sizeof want))
+            << "seed " << kSeed + 3 << " axis " << a << " i " << i << " of " << n << ": " << got << " vs " << want;
+      }
+    }
+  }
+}
+
+// The any query stops at the clip (grid_touched) instead of walking: it must be hit exactly where
+// the closest query (the walk's first cell) is, at every width.
+TEST(GridDda, AnyIsHitExactlyWhereClosestIs) {
+  Scene s;
+  s.add(Grid{{-1, -1.5f, -0.5f}, {1.5f, 1, 2}, {3, 5, 2}});
+  s.add(Grid{{0.25f, 0.25f, 0.25f}, {3, 3, 3}, {1, 4, 2}});
+  const RayBatch rays = hostile_rays(kSeed + 4, 4096, {-1, -1.5f, -0.5f, 1.5f, 1, 2, 0.25f, 3});
+  const Variant* chosen[] = {find_variant("grid.dda")};
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    TraceResult any, closest;
+    trace_scene(s, rays, TraceRequest{Query::kAny, 0}, isa, chosen, any);
+    trace_scene(s, rays, TraceRequest{Query::kClosest, kFieldT}, isa, chosen, closest);
+    int hits = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(any.hits.status[i], closest.hits.status[i]) << "seed " << kSeed + 4 << " ray " << i << " " << isa_name(isa);
+      hits += any.hits.status[i] == kHit;
+    }
+    EXPECT_GT(hits, 100);
+  }
+}
+
 TEST(BoxBlock, OneRayManyBoxesMatchesSingleTests) {
   std::mt19937_64 rng(kSeed + 3);
   std::uniform_real_distribution<float> u(-2.0f, 2.0f);

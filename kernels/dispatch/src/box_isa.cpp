@@ -226,13 +226,17 @@ void trace_prims(const Job<typename A::Prim>& j) {
   }
 }
 
-/// Many rays × grids: the DDA walk, every cell reported as a hit of its grid (sub = cell).
-void trace_grids(const Job<Grid>& j) {
+/// Many rays × grids for one query mode: the DDA walk, every cell reported as a hit of its grid
+/// (sub = cell). kWantFields: the closest query also writes the normal and (u, v).
+template <Query Q, bool kWantFields, class S>
+void trace_grids_mode(const Job<Grid>& j, S st) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
   const Fields f = j.fields;
-  RecordBuffer records(j.sink);
-  const DynamicStores<kK> st{j.out.stream};
+  const detail::HitOut out = j.out;
+  [[maybe_unused]] RecordBuffer* records = nullptr;
+  [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
+  if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   const F zero(0.0f);
   RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
@@ -241,59 +245,78 @@ void trace_grids(const Job<Grid>& j) {
     I best_id(-1), best_cell(-1), count(0);
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < j.count; ++m) {
+      if constexpr (Q == Query::kAny) {
+        hit = hit | grid_touched<kK>(r, j.prims[m]);
+        if (all(hit | !r.valid)) break;
+        continue;
+      }
       const I id(j.ids[m]);
       grid_walk<kK>(r, j.prims[m], j.bounds[m], [&](const GridStep<kK>& s) {
-        switch (j.query) {
-          case Query::kClosest: {
-            // The first cell of each grid has that grid's smallest t. When its piece is a single
-            // point the next cell starts at the same t, and the tie goes to the smaller cell index
-            // (hit.h): the walk goes on while a lane's piece has zero length.
-            const B upd = s.active & ((s.t_enter < best_t) | ((s.t_enter == best_t) & (id == best_id) & (s.cell < best_cell)));
-            best_t = select(upd, s.t_enter, best_t);
-            best_exit = select(upd, s.t_exit, best_exit);
-            best_id = select(upd, id, best_id);
-            best_cell = select(upd, s.cell, best_cell);
+        hit = hit | s.active;
+        if constexpr (Q == Query::kClosest) {
+          // The first cell of each grid has that grid's smallest t. When its piece is a single
+          // point the next cell starts at the same t, and the tie goes to the smaller cell index
+          // (hit.h): the walk goes on while a lane's piece has zero length.
+          const B upd = s.active & ((s.t_enter < best_t) | ((s.t_enter == best_t) & (id == best_id) & (s.cell < best_cell)));
+          best_t = select(upd, s.t_enter, best_t);
+          best_exit = select(upd, s.t_exit, best_exit);
+          best_id = select(upd, id, best_id);
+          best_cell = select(upd, s.cell, best_cell);
+          if constexpr (kWantFields)
             for (int a = 0; a < 3; ++a) ng[a] = select(upd, s.ng[a], ng[a]);
-            hit = hit | s.active;
-            return any(s.active & (s.t_exit == s.t_enter));
+          return any(s.active & (s.t_exit == s.t_enter));
+        } else if constexpr (Q == Query::kCount) {
+          count = select(s.active, count + I(1), count);
+          return true;
+        } else {
+          std::uint32_t bits = movemask(s.active);
+          while (bits) {
+            const int lane = __builtin_ctz(bits);
+            bits &= bits - 1;
+            HitRecord rec;
+            rec.ray = static_cast<std::uint32_t>(i + lane);
+            rec.id = j.ids[m];
+            rec.sub = extract(s.cell, lane);
+            rec.t = extract(s.t_enter, lane);
+            rec.t_exit = extract(s.t_exit, lane);
+            if (f & kFieldNormal) rec.ng = glm::vec3(extract(s.ng[0], lane), extract(s.ng[1], lane), extract(s.ng[2], lane));
+            records->push(rec);
           }
-          case Query::kAny: hit = hit | s.active; return false;
-          case Query::kCount:
-            hit = hit | s.active;
-            count = select(s.active, count + I(1), count);
-            return true;
-          case Query::kAll: {
-            hit = hit | s.active;
-            std::uint32_t bits = movemask(s.active);
-            while (bits) {
-              const int lane = __builtin_ctz(bits);
-              bits &= bits - 1;
-              HitRecord rec;
-              rec.ray = static_cast<std::uint32_t>(i + lane);
-              rec.id = j.ids[m];
-              rec.sub = extract(s.cell, lane);
-              rec.t = extract(s.t_enter, lane);
-              rec.t_exit = extract(s.t_exit, lane);
-              if (f & kFieldNormal) rec.ng = glm::vec3(extract(s.ng[0], lane), extract(s.ng[1], lane), extract(s.ng[2], lane));
-              records.push(rec);
-            }
-            return true;
-          }
+          return true;
         }
-        return false;
       });
     }
-    st.put(j.out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
-    if (j.query == Query::kClosest) {
-      st.put(j.out.t, i, select(hit, best_t, zero));
-      st.put(j.out.t_exit, i, select(hit, best_exit, zero));
-      st.put(j.out.id, i, best_id);
-      st.put(j.out.sub, i, best_cell);
-      for (int a = 0; a < 3; ++a) st.put(j.out.ng[a], i, ng[a]);
-      st.put(j.out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
-      st.put(j.out.v, i, zero);
+    st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      st.put(out.t, i, select(hit, best_t, zero));
+      st.put(out.t_exit, i, select(hit, best_exit, zero));
+      st.put(out.id, i, best_id);
+      st.put(out.sub, i, best_cell);
+      if constexpr (kWantFields) {
+        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+        st.put(out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
+        st.put(out.v, i, zero);
+      }
     }
-    if (j.query == Query::kCount) st.put(j.out.count, i, count);
+    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
+  }
+  if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+/// Many rays × grids, in every query mode. One grid takes the fixed stores of run_one_prim.
+void trace_grids(const Job<Grid>& j) {
+  const HitOut& o = j.out;
+  if (run_one_prim<kK, true>(j.count, j.query, j.fields, o.stream, o.t && o.t_exit && o.id && o.sub,
+                             [&]<Query Q, bool kWantFields>(auto st) { trace_grids_mode<Q, kWantFields>(j, st); }))
+    return;
+  const DynamicStores<kK> st{o.stream};
+  const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;
+  switch (j.query) {
+    case Query::kClosest:
+      return fields ? trace_grids_mode<Query::kClosest, true>(j, st) : trace_grids_mode<Query::kClosest, false>(j, st);
+    case Query::kAny: return trace_grids_mode<Query::kAny, false>(j, st);
+    case Query::kCount: return trace_grids_mode<Query::kCount, false>(j, st);
+    case Query::kAll: return trace_grids_mode<Query::kAll, false>(j, st);
   }
 }
 

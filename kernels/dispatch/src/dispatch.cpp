@@ -202,7 +202,6 @@ template <class P>
 struct Prepared {
   std::vector<P> prims;
   std::vector<std::int32_t> ids;
-  std::vector<std::vector<float>> tables;  // grids: boundary tables
   std::vector<GridBoundaries> bounds;
   const P* view = nullptr;  // what the kernel reads: the scene's own array, or `prims`
   const std::int32_t* view_ids = nullptr;
@@ -234,23 +233,8 @@ Prepared<P> prepare(const PrimitiveArray<P>& arr) {
     p.ids.push_back(arr.ids[i]);
     p.subs.push_back(i < arr.subs.size() ? arr.subs[i] : -1);
   }
-  if constexpr (std::is_same_v<P, Grid>) {
-    for (const Grid& g : p.prims) {
-      for (int a = 0; a < 3; ++a) {
-        std::vector<float> t(static_cast<std::size_t>(g.cells[a]) + 1);
-        for (int i = 0; i <= g.cells[a]; ++i) t[i] = grid_boundary(g, a, i);
-        p.tables.push_back(std::move(t));
-      }
-    }
-    for (std::size_t k = 0; k < p.prims.size(); ++k) {
-      GridBoundaries gb{};
-      for (int a = 0; a < 3; ++a) {
-        gb.b[a] = p.tables[3 * k + a].data();
-        gb.n[a] = p.prims[k].cells[a];
-      }
-      p.bounds.push_back(gb);
-    }
-  }
+  if constexpr (std::is_same_v<P, Grid>)
+    for (const Grid& g : p.prims) p.bounds.push_back(grid_boundaries(g));
   p.view = p.prims.data();
   p.view_ids = p.ids.data();
   p.view_count = p.prims.size();

@@ -27,11 +27,34 @@
 
 namespace isect {
 
-/// Boundary tables of a grid: b[a][0 … n[a]] from grid_boundary(). Built once per grid by the caller.
+/// What the walk reads of a grid besides its box: per axis the cell count and the cell size
+/// size = (hi − lo) / n rounded to float, as grid_boundary() computes it. Built once per grid.
 struct GridBoundaries {
-  const float* b[3];
+  float lo[3], hi[3], size[3];
   std::int32_t n[3];
 };
+
+inline GridBoundaries grid_boundaries(const Grid& g) {
+  GridBoundaries gb{};
+  for (int a = 0; a < 3; ++a) {
+    gb.lo[a] = g.lo[a];
+    gb.hi[a] = g.hi[a];
+    gb.n[a] = g.cells[a];
+    gb.size[a] = (g.hi[a] - g.lo[a]) / static_cast<float>(g.cells[a]);
+  }
+  return gb;
+}
+
+/// grid_boundary(g, a, i) for K indices at once, with the same two roundings (i·size, then
+/// lo + that; no FMA), so the same bits as the scalar formula; lo for i ≤ 0 and hi for i ≥ n.
+/// Computed rather than read from a table: a gather costs far more than these five operations.
+template <int K>
+ISECT_INLINE vfloat<K> grid_plane(const GridBoundaries& gb, int a, vint<K> i) {
+  using F = vfloat<K>;
+  using I = vint<K>;
+  const F inner = F(gb.lo[a]) + to_float(i) * F(gb.size[a]);
+  return select(i < I(1), F(gb.lo[a]), select(I(gb.n[a]) < i + I(1), F(gb.hi[a]), inner));
+}
 
 /// One step of the walk for K lanes.
 template <int K>
@@ -42,6 +65,15 @@ struct GridStep {
   vint<K> entry_axis;  ///< 0, 1, 2, or −1 when the segment starts inside the cell
   vfloat<K> ng[3];     ///< outward normal of the entry face (0 when entry_axis = −1)
 };
+
+/// The lanes whose walk reports at least one cell: those whose segment the robust clip to the grid
+/// box accepts (grid_walk's first step is active exactly there). What the any query needs, without
+/// the walk's set-up.
+template <int K>
+ISECT_INLINE vbool<K> grid_touched(const RayK<K>& r, const Grid& g) {
+  const BoxRay<BoxRobust, K> pre = precompute_box<BoxRobust, K>(r);
+  return box_test<BoxRobust, K>(pre, broadcast_box<K>(Box{g.lo, g.hi})).hit;
+}
 
 /// Walks the grid for K rays; calls emit(const GridStep<K>&) once per step while any lane is
 /// active. emit returns false to stop early (closest hit: after the first step).
@@ -63,20 +95,20 @@ ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundarie
   for (int a = 0; a < 3; ++a) {
     const I n(gb.n[a]);
     const I last = n - I(1);
-    const F size = (F(g.hi[a]) - F(g.lo[a])) / F(static_cast<float>(gb.n[a]));
+    const F size(gb.size[a]);
     const F x = r.org[a] + clip.t * pre.dir[a];
     // Initial guess, clamped in float first so NaN and huge values cannot reach the conversion.
     const F q = min(max((x - F(g.lo[a])) / size, zero), to_float(last));
     I ci = select(active, floor_to_int(q), I(0));
     const vbool<K> pos = pre.dir[a] > zero, neg = pre.dir[a] < zero;
     // One correction step each way against the float boundaries (the guess is off by at most one).
-    const F b_lo = gather(gb.b[a], ci), b_hi = gather(gb.b[a], ci + I(1));
+    const F b_lo = grid_plane<K>(gb, a, ci), b_hi = grid_plane<K>(gb, a, ci + I(1));
     const vbool<K> below = select(neg, x <= b_lo, x < b_lo) & (I(0) < ci);
     const vbool<K> above = select(neg, x > b_hi, x >= b_hi) & (ci < last);
     ci = select(below, ci - I(1), select(above, ci + I(1), ci));
     c[a] = ci;
     step[a] = select(pos, I(1), select(neg, I(-1), I(0)));
-    const F plane = gather(gb.b[a], select(pos, ci + I(1), ci));
+    const F plane = grid_plane<K>(gb, a, select(pos, ci + I(1), ci));
     t_next[a] = select(pos | neg, (plane - r.org[a]) * pre.rdir[a], F(kInf));
   }
 
@@ -110,8 +142,7 @@ ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundarie
     }
     for (int a = 0; a < 3; ++a) {
       const vbool<K> pos = step[a] == I(1);
-      const I idx = min(max(select(pos, c[a] + I(1), c[a]), I(0)), I(gb.n[a]));
-      const F plane = gather(gb.b[a], idx);
+      const F plane = grid_plane<K>(gb, a, select(pos, c[a] + I(1), c[a]));
       t_next[a] = select(stepped[a], (plane - r.org[a]) * pre.rdir[a], t_next[a]);
     }
     active = active & any_step & inside;
