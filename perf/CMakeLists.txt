@@ -1,7 +1,7 @@
 # isect::perf — the timing harness (`isect bench`, benchmarks/): perf::measure, the bandwidth
-# probe, the plain compiler-vectorized baselines, run_bench and run_crossover.
+# probe, the plain compiler-vectorized baselines, run_bench, run_crossover and run_obligations.
 add_library(isect_perf STATIC src/timer.cpp src/workload.cpp src/bench.cpp src/crossover.cpp src/embree_column.cpp
-            src/native.cpp)
+            src/native.cpp src/obligations.cpp)
 add_library(isect::perf ALIAS isect_perf)
 target_include_directories(isect_perf PUBLIC include)
 target_link_libraries(isect_perf PUBLIC isect_dispatch nlohmann_json::nlohmann_json PRIVATE isect_embree_ref)

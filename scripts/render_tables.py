@@ -2,7 +2,8 @@
 """Renders isect fuzz / bench / crossover JSON as Markdown tables into a doc, between generated markers.
 
 usage: render_tables.py [--fuzz FUZZ.json] [--bench BENCH.json] [--leaks LEAKS.json]
-                        [--crossover CROSSOVER.json] [--section NAME] --doc docs/box.md --command "…"
+                        [--crossover CROSSOVER.json] [--gbench GB.json] [--obligations OBL.json]
+                        [--section NAME] --doc docs/box.md --command "…"
 At least one input is needed. The doc must contain the lines '<!-- BEGIN GENERATED -->' and
 '<!-- END GENERATED -->', or with --section NAME '<!-- BEGIN GENERATED NAME -->' and
 '<!-- END GENERATED NAME -->' (several generated sections can then share one doc).
@@ -333,6 +334,35 @@ def sphere_summary(bn):
     return out
 
 
+OBLIGATION_TEXT = {
+    "plain": "the textbook loop of `isect bench` (status 1/0, t)",
+    "invalid rays miss": "+ a ray with a NaN/inf component or tnear > tfar misses",
+    "invalid status": "+ and is reported invalid (status −1)",
+    "t_exit": "+ t_exit written",
+    "zero directions": "+ no 0·∞ = NaN for zero direction components (1/d clamped to ±2^64)",
+}
+
+
+def obligation_tables(ob):
+    out = ["### What box.slab's promises cost a plain loop", "",
+           "Each row adds one promise of box.slab's contract to the compiler-vectorized slab loop "
+           "(`perf::plain_slab_obliged_rays`, plain C++, `-O3 -march=native`) and is timed paired with the "
+           "textbook loop; `box.slab` (closest with t: status, t and t_exit, what the last level writes) is "
+           "paired with the textbook loop and, separately, with the loop that keeps every promise "
+           "(\"same contract\"). Medians of per-repetition ratios.", "",
+           "| rays | loop | rate | / textbook loop | / same contract |", "|---:|---|---:|---:|---:|"]
+    for n in ob["options"]["batches"]:
+        for l in ob["levels"]:
+            if l["rays"] == n:
+                out.append(f"| {n} | {OBLIGATION_TEXT.get(l['obligation'], l['obligation'])} | "
+                           f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – |")
+        for k in ob["kernels"]:
+            if k["rays"] == n:
+                out.append(f"| {n} | `box.slab` {k['isa']} | {grate(med(k['rays_per_s']))} | "
+                           f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fuzz")
@@ -340,12 +370,13 @@ def main():
     ap.add_argument("--leaks")
     ap.add_argument("--crossover")
     ap.add_argument("--gbench", help="Google Benchmark JSON of the block kernels (isect_benchmarks)")
+    ap.add_argument("--obligations", help="JSON of isect bench --obligations")
     ap.add_argument("--section", help="name of the generated section (markers '<!-- BEGIN GENERATED NAME -->')")
     ap.add_argument("--doc", required=True)
     ap.add_argument("--command", required=True)
     a = ap.parse_args()
-    if not (a.fuzz or a.bench or a.leaks or a.crossover or a.gbench):
-        fail("nothing to render: give --fuzz, --bench, --leaks or --crossover")
+    if not (a.fuzz or a.bench or a.leaks or a.crossover or a.gbench or a.obligations):
+        fail("nothing to render: give --fuzz, --bench, --leaks, --crossover, --gbench or --obligations")
     lines = [f"Generated {datetime.date.today().isoformat()} on `{platform.node() or 'this machine'}` "
              f"({platform.processor() or platform.machine()}) by `{a.command}`. Do not edit by hand.", ""]
     parts = []
@@ -370,6 +401,8 @@ def main():
         if not blocks:
             fail(f"{a.gbench}: no sphere block benchmarks in it")
         parts.append(blocks)
+    if a.obligations:
+        parts.append(obligation_tables(load(a.obligations)))
     for k, p in enumerate(parts):
         lines += ([""] if k else []) + p
     try:

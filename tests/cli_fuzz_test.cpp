@@ -359,6 +359,24 @@ TEST_F(CliFuzz, BenchMapsQueryAllToEveryTimedQuery) {
   EXPECT_EQ(queries, (std::set<std::string>{"closest", "any", "count"}));
 }
 
+TEST_F(CliFuzz, BenchObligationsWritesEveryLevelAndTheKernel) {
+  const CliRun r = run({"bench", "--obligations", "--batch", "256", "--reps", "2", "--min-time", "0.005", "--isa",
+                        "auto", "--json", path("o.json")});
+  ASSERT_EQ(r.code, 0) << r.command << "\n" << r.err;
+  EXPECT_NE(r.out.find("zero directions"), std::string::npos) << r.out;
+  const json j = read_json("o.json");
+  EXPECT_EQ(j.at("schema"), "isect.obligations/1");
+  ASSERT_EQ(j.at("levels").size(), 5u) << j.dump();
+  ASSERT_EQ(j.at("kernels").size(), 1u) << j.dump();
+  EXPECT_EQ(j["kernels"][0].at("isa"), std::string(isa_name(best_isa())));
+  // Options that do not apply are refused, not ignored.
+  for (const char* flag : {"--kernel", "--query", "--crossover"}) {
+    std::vector<std::string> args = {"bench", "--obligations", "--json", path("p.json"), flag};
+    if (std::string(flag) != "--crossover") args.push_back(std::string(flag) == "--kernel" ? "box.slab" : "any");
+    expect_usage_error(run(args), flag, "p.json");
+  }
+}
+
 TEST_F(CliFuzz, BenchRejectsBadUsage) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--kernel", "box.nope"}, "--kernel"}, {{"--batch", "0"}, "--batch"},

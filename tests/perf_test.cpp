@@ -27,6 +27,7 @@
 #include "isect/perf/bench.h"
 #include "isect/perf/crossover.h"
 #include "isect/perf/embree_column.h"
+#include "isect/perf/obligations.h"
 #include "isect/perf/timer.h"
 #include "isect/perf/workload.h"
 
@@ -130,6 +131,113 @@ TEST(PerfBaseline, PlainSlabAgreesWithRegisteredRobustKernel) {
     }
   }
   EXPECT_GT(isas_checked, 0);
+}
+
+// Each level of plain_slab_obliged_rays keeps the promise it adds and the decisions of the ones
+// before: kNone is plain_slab_rays; invalid rays miss, then are reported as −1; t_exit is the far
+// end of the hit; with zero directions no hit has a NaN t or t_exit. On the margin rays every level
+// decides as box.slab_robust does.
+TEST(PerfBaseline, ObligedSlabLevelsKeepTheirPromises) {
+  const std::uint64_t seed = 0x0b1e;
+  const RayBatch margin = mixed_rays(seed, 2000, 2000);
+  // Hostile rays: NaN and inf components, tnear > tfar, zero directions with origins on face planes.
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 2.0f);
+  std::uniform_int_distribution<int> pick(0, 9);
+  RayBatch hostile(4000);
+  for (std::size_t i = 0; i < hostile.size(); ++i) {
+    Ray r{{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}, 0.0f, 10.0f};
+    for (int a = 0; a < 3; ++a) {
+      const int k = pick(rng);
+      if (k == 0) r.dir[a] = 0.0f;
+      if (k == 1) r.org[a] = pick(rng) < 5 ? 0.0f : 1.0f;
+    }
+    const int k = pick(rng);
+    if (k == 0) r.org[pick(rng) % 3] = std::nanf("");
+    if (k == 1) r.dir[pick(rng) % 3] = std::numeric_limits<float>::infinity();
+    if (k == 2) std::swap(r.tnear, r.tfar);
+    if (k == 3) r.tfar = std::numeric_limits<float>::infinity();
+    hostile.set(i, r);
+  }
+  const Variant* robust = find_variant("box.slab_robust");
+  ASSERT_NE(robust, nullptr);
+  TraceResult ref;
+  robust->trace[0](perf::unit_scene(PrimitiveType::kBox), margin, TraceRequest{Query::kClosest, kFieldT}, ref);
+  const RayBatch* batches[] = {&margin, &hostile};
+  for (const RayBatch* rays : batches) {
+    const std::size_t p = rays->padded_size();
+    AlignedVector<float> t0(p), t(p), t_exit(p);
+    AlignedVector<std::int32_t> s0(p), s(p);
+    perf::plain_slab_rays(*rays, kUnitBox, t0.data(), s0.data());
+    for (perf::SlabObligation level : perf::kSlabObligations) {
+      const int l = static_cast<int>(level);
+      perf::plain_slab_obliged_rays(*rays, kUnitBox, level, t.data(), t_exit.data(), s.data());
+      for (std::size_t i = 0; i < rays->size(); ++i) {
+        const Ray r = rays->get(i);
+        SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) +
+                     ": " + io::describe(r));
+        if (level == perf::SlabObligation::kNone) {
+          ASSERT_EQ(s[i], s0[i]);
+          ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
+          continue;
+        }
+        if (!is_valid(r)) {
+          ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
+          continue;
+        }
+        ASSERT_TRUE(s[i] == 0 || s[i] == 1);
+        if (rays == &margin) ASSERT_EQ(s[i] == 1, ref.hits.status[i] == kHit);
+        if (s[i] == 1 && l >= 3) ASSERT_LE(t[i], t_exit[i]);
+        if (s[i] == 1 && l >= 4) ASSERT_TRUE(!std::isnan(t[i]) && !std::isnan(t_exit[i]));
+      }
+    }
+  }
+}
+
+// The promise of kZeroDirection in a frozen case: a ray inside the face plane x = 0 with dx = 0
+// crosses the closed box's face from z = 0 to z = 1. (0 − 0)·(1/0) is NaN in the textbook formula;
+// with 1/d clamped the slab holds for every t.
+TEST(PerfBaseline, ObligedSlabHitsARayInsideAFacePlane) {
+  RayBatch rays(1);
+  rays.set(0, Ray{{0.0f, 0.5f, -1.0f}, {0.0f, 0.0f, 1.0f}, 0.0f, 10.0f});
+  AlignedVector<float> t(rays.padded_size()), t_exit(rays.padded_size());
+  AlignedVector<std::int32_t> s(rays.padded_size());
+  perf::plain_slab_obliged_rays(rays, kUnitBox, perf::SlabObligation::kZeroDirection, t.data(), t_exit.data(), s.data());
+  EXPECT_EQ(s[0], 1);
+  EXPECT_EQ(t[0], 1.0f);
+  EXPECT_EQ(t_exit[0], 2.0f);
+}
+
+TEST(PerfObligations, JsonHasDocumentedKeys) {
+  perf::ObligationOptions o;
+  o.batches = {512};
+  o.min_time = 0.002;
+  o.repetitions = 3;
+  const perf::ObligationResult r = perf::run_obligations(o);
+  std::size_t supported = 0;
+  for (Isa isa : kAllIsas) supported += isa_supported(isa) ? 1 : 0;
+  ASSERT_EQ(r.levels.size(), std::size(perf::kSlabObligations));
+  ASSERT_EQ(r.kernels.size(), supported);
+  const nlohmann::json j = perf::obligations_json(r);
+  EXPECT_EQ(j["schema"], "isect.obligations/1");
+  for (const auto& l : j["levels"]) {
+    for (const char* key : {"rays", "level", "obligation", "rays_per_s", "ratio_plain"}) ASSERT_TRUE(l.contains(key)) << l.dump();
+    EXPECT_GT(l["rays_per_s"]["median"].get<double>(), 0.0) << l.dump();
+  }
+  for (const auto& k : j["kernels"]) {
+    for (const char* key : {"rays", "variant", "isa", "query", "fields", "rays_per_s", "ratio_plain", "ratio_same_contract"})
+      ASSERT_TRUE(k.contains(key)) << k.dump();
+    EXPECT_GT(k["ratio_same_contract"]["median"].get<double>(), 0.0) << k.dump();
+  }
+  EXPECT_NE(perf::format_obligations(r).find("box.slab"), std::string::npos);
+  perf::ObligationOptions bad;
+  bad.batches = {};
+  EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
+  bad.batches = {0};
+  EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
+  bad.batches = {64};
+  bad.repetitions = 0;
+  EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
 }
 
 TEST(PerfBaseline, PlainSlabMatchesExactClassification) {

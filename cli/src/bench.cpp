@@ -1,7 +1,8 @@
 // `isect bench`: times kernels through the variant registry beside the plain compiler-vectorized
 // loop of their family and Embree (isect::perf::run_bench), or brute force against Embree's BVH
-// for growing triangle scenes (--crossover, isect::perf::run_crossover); the table on stdout, the
-// JSON document with --json.
+// for growing triangle scenes (--crossover, isect::perf::run_crossover), or what box.slab's promises
+// cost a plain loop (--obligations, isect::perf::run_obligations); the table on stdout, the JSON
+// document with --json.
 //
 // The method and the JSON keys are in docs/performance.md. Every flag is checked before timing
 // starts; nothing is printed or written unless the whole run succeeds.
@@ -18,6 +19,7 @@
 #include "isect/dispatch.h"
 #include "isect/perf/bench.h"
 #include "isect/perf/crossover.h"
+#include "isect/perf/obligations.h"
 #include "output.h"
 #include "select.h"
 
@@ -39,6 +41,7 @@ constexpr OptionSpec kBenchOptions[] = {
     {"--embree-path", "P", "direct | oracle: how the one-primitive scene reaches Embree (default: direct)"},
     {"--crossover", "", "brute force over M triangles vs Embree's BVH of them, M from --sizes"},
     {"--sizes", "M[,M...]", "with --crossover: triangles per scene (default: 1,16,256,4096)"},
+    {"--obligations", "", "the plain slab loop with box.slab's promises added one at a time, beside box.slab"},
     {"--json", "FILE", "write the JSON document here (replaced only on success)"},
 };
 
@@ -174,7 +177,38 @@ int run_crossover_command(const Args& args) {
   return kExitOk;
 }
 
+int run_obligations_command(const Args& args) {
+  for (const char* flag : {"--kernel", "--query", "--fields", "--no-embree", "--embree-path", "--sizes", "--crossover"})
+    if (args.has(flag))
+      throw UsageError(std::string(flag) + ": not used with --obligations (box.slab, closest with t, no Embree)");
+  perf::ObligationOptions opt;
+  const IsaSelection isas = select_isas("--isa", args.value_or("--isa", "all"));
+  opt.isas = isas.isas;
+  if (const auto b = args.value("--batch")) opt.batches = select_batches(*b);
+  opt.repetitions = static_cast<int>(parse_integer("--reps", args.value_or("--reps", "7"), 1, 1000));
+  if (const auto t = args.value("--min-time")) opt.min_time = parse_seconds("--min-time", *t);
+  opt.seed = parse_integer("--seed", args.value_or("--seed", "1"), 0, UINT64_MAX);
+  const auto json_path = output_file_option(args, "--json");
+  for (Isa isa : isas.skipped)
+    std::fprintf(stderr, "isect bench: skipping %s (not supported on this CPU)\n", std::string(isa_name(isa)).c_str());
+  Progress line;
+  line.step("bench: obligations of box.slab, " + std::to_string(opt.batches.size()) + " batches x " +
+            std::to_string(opt.isas.size()) + " ISAs");
+  perf::ObligationResult result;
+  try {
+    result = perf::run_obligations(opt);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  line.clear();
+  const std::string table = perf::format_obligations(result);
+  if (json_path) write_output(json_path, perf::obligations_json(result).dump(2) + "\n");
+  write_output(std::nullopt, table);
+  return kExitOk;
+}
+
 int run_bench_command(const Args& args) {
+  if (args.has("--obligations")) return run_obligations_command(args);
   if (args.has("--crossover")) return run_crossover_command(args);
   if (args.has("--sizes")) throw UsageError("--sizes: only used with --crossover");
   perf::BenchOptions opt;
@@ -218,12 +252,15 @@ const Command kBenchCommand = {
     "time kernels beside the plain loop and Embree (rays/s, same-run ratios)",
     "isect bench [--kernel K[,K...]] [--isa ISA] [--batch N[,N...]] [--query Q[,Q...]] [--fields F[,F...]]\n"
     "                   [--reps R] [--min-time S] [--seed S] [--no-embree] [--embree-path P] [--json FILE]\n"
-    "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...",
+    "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...\n"
+    "       isect bench --obligations [--isa ISA] [--batch N[,N...]] [--reps R] [--min-time S] [--json FILE]",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
     "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
     "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
-    "triangles, and the M where Embree becomes faster. Rates are medians over --reps repetitions of at\n"
+    "triangles, and the M where Embree becomes faster. With --obligations: the plain slab loop with\n"
+    "box.slab's promises (invalid rays, t_exit, zero directions) added one at a time, and box.slab\n"
+    "against the plain loop with all of them. Rates are medians over --reps repetitions of at\n"
     "least --min-time seconds each. The method and the JSON keys are in docs/performance.md; options\n"
     "and defaults in docs/cli.md.",
     kBenchOptions,

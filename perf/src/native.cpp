@@ -48,6 +48,59 @@ void plain_slab_rays(const RayBatch& rays, const Box& box, float* t, std::int32_
                           rays.tnear(), rays.tfar(), box, t, status);
 }
 
+namespace {
+// plain_slab_rays' loop with the first L obligations of box.slab's contract (baseline.h
+// SlabObligation), each written the plain way and left to the auto-vectorizer.
+template <int L>
+void slab_obliged_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                       const float* __restrict oz, const float* __restrict dx, const float* __restrict dy,
+                       const float* __restrict dz, const float* __restrict tn, const float* __restrict tf,
+                       const Box box, float* __restrict t, float* __restrict t_exit, std::int32_t* __restrict status) {
+  const float lx = box.lo.x, ly = box.lo.y, lz = box.lo.z;
+  const float hx = box.hi.x, hy = box.hi.y, hz = box.hi.z;
+  constexpr float kBig = 0x1p64f;
+  for (std::size_t i = 0; i < n; ++i) {
+    float ix = 1.0f / dx[i], iy = 1.0f / dy[i], iz = 1.0f / dz[i];
+    if constexpr (L >= 4) {
+      // A zero direction component gives no 0·inf = NaN: 1/d clamped to ±2^64.
+      ix = std::fabs(ix) > kBig ? std::copysign(kBig, ix) : ix;
+      iy = std::fabs(iy) > kBig ? std::copysign(kBig, iy) : iy;
+      iz = std::fabs(iz) > kBig ? std::copysign(kBig, iz) : iz;
+    }
+    const float ax = (lx - ox[i]) * ix, bx = (hx - ox[i]) * ix;
+    const float ay = (ly - oy[i]) * iy, by = (hy - oy[i]) * iy;
+    const float az = (lz - oz[i]) * iz, bz = (hz - oz[i]) * iz;
+    const float t0 = std::max(std::max(std::min(ax, bx), std::min(ay, by)), std::max(std::min(az, bz), tn[i]));
+    const float t1 = std::min(std::min(std::max(ax, bx), std::max(ay, by)), std::min(std::max(az, bz), tf[i]));
+    // Bitwise & rather than &&: the short-circuit branches keep GCC from vectorizing the loop.
+    bool valid = true;
+    if constexpr (L >= 1)
+      valid = std::isfinite(ox[i]) & std::isfinite(oy[i]) & std::isfinite(oz[i]) & std::isfinite(dx[i]) &
+              std::isfinite(dy[i]) & std::isfinite(dz[i]) & std::isfinite(tn[i]) & std::isfinite(tf[i]) &
+              (tn[i] <= tf[i]);
+    const bool hit = valid & (t0 <= t1);
+    t[i] = hit ? t0 : kInf;
+    if constexpr (L >= 3) t_exit[i] = hit ? t1 : kInf;
+    if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
+    else status[i] = hit ? 1 : 0;
+  }
+}
+}  // namespace
+
+void plain_slab_obliged_rays(const RayBatch& rays, const Box& box, SlabObligation upto, float* t, float* t_exit,
+                             std::int32_t* status) {
+  const std::size_t n = rays.padded_size();
+  const float *ox = rays.org(0), *oy = rays.org(1), *oz = rays.org(2);
+  const float *dx = rays.dir(0), *dy = rays.dir(1), *dz = rays.dir(2);
+  switch (upto) {
+    case SlabObligation::kNone: return slab_obliged_loop<0>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), box, t, t_exit, status);
+    case SlabObligation::kInvalidMiss: return slab_obliged_loop<1>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), box, t, t_exit, status);
+    case SlabObligation::kInvalidStatus: return slab_obliged_loop<2>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), box, t, t_exit, status);
+    case SlabObligation::kExit: return slab_obliged_loop<3>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), box, t, t_exit, status);
+    case SlabObligation::kZeroDirection: return slab_obliged_loop<4>(n, ox, oy, oz, dx, dy, dz, rays.tnear(), rays.tfar(), box, t, t_exit, status);
+  }
+}
+
 NearestBox plain_slab_boxes(const Ray& ray, const BoxArray& boxes) {
   const std::size_t n = boxes.padded_size();
   const float* __restrict lx = boxes.lo[0].data();

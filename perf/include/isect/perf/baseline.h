@@ -45,6 +45,26 @@ inline constexpr double kBytesPerRay = 8 * 4 + 4 + 4;
 /// entries. `t` may be nullptr (occlusion: only the status is written).
 void plain_slab_rays(const RayBatch& rays, const Box& box, float* t, std::int32_t* status);
 
+/// What box.slab promises beyond the textbook loop, in the order plain_slab_obliged_rays adds them
+/// (each level includes the ones before): what each promise costs the compiler-vectorized loop.
+enum class SlabObligation {
+  kNone,           ///< plain_slab_rays with t: status 1/0, t
+  kInvalidMiss,    ///< + a ray with a NaN/inf component or tnear > tfar misses (semantics.md)
+  kInvalidStatus,  ///< + and is reported as invalid (status −1) rather than as a miss
+  kExit,           ///< + the exit distance t_exit is written (kFieldT of an interval hit)
+  kZeroDirection,  ///< + a zero direction component never turns a slab into 0·inf = NaN (1/d clamped to ±2^64)
+};
+inline constexpr SlabObligation kSlabObligations[] = {SlabObligation::kNone, SlabObligation::kInvalidMiss,
+                                                      SlabObligation::kInvalidStatus, SlabObligation::kExit,
+                                                      SlabObligation::kZeroDirection};
+
+/// Many rays × one box: plain_slab_rays' loop with box.slab's obligations up to `upto` written in
+/// plain C++ (no intrinsics). t, status and, from kExit on, t_exit hold padded_size() entries
+/// (t_exit may be nullptr below kExit). A bar for the cost of the contract, not an implementation
+/// of it: the slab formula stays the textbook one.
+void plain_slab_obliged_rays(const RayBatch& rays, const Box& box, SlabObligation upto, float* t, float* t_exit,
+                             std::int32_t* status);
+
 /// Boxes in structure-of-arrays form, padded to a multiple of kMaxWidth with boxes at infinity
 /// (lo = hi = +∞) that no ray hits. Not lo > hi: the textbook slab test orders each slab's two
 /// distances, so it would read lo > hi as the box [hi, lo].
