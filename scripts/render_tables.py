@@ -335,32 +335,38 @@ def sphere_summary(bn):
 
 
 OBLIGATION_TEXT = {
-    "plain": "the textbook loop of `isect bench` (status 1/0, t)",
+    "plain": "the textbook loop of `isect bench`",
     "invalid rays miss": "+ a ray with a NaN/inf component or tnear > tfar misses",
     "invalid status": "+ and is reported invalid (status −1)",
     "t_exit": "+ t_exit written",
+    "id": "+ the primitive id written",
     "zero directions": "+ no 0·∞ = NaN for zero direction components (1/d clamped to ±2^64)",
+    "subnormal directions": "+ direction components below 2^-126 read as zeros",
 }
 
 
 def obligation_tables(ob):
-    out = ["### What box.slab's promises cost a plain loop", "",
-           "Each row adds one promise of box.slab's contract to the compiler-vectorized slab loop "
-           "(`perf::plain_slab_obliged_rays`, plain C++, `-O3 -march=native`) and is timed paired with the "
-           "textbook loop; `box.slab` (closest with t: status, t and t_exit, what the last level writes) is "
-           "paired with the textbook loop and, separately, with the loop that keeps every promise "
-           "(\"same contract\"). Medians of per-repetition ratios.", "",
-           "| rays | loop | rate | / textbook loop | / same contract |", "|---:|---|---:|---:|---:|"]
-    for n in ob["options"]["batches"]:
-        for l in ob["levels"]:
-            if l["rays"] == n:
-                out.append(f"| {n} | {OBLIGATION_TEXT.get(l['obligation'], l['obligation'])} | "
-                           f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – |")
-        for k in ob["kernels"]:
-            if k["rays"] == n:
-                out.append(f"| {n} | `box.slab` {k['isa']} | {grate(med(k['rays_per_s']))} | "
-                           f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} |")
-    return out
+    out = []
+    for v in ob["options"]["variants"]:
+        fields = next((k["fields"] for k in ob["kernels"] if k["variant"] == v), "?")
+        out += [f"### What `{v}`'s promises cost a plain loop", "",
+                f"Each row adds one promise of `{v}`'s contract to the compiler-vectorized loop of its family "
+                "(`perf/baseline.h`, plain C++, `-O3 -march=native`) and is timed paired with the textbook loop; "
+                f"`{v}` (closest with {fields}: what the last level writes) is paired with the textbook loop "
+                "and, separately, with the loop that keeps every promise (\"same contract\"). Medians of "
+                "per-repetition ratios.", "",
+                "| rays | loop | rate | / textbook loop | / same contract |", "|---:|---|---:|---:|---:|"]
+        for n in ob["options"]["batches"]:
+            for l in ob["levels"]:
+                if l["rays"] == n and l["variant"] == v:
+                    out.append(f"| {n} | {OBLIGATION_TEXT.get(l['obligation'], l['obligation'])} | "
+                               f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – |")
+            for k in ob["kernels"]:
+                if k["rays"] == n and k["variant"] == v:
+                    out.append(f"| {n} | `{v}` {k['isa']} | {grate(med(k['rays_per_s']))} | "
+                               f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} |")
+        out.append("")
+    return out[:-1]
 
 
 def main():

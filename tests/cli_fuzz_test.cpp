@@ -360,21 +360,27 @@ TEST_F(CliFuzz, BenchMapsQueryAllToEveryTimedQuery) {
 }
 
 TEST_F(CliFuzz, BenchObligationsWritesEveryLevelAndTheKernel) {
-  const CliRun r = run({"bench", "--obligations", "--batch", "256", "--reps", "2", "--min-time", "0.005", "--isa",
-                        "auto", "--json", path("o.json")});
+  const CliRun r = run({"bench", "--obligations", "--kernel", "box.slab,triangle.moller", "--batch", "256", "--reps",
+                        "2", "--min-time", "0.005", "--isa", "auto", "--json", path("o.json")});
   ASSERT_EQ(r.code, 0) << r.command << "\n" << r.err;
   EXPECT_NE(r.out.find("zero directions"), std::string::npos) << r.out;
   const json j = read_json("o.json");
   EXPECT_EQ(j.at("schema"), "isect.obligations/1");
-  ASSERT_EQ(j.at("levels").size(), 5u) << j.dump();
-  ASSERT_EQ(j.at("kernels").size(), 1u) << j.dump();
+  ASSERT_EQ(j.at("levels").size(), 10u) << j.dump();
+  ASSERT_EQ(j.at("kernels").size(), 2u) << j.dump();
+  EXPECT_EQ(j["kernels"][0].at("variant"), "box.slab");
+  EXPECT_EQ(j["kernels"][1].at("variant"), "triangle.moller");
+  EXPECT_EQ(j["kernels"][1].at("fields"), "t,id");
   EXPECT_EQ(j["kernels"][0].at("isa"), std::string(isa_name(best_isa())));
   // Options that do not apply are refused, not ignored.
-  for (const char* flag : {"--kernel", "--query", "--crossover"}) {
+  for (const char* flag : {"--query", "--crossover"}) {
     std::vector<std::string> args = {"bench", "--obligations", "--json", path("p.json"), flag};
-    if (std::string(flag) != "--crossover") args.push_back(std::string(flag) == "--kernel" ? "box.slab" : "any");
+    if (std::string(flag) == "--query") args.push_back("any");
     expect_usage_error(run(args), flag, "p.json");
   }
+  // So is a kernel without an obliged loop.
+  expect_usage_error(run({"bench", "--obligations", "--kernel", "box.slab_robust", "--json", path("p.json")}), "--kernel",
+                     "p.json");
 }
 
 TEST_F(CliFuzz, BenchRejectsBadUsage) {

@@ -208,20 +208,90 @@ TEST(PerfBaseline, ObligedSlabHitsARayInsideAFacePlane) {
   EXPECT_EQ(t_exit[0], 2.0f);
 }
 
+// triangle.moller's obliged loop: kNone is plain_moller_rays; invalid rays miss, then are reported
+// as −1; the id is 0 on a hit and −1 on a miss. Valid workload rays are decided as by the textbook
+// loop at every level.
+TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
+  const std::uint64_t seed = 0x0b1f;
+  RayBatch rays = perf::make_rays(3000, seed, PrimitiveType::kTriangle);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, 11);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    Ray r = rays.get(i);
+    const int k = pick(rng);
+    if (k == 0) r.org[pick(rng) % 3] = std::nanf("");
+    if (k == 1) r.dir[pick(rng) % 3] = -std::numeric_limits<float>::infinity();
+    if (k == 2) std::swap(r.tnear, r.tfar);
+    rays.set(i, r);
+  }
+  const std::size_t p = rays.padded_size();
+  AlignedVector<float> t0(p), t(p);
+  AlignedVector<std::int32_t> s0(p), s(p), id(p);
+  perf::PlainTriangleOut o;
+  o.status = s0.data();
+  o.t = t0.data();
+  perf::plain_moller_rays(rays, perf::kUnitTriangle, o);
+  int hits = 0;
+  for (perf::MollerObligation level : perf::kMollerObligations) {
+    const int l = static_cast<int>(level);
+    perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, level, t.data(), id.data(), s.data());
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Ray r = rays.get(i);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
+                   io::describe(r));
+      if (level == perf::MollerObligation::kNone) {
+        ASSERT_EQ(s[i], s0[i]);
+        ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
+        continue;
+      }
+      if (!is_valid(r)) {
+        ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
+        continue;
+      }
+      ASSERT_EQ(s[i], s0[i]);
+      if (l >= 3) ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+      hits += l == 4 && s[i] == 1;
+    }
+  }
+  EXPECT_GT(hits, 500);
+}
+
+// The promise of kSubnormalDirections in a frozen case: the direction (0x1.fffffcp-127, 0, 0) is
+// subnormal, so every kernel reads it as a zero direction, which misses. The textbook loop divides
+// by its tiny (subnormal) det and hits the triangle at t ≈ 6e37.
+TEST(PerfBaseline, ObligedMollerReadsSubnormalDirectionsAsZero) {
+  RayBatch rays(1);
+  rays.set(0, Ray{{-1.0f, 0.5f, 0.5f}, {0x1.fffffcp-127f, 0.0f, 0.0f}, 0.0f, kMaxFloat});
+  AlignedVector<float> t(rays.padded_size());
+  AlignedVector<std::int32_t> s(rays.padded_size()), id(rays.padded_size());
+  perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kId, t.data(), id.data(), s.data());
+  EXPECT_EQ(s[0], 1) << "the textbook arithmetic no longer hits: pick another frozen ray";
+  perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kSubnormalDirections, t.data(),
+                                  id.data(), s.data());
+  EXPECT_EQ(s[0], 0);
+  EXPECT_EQ(id[0], -1);
+  TraceResult out;
+  find_variant("triangle.moller")->trace[0](perf::unit_scene(PrimitiveType::kTriangle), rays,
+                                            TraceRequest{Query::kClosest, kFieldT}, out);
+  EXPECT_EQ(out.hits.status[0], kMiss);
+}
+
 TEST(PerfObligations, JsonHasDocumentedKeys) {
   perf::ObligationOptions o;
+  o.variants = {"box.slab", "triangle.moller"};
   o.batches = {512};
   o.min_time = 0.002;
   o.repetitions = 3;
   const perf::ObligationResult r = perf::run_obligations(o);
   std::size_t supported = 0;
   for (Isa isa : kAllIsas) supported += isa_supported(isa) ? 1 : 0;
-  ASSERT_EQ(r.levels.size(), std::size(perf::kSlabObligations));
-  ASSERT_EQ(r.kernels.size(), supported);
+  ASSERT_EQ(r.levels.size(), std::size(perf::kSlabObligations) + std::size(perf::kMollerObligations));
+  ASSERT_EQ(r.kernels.size(), 2 * supported);
   const nlohmann::json j = perf::obligations_json(r);
   EXPECT_EQ(j["schema"], "isect.obligations/1");
   for (const auto& l : j["levels"]) {
-    for (const char* key : {"rays", "level", "obligation", "rays_per_s", "ratio_plain"}) ASSERT_TRUE(l.contains(key)) << l.dump();
+    for (const char* key : {"variant", "rays", "level", "obligation", "rays_per_s", "ratio_plain"})
+      ASSERT_TRUE(l.contains(key)) << l.dump();
     EXPECT_GT(l["rays_per_s"]["median"].get<double>(), 0.0) << l.dump();
   }
   for (const auto& k : j["kernels"]) {
@@ -231,6 +301,11 @@ TEST(PerfObligations, JsonHasDocumentedKeys) {
   }
   EXPECT_NE(perf::format_obligations(r).find("box.slab"), std::string::npos);
   perf::ObligationOptions bad;
+  bad.variants = {"box.slab_robust"};
+  EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
+  bad.variants = {};
+  EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
+  bad.variants = {"box.slab"};
   bad.batches = {};
   EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);
   bad.batches = {0};

@@ -1,6 +1,6 @@
 // `isect bench`: times kernels through the variant registry beside the plain compiler-vectorized
 // loop of their family and Embree (isect::perf::run_bench), or brute force against Embree's BVH
-// for growing triangle scenes (--crossover, isect::perf::run_crossover), or what box.slab's promises
+// for growing triangle scenes (--crossover, isect::perf::run_crossover), or what a kernel's promises
 // cost a plain loop (--obligations, isect::perf::run_obligations); the table on stdout, the JSON
 // document with --json.
 //
@@ -41,7 +41,8 @@ constexpr OptionSpec kBenchOptions[] = {
     {"--embree-path", "P", "direct | oracle: how the one-primitive scene reaches Embree (default: direct)"},
     {"--crossover", "", "brute force over M triangles vs Embree's BVH of them, M from --sizes"},
     {"--sizes", "M[,M...]", "with --crossover: triangles per scene (default: 1,16,256,4096)"},
-    {"--obligations", "", "the plain slab loop with box.slab's promises added one at a time, beside box.slab"},
+    {"--obligations", "", "a plain loop with a kernel's promises added one at a time, beside the kernel "
+                          "(--kernel box.slab | triangle.moller, default box.slab)"},
     {"--json", "FILE", "write the JSON document here (replaced only on success)"},
 };
 
@@ -178,10 +179,20 @@ int run_crossover_command(const Args& args) {
 }
 
 int run_obligations_command(const Args& args) {
-  for (const char* flag : {"--kernel", "--query", "--fields", "--no-embree", "--embree-path", "--sizes", "--crossover"})
+  for (const char* flag : {"--query", "--fields", "--no-embree", "--embree-path", "--sizes", "--crossover"})
     if (args.has(flag))
-      throw UsageError(std::string(flag) + ": not used with --obligations (box.slab, closest with t, no Embree)");
+      throw UsageError(std::string(flag) + ": not used with --obligations (closest queries, no Embree)");
   perf::ObligationOptions opt;
+  if (const auto k = args.value("--kernel")) {
+    opt.variants.clear();
+    for (std::string_view item : split_list("--kernel", *k)) {
+      bool known = false;
+      for (const char* v : perf::kObligationVariants) known = known || item == v;
+      if (!known) throw UsageError("--kernel: '" + std::string(item) + "' has no obliged plain loop (box.slab, triangle.moller)");
+      if (std::find(opt.variants.begin(), opt.variants.end(), item) == opt.variants.end())
+        opt.variants.emplace_back(item);
+    }
+  }
   const IsaSelection isas = select_isas("--isa", args.value_or("--isa", "all"));
   opt.isas = isas.isas;
   if (const auto b = args.value("--batch")) opt.batches = select_batches(*b);
@@ -192,7 +203,7 @@ int run_obligations_command(const Args& args) {
   for (Isa isa : isas.skipped)
     std::fprintf(stderr, "isect bench: skipping %s (not supported on this CPU)\n", std::string(isa_name(isa)).c_str());
   Progress line;
-  line.step("bench: obligations of box.slab, " + std::to_string(opt.batches.size()) + " batches x " +
+  line.step("bench: obligations of " + std::to_string(opt.variants.size()) + " kernels x " + std::to_string(opt.batches.size()) + " batches x " +
             std::to_string(opt.isas.size()) + " ISAs");
   perf::ObligationResult result;
   try {
@@ -253,14 +264,14 @@ const Command kBenchCommand = {
     "isect bench [--kernel K[,K...]] [--isa ISA] [--batch N[,N...]] [--query Q[,Q...]] [--fields F[,F...]]\n"
     "                   [--reps R] [--min-time S] [--seed S] [--no-embree] [--embree-path P] [--json FILE]\n"
     "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...\n"
-    "       isect bench --obligations [--isa ISA] [--batch N[,N...]] [--reps R] [--min-time S] [--json FILE]",
+    "       isect bench --obligations [--kernel box.slab,triangle.moller] [--isa ISA] [--batch N[,N...]] ...",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
     "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
     "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
-    "triangles, and the M where Embree becomes faster. With --obligations: the plain slab loop with\n"
-    "box.slab's promises (invalid rays, t_exit, zero directions) added one at a time, and box.slab\n"
-    "against the plain loop with all of them. Rates are medians over --reps repetitions of at\n"
+    "triangles, and the M where Embree becomes faster. With --obligations: the plain loop of box.slab\n"
+    "or triangle.moller with the kernel's promises (invalid rays, t_exit or id, zero or subnormal\n"
+    "directions) added one at a time, and the kernel against the plain loop with all of them. Rates are medians over --reps repetitions of at\n"
     "least --min-time seconds each. The method and the JSON keys are in docs/performance.md; options\n"
     "and defaults in docs/cli.md.",
     kBenchOptions,

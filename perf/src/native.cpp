@@ -282,6 +282,57 @@ void plain_moller_rays(const RayBatch& rays, const Triangle& tri, const PlainTri
   else run(moller_rays_loop<kStatusOnly>, nullptr, nullptr, nullptr, o.ng);
 }
 
+namespace {
+// plain_moller_rays' loop (t and status) with the first L obligations of triangle.moller's contract
+// (baseline.h MollerObligation), each written the plain way and left to the auto-vectorizer.
+template <int L>
+[[gnu::noinline]] void moller_obliged_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                                           const float* __restrict oz, const float* __restrict dx,
+                                           const float* __restrict dy, const float* __restrict dz,
+                                           const float* __restrict tn, const float* __restrict tf, const MollerTri c,
+                                           float* __restrict t, std::int32_t* __restrict id,
+                                           std::int32_t* __restrict status) {
+  for (std::size_t i = 0; i < n; ++i) {
+    float x = dx[i], y = dy[i], z = dz[i];
+    if constexpr (L >= 4) {
+      // Subnormal direction components read as zeros (semantics.md).
+      x = std::fabs(x) < 0x1p-126f ? std::copysign(0.0f, x) : x;
+      y = std::fabs(y) < 0x1p-126f ? std::copysign(0.0f, y) : y;
+      z = std::fabs(z) < 0x1p-126f ? std::copysign(0.0f, z) : z;
+    }
+    const MollerHit h = moller(c, ox[i], oy[i], oz[i], x, y, z, tn[i], tf[i]);
+    bool valid = true;
+    if constexpr (L >= 1)
+      valid = std::isfinite(ox[i]) & std::isfinite(oy[i]) & std::isfinite(oz[i]) & std::isfinite(dx[i]) &
+              std::isfinite(dy[i]) & std::isfinite(dz[i]) & std::isfinite(tn[i]) & std::isfinite(tf[i]) &
+              (tn[i] <= tf[i]);
+    // The textbook test already keeps a hit's t inside [tnear, tfar] and turns an overflowing
+    // determinant into NaN barycentrics, a miss: those promises of the kernel cost it nothing here.
+    const bool hit = valid & h.hit;
+    t[i] = hit ? h.t : kInf;
+    if constexpr (L >= 3) id[i] = hit ? 0 : -1;
+    if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
+    else status[i] = hit ? 1 : 0;
+  }
+}
+}  // namespace
+
+void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
+                               std::int32_t* id, std::int32_t* status) {
+  const MollerTri c = moller_tri(tri);
+  const auto run = [&](auto loop) {
+    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
+         rays.tfar(), c, t, id, status);
+  };
+  switch (upto) {
+    case MollerObligation::kNone: return run(moller_obliged_loop<0>);
+    case MollerObligation::kInvalidMiss: return run(moller_obliged_loop<1>);
+    case MollerObligation::kInvalidStatus: return run(moller_obliged_loop<2>);
+    case MollerObligation::kId: return run(moller_obliged_loop<3>);
+    case MollerObligation::kSubnormalDirections: return run(moller_obliged_loop<4>);
+  }
+}
+
 void plain_moller_quad_rays(const RayBatch& rays, const Quad& quad, const PlainTriangleOut& o) {
   const MollerTri c0 = moller_tri(quad_half(quad, 0)), c1 = moller_tri(quad_half(quad, 1));
   const auto run = [&](auto loop, float* t, float* u, float* v, float* const (&ng)[3]) {

@@ -118,6 +118,25 @@ struct PlainTriangleOut {
 /// Three compiled loops: status only (out.t == nullptr), t and status, and every field (out.u set).
 void plain_moller_rays(const RayBatch& rays, const Triangle& tri, const PlainTriangleOut& out);
 
+/// What triangle.moller promises beyond the textbook loop (closest with t and id), in the order
+/// plain_moller_obliged_rays adds them (each level includes the ones before).
+enum class MollerObligation {
+  kNone,           ///< plain_moller_rays with t: status 1/0, t
+  kInvalidMiss,    ///< + a ray with a NaN/inf component or tnear > tfar misses
+  kInvalidStatus,  ///< + and is reported as invalid (status −1)
+  kId,             ///< + the primitive id is written (0 on a hit, −1 on a miss)
+  kSubnormalDirections,  ///< + direction components below 2^-126 read as zeros of their sign (semantics.md)
+};
+inline constexpr MollerObligation kMollerObligations[] = {MollerObligation::kNone, MollerObligation::kInvalidMiss,
+                                                          MollerObligation::kInvalidStatus, MollerObligation::kId,
+                                                          MollerObligation::kSubnormalDirections};
+
+/// Many rays × one triangle: plain_moller_rays' loop with triangle.moller's obligations up to
+/// `upto` in plain C++. t and status hold padded_size() entries, id too from kId on (else it may be
+/// nullptr). A bar for the cost of the contract: the formula stays the textbook one.
+void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
+                               std::int32_t* id, std::int32_t* status);
+
 /// Many rays × one quad: plain_moller_rays' test on both halves (v0, v1, v3) and (v2, v3, v1), the
 /// closer kept (ties: half 0); u, v are the half's own barycentrics and ng its normal (this loop
 /// does not map them to quad (u, v): it is a bar for speed, not an implementation of quad.h).

@@ -1,19 +1,20 @@
-// isect/perf/obligations.h — `isect bench --obligations`: what box.slab's contract costs a plain
-// compiler-vectorized loop, one promise at a time, beside the hand-written kernel.
+// isect/perf/obligations.h — `isect bench --obligations`: what a kernel's contract costs a plain
+// compiler-vectorized loop, one promise at a time, beside the hand-written kernel (box.slab against
+// the plain slab loop, triangle.moller against the plain Möller–Trumbore loop).
 //
 // Usage:
 //   isect::perf::ObligationOptions opt;        // every supported ISA, 2048 and 16M rays
 //   isect::perf::ObligationResult r = isect::perf::run_obligations(opt);
 //   std::cout << isect::perf::format_obligations(r) << isect::perf::obligations_json(r).dump(2);
 //
-// Method (docs/performance.md, docs/box.md): on the box workload (perf/workload.h) each level of
-// plain_slab_obliged_rays (baseline.h SlabObligation: the plain loop, then invalid rays miss, are
-// reported invalid, t_exit is written, zero directions give no NaN) is timed paired with level
-// kNone, the textbook loop of `isect bench` (measure_paired: per-repetition ratios, median). Then
-// box.slab's closest query with t (status, t and t_exit: what the top level writes) is timed at
-// each ISA paired with kNone and, separately, with the top level: "kernel / plain" is the ratio
-// `isect bench` reports, "kernel / same contract" the ratio against a plain loop that keeps the
-// promises the kernel keeps.
+// Method (docs/performance.md, docs/box.md, docs/triangle.md): on the variant's workload
+// (perf/workload.h) each level of its obliged plain loop (baseline.h: SlabObligation for box.slab,
+// MollerObligation for triangle.moller; level 0 is the textbook loop of `isect bench`, each later
+// level adds one promise) is timed paired with level 0 (measure_paired: per-repetition ratios,
+// median). Then the kernel's closest query (box.slab: t, so status, t and t_exit; triangle.moller:
+// t and id, so status, t and id: what the top level writes) is timed at each ISA paired with level 0
+// and, separately, with the top level: "kernel / plain" is the ratio `isect bench` reports,
+// "kernel / same contract" the ratio against a plain loop that keeps the promises the kernel keeps.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -29,7 +30,11 @@
 
 namespace isect::perf {
 
+/// The variants that have an obliged plain loop.
+inline constexpr const char* kObligationVariants[] = {"box.slab", "triangle.moller"};
+
 struct ObligationOptions {
+  std::vector<std::string> variants = {"box.slab"};  ///< names from kObligationVariants
   std::vector<Isa> isas;  ///< empty = every supported ISA
   std::vector<std::size_t> batches = {2048, std::size_t{1} << 24};
   double min_time = 0.1;
@@ -39,19 +44,23 @@ struct ObligationOptions {
 
 /// One plain level on one batch. Rates are rays/s.
 struct ObligationLevelRow {
+  std::string variant;  ///< the kernel whose promises the level adds
   std::size_t rays = 0;
-  SlabObligation level = SlabObligation::kNone;
+  int level = 0;           ///< 0 = the textbook loop
+  std::string obligation;  ///< obligation_name of the level
   Rate rate;               ///< this level, paired with kNone
   Rate ratio_plain;        ///< this level / kNone, per-repetition ratios (1 for kNone itself)
 };
 
-/// box.slab at one ISA on one batch.
+/// The kernel at one ISA on one batch.
 struct ObligationKernelRow {
+  std::string variant;
+  std::string fields;  ///< the closest query's fields
   std::size_t rays = 0;
   Isa isa = Isa::kScalar;
   Rate rate;                 ///< the kernel, as timed beside kNone
   Rate ratio_plain;          ///< kernel / kNone
-  Rate ratio_same_contract;  ///< kernel / kZeroDirection (the plain loop with every promise)
+  Rate ratio_same_contract;  ///< kernel / the top level (the plain loop with every promise)
 };
 
 struct ObligationResult {
@@ -62,15 +71,18 @@ struct ObligationResult {
 
 /// "plain", "invalid rays miss", "invalid status", "t_exit", "zero directions".
 std::string_view obligation_name(SlabObligation level);
+/// "plain", "invalid rays miss", "invalid status", "id", "subnormal directions".
+std::string_view obligation_name(MollerObligation level);
 
-/// Runs the measurements. Throws std::invalid_argument (one line, naming the option) for an empty
-/// or zero batch list or bad timing options; unsupported ISAs are left out.
+/// Runs the measurements. Throws std::invalid_argument (one line, naming the option) for a variant
+/// without an obliged loop, no variant, an empty or zero batch list or bad timing options;
+/// unsupported ISAs are left out.
 ObligationResult run_obligations(const ObligationOptions& options);
 
 /// JSON document: schema "isect.obligations/1", options, levels, kernels.
 nlohmann::json obligations_json(const ObligationResult& result);
 
-/// Human-readable table: the levels of each batch, then the kernel rows.
+/// Human-readable table: per variant and batch the levels, then the kernel rows.
 std::string format_obligations(const ObligationResult& result);
 
 }  // namespace isect::perf
