@@ -339,7 +339,9 @@ OBLIGATION_TEXT = {
     "invalid rays miss": "+ a ray with a NaN/inf component or tnear > tfar misses",
     "invalid status": "+ and is reported invalid (status −1)",
     "t_exit": "+ t_exit written",
-    "id": "+ the primitive id written",
+    "id": "+ the primitive id and sub-index written",
+    "id and sub": "+ the id and the root's sub-index (entering / exiting) written",
+    "finite coefficients": "+ subnormal directions read as zeros; d·d below 2^-126 or a non-finite a, b, c′, Δ misses",
     "zero directions": "+ no 0·∞ = NaN for zero direction components (1/d clamped to ±2^64)",
     "subnormal directions": "+ direction components below 2^-126 read as zeros",
 }
@@ -348,11 +350,13 @@ OBLIGATION_TEXT = {
 def obligation_tables(ob):
     out = []
     for v in ob["options"]["variants"]:
-        fields = next((k["fields"] for k in ob["kernels"] if k["variant"] == v), "?")
+        fields = next((k["fields"] for k in ob["kernels"] if k.get("ladder", k["variant"]) == v), "?")
+        others = sorted({k["variant"] for k in ob["kernels"] if k.get("ladder") == v and k["variant"] != v})
         out += [f"### What `{v}`'s promises cost a plain loop", "",
                 f"Each row adds one promise of `{v}`'s contract to the compiler-vectorized loop of its family "
                 "(`perf/baseline.h`, plain C++, `-O3 -march=native`) and is timed paired with the textbook loop; "
-                f"`{v}` (closest with {fields}: what the last level writes) is paired with the textbook loop "
+                f"`{v}`" + "".join(f" and `{o}`" for o in others) +
+                f" (closest with {fields}: what the last level writes) are paired with the textbook loop "
                 "and, separately, with the loop that keeps every promise (\"same contract\"). Medians of "
                 "per-repetition ratios.", "",
                 "| rays | loop | rate | / textbook loop | / same contract |", "|---:|---|---:|---:|---:|"]
@@ -362,8 +366,8 @@ def obligation_tables(ob):
                     out.append(f"| {n} | {OBLIGATION_TEXT.get(l['obligation'], l['obligation'])} | "
                                f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – |")
             for k in ob["kernels"]:
-                if k["rays"] == n and k["variant"] == v:
-                    out.append(f"| {n} | `{v}` {k['isa']} | {grate(med(k['rays_per_s']))} | "
+                if k["rays"] == n and k.get("ladder", k["variant"]) == v:
+                    out.append(f"| {n} | `{k['variant']}` {k['isa']} | {grate(med(k['rays_per_s']))} | "
                                f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} |")
         out.append("")
     return out[:-1]

@@ -12,9 +12,6 @@ mkdir -p out
 bin=build/release/cli/isect
 "$bin" fuzz --kernel box --rays "$rays" --json out/fuzz-box.json >/dev/null || true
 "$bin" bench --kernel box --fields t --json out/bench-box.json >/dev/null
-"$bin" bench --obligations --json out/obligations-box.json >/dev/null
 python3 scripts/render_tables.py --fuzz out/fuzz-box.json --bench out/bench-box.json --doc docs/box.md \
-  --command "scripts/update-box-doc.sh --rays $rays"
-python3 scripts/render_tables.py --obligations out/obligations-box.json --doc docs/box.md --section OBLIGATIONS \
   --command "scripts/update-box-doc.sh --rays $rays"
 echo "docs/box.md updated"

@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates the triangle-family speed sections of docs/performance.md (targets summary, throughput
-# per variant, ISA, batch and query, the brute-force / BVH crossover, and what triangle.moller's
-# promises cost a plain loop) from fresh runs of `isect bench`, `isect bench --crossover` and
-# `isect bench --obligations --kernel triangle.moller`.
+# Regenerates the triangle-family speed section of docs/performance.md (targets summary, throughput
+# per variant, ISA, batch and query, and the brute-force / BVH crossover) from fresh runs of
+# `isect bench` and `isect bench --crossover`.
 # usage: scripts/update-triangle-speed.sh [--build DIR] [--batch LIST] [--reps R] [--min-time S] [--sizes LIST]
 #   --build     an existing Release build directory to use (default: configure and build build/release)
 #   --batch     rays per batch for the throughput table (default 2048,16777216)
@@ -40,10 +39,5 @@ common=(--reps "$reps" --min-time "$min_time")
 "$bin" bench --crossover --kernel triangle --sizes "$sizes" "${common[@]}" --json out/crossover-triangle.json >/dev/null
 python3 scripts/render_tables.py --bench out/bench-triangle.json --crossover out/crossover-triangle.json \
   --doc docs/performance.md --section triangle-speed \
-  --command "scripts/update-triangle-speed.sh --batch $batch --reps $reps --min-time $min_time --sizes $sizes"
-"$bin" bench --obligations --kernel triangle.moller --batch "$batch" "${common[@]}" \
-  --json out/obligations-triangle.json >/dev/null
-python3 scripts/render_tables.py --obligations out/obligations-triangle.json \
-  --doc docs/performance.md --section triangle-obligations \
   --command "scripts/update-triangle-speed.sh --batch $batch --reps $reps --min-time $min_time --sizes $sizes"
 echo "docs/performance.md (triangle speed) updated"

@@ -226,7 +226,7 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
   }
   const std::size_t p = rays.padded_size();
   AlignedVector<float> t0(p), t(p);
-  AlignedVector<std::int32_t> s0(p), s(p), id(p);
+  AlignedVector<std::int32_t> s0(p), s(p), id(p), sub(p);
   perf::PlainTriangleOut o;
   o.status = s0.data();
   o.t = t0.data();
@@ -234,7 +234,7 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
   int hits = 0;
   for (perf::MollerObligation level : perf::kMollerObligations) {
     const int l = static_cast<int>(level);
-    perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, level, t.data(), id.data(), s.data());
+    perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, level, t.data(), id.data(), sub.data(), s.data());
     for (std::size_t i = 0; i < rays.size(); ++i) {
       const Ray r = rays.get(i);
       SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
@@ -249,7 +249,10 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
         continue;
       }
       ASSERT_EQ(s[i], s0[i]);
-      if (l >= 3) ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+      if (l >= 3) {
+        ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+        ASSERT_EQ(sub[i], -1);
+      }
       hits += l == 4 && s[i] == 1;
     }
   }
@@ -263,11 +266,12 @@ TEST(PerfBaseline, ObligedMollerReadsSubnormalDirectionsAsZero) {
   RayBatch rays(1);
   rays.set(0, Ray{{-1.0f, 0.5f, 0.5f}, {0x1.fffffcp-127f, 0.0f, 0.0f}, 0.0f, kMaxFloat});
   AlignedVector<float> t(rays.padded_size());
-  AlignedVector<std::int32_t> s(rays.padded_size()), id(rays.padded_size());
-  perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kId, t.data(), id.data(), s.data());
+  AlignedVector<std::int32_t> s(rays.padded_size()), id(rays.padded_size()), sub(rays.padded_size());
+  perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kId, t.data(), id.data(), sub.data(),
+                                  s.data());
   EXPECT_EQ(s[0], 1) << "the textbook arithmetic no longer hits: pick another frozen ray";
   perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kSubnormalDirections, t.data(),
-                                  id.data(), s.data());
+                                  id.data(), sub.data(), s.data());
   EXPECT_EQ(s[0], 0);
   EXPECT_EQ(id[0], -1);
   TraceResult out;
@@ -276,17 +280,94 @@ TEST(PerfBaseline, ObligedMollerReadsSubnormalDirectionsAsZero) {
   EXPECT_EQ(out.hits.status[0], kMiss);
 }
 
+// sphere.naive's obliged loop: kNone is plain_sphere_rays; invalid rays miss, then are reported as
+// −1; id is 0 / −1 and sub the root (0 from outside, 1 from inside). Valid workload rays are
+// decided as by the textbook loop at every level.
+TEST(PerfBaseline, ObligedSphereLevelsKeepTheirPromises) {
+  const std::uint64_t seed = 0x0b20;
+  RayBatch rays = perf::make_rays(3000, seed, PrimitiveType::kSphere);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, 11);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    Ray r = rays.get(i);
+    const int k = pick(rng);
+    if (k == 0) r.dir[pick(rng) % 3] = std::nanf("");
+    if (k == 1) r.org[pick(rng) % 3] = std::numeric_limits<float>::infinity();
+    if (k == 2) std::swap(r.tnear, r.tfar);
+    if (k == 3) r.org = glm::vec3(0.5f, 0.5f, 0.5f) + 0.25f * (r.org - glm::vec3(0.5f));  // closer: some start inside
+    rays.set(i, r);
+  }
+  const std::size_t p = rays.padded_size();
+  AlignedVector<float> t0(p), t(p);
+  AlignedVector<std::int32_t> s0(p), s(p), id(p), sub(p);
+  perf::PlainSphereOut o;
+  o.status = s0.data();
+  o.t = t0.data();
+  perf::plain_sphere_rays(rays, perf::kUnitSphere, o);
+  int inside = 0;
+  for (perf::SphereObligation level : perf::kSphereObligations) {
+    const int l = static_cast<int>(level);
+    perf::plain_sphere_obliged_rays(rays, perf::kUnitSphere, level, t.data(), id.data(), sub.data(), s.data());
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Ray r = rays.get(i);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
+                   io::describe(r));
+      if (level == perf::SphereObligation::kNone) {
+        ASSERT_EQ(s[i], s0[i]);
+        ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
+        continue;
+      }
+      if (!is_valid(r)) {
+        ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
+        continue;
+      }
+      ASSERT_EQ(s[i], s0[i]);
+      if (l >= 3) {
+        ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+        const double dist = glm::length(glm::dvec3(r.org) - glm::dvec3(0.5));
+        if (s[i] == 1 && std::fabs(dist - 0.5) > 1e-3) ASSERT_EQ(sub[i], dist < 0.5 ? 1 : 0);
+        if (s[i] != 1) ASSERT_EQ(sub[i], -1);
+        inside += l == 3 && s[i] == 1 && sub[i] == 1;
+      }
+    }
+  }
+  EXPECT_GT(inside, 20) << "no ray started inside the sphere";
+}
+
+// The promise of kFiniteCoefficients in a frozen case: the direction (1e-20, 0, 0) is a normal
+// float, but d·d = 1e-40 underflows below 2^-126, which sphere.naive (and every level from
+// kFiniteCoefficients on) reads as a miss; the textbook arithmetic, in subnormals, finds the sphere
+// at t ≈ 1e20.
+TEST(PerfBaseline, ObligedSphereMissesWhenDDotDUnderflows) {
+  RayBatch rays(1);
+  rays.set(0, Ray{{-1.0f, 0.5f, 0.5f}, {1e-20f, 0.0f, 0.0f}, 0.0f, kMaxFloat});
+  AlignedVector<float> t(rays.padded_size());
+  AlignedVector<std::int32_t> s(rays.padded_size()), id(rays.padded_size()), sub(rays.padded_size());
+  perf::plain_sphere_obliged_rays(rays, perf::kUnitSphere, perf::SphereObligation::kIdSub, t.data(), id.data(),
+                                  sub.data(), s.data());
+  EXPECT_EQ(s[0], 1) << "the textbook arithmetic no longer hits: pick another frozen ray";
+  perf::plain_sphere_obliged_rays(rays, perf::kUnitSphere, perf::SphereObligation::kFiniteCoefficients, t.data(),
+                                  id.data(), sub.data(), s.data());
+  EXPECT_EQ(s[0], 0);
+  EXPECT_EQ(sub[0], -1);
+  TraceResult out;
+  find_variant("sphere.naive")->trace[0](perf::unit_scene(PrimitiveType::kSphere), rays,
+                                         TraceRequest{Query::kClosest, kFieldT}, out);
+  EXPECT_EQ(out.hits.status[0], kMiss);
+}
+
 TEST(PerfObligations, JsonHasDocumentedKeys) {
   perf::ObligationOptions o;
-  o.variants = {"box.slab", "triangle.moller"};
+  o.variants = {"box.slab", "triangle.moller", "sphere.naive"};
   o.batches = {512};
   o.min_time = 0.002;
   o.repetitions = 3;
   const perf::ObligationResult r = perf::run_obligations(o);
   std::size_t supported = 0;
   for (Isa isa : kAllIsas) supported += isa_supported(isa) ? 1 : 0;
-  ASSERT_EQ(r.levels.size(), std::size(perf::kSlabObligations) + std::size(perf::kMollerObligations));
-  ASSERT_EQ(r.kernels.size(), 2 * supported);
+  ASSERT_EQ(r.levels.size(),
+            std::size(perf::kSlabObligations) + std::size(perf::kMollerObligations) + std::size(perf::kSphereObligations));
+  ASSERT_EQ(r.kernels.size(), 4 * supported);  // box.slab, triangle.moller, sphere.naive and sphere.stable
   const nlohmann::json j = perf::obligations_json(r);
   EXPECT_EQ(j["schema"], "isect.obligations/1");
   for (const auto& l : j["levels"]) {
@@ -295,7 +376,8 @@ TEST(PerfObligations, JsonHasDocumentedKeys) {
     EXPECT_GT(l["rays_per_s"]["median"].get<double>(), 0.0) << l.dump();
   }
   for (const auto& k : j["kernels"]) {
-    for (const char* key : {"rays", "variant", "isa", "query", "fields", "rays_per_s", "ratio_plain", "ratio_same_contract"})
+    for (const char* key :
+         {"rays", "ladder", "variant", "isa", "query", "fields", "rays_per_s", "ratio_plain", "ratio_same_contract"})
       ASSERT_TRUE(k.contains(key)) << k.dump();
     EXPECT_GT(k["ratio_same_contract"]["median"].get<double>(), 0.0) << k.dump();
   }

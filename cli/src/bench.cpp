@@ -42,7 +42,7 @@ constexpr OptionSpec kBenchOptions[] = {
     {"--crossover", "", "brute force over M triangles vs Embree's BVH of them, M from --sizes"},
     {"--sizes", "M[,M...]", "with --crossover: triangles per scene (default: 1,16,256,4096)"},
     {"--obligations", "", "a plain loop with a kernel's promises added one at a time, beside the kernel "
-                          "(--kernel box.slab | triangle.moller, default box.slab)"},
+                          "(--kernel box.slab | triangle.moller | sphere.naive, default box.slab)"},
     {"--json", "FILE", "write the JSON document here (replaced only on success)"},
 };
 
@@ -188,7 +188,7 @@ int run_obligations_command(const Args& args) {
     for (std::string_view item : split_list("--kernel", *k)) {
       bool known = false;
       for (const char* v : perf::kObligationVariants) known = known || item == v;
-      if (!known) throw UsageError("--kernel: '" + std::string(item) + "' has no obliged plain loop (box.slab, triangle.moller)");
+      if (!known) throw UsageError("--kernel: '" + std::string(item) + "' has no obliged plain loop (box.slab, triangle.moller, sphere.naive)");
       if (std::find(opt.variants.begin(), opt.variants.end(), item) == opt.variants.end())
         opt.variants.emplace_back(item);
     }
@@ -264,13 +264,13 @@ const Command kBenchCommand = {
     "isect bench [--kernel K[,K...]] [--isa ISA] [--batch N[,N...]] [--query Q[,Q...]] [--fields F[,F...]]\n"
     "                   [--reps R] [--min-time S] [--seed S] [--no-embree] [--embree-path P] [--json FILE]\n"
     "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...\n"
-    "       isect bench --obligations [--kernel box.slab,triangle.moller] [--isa ISA] [--batch N[,N...]] ...",
+    "       isect bench --obligations [--kernel box.slab,triangle.moller,sphere.naive] [--isa ISA] ...",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
     "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
     "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
-    "triangles, and the M where Embree becomes faster. With --obligations: the plain loop of box.slab\n"
-    "or triangle.moller with the kernel's promises (invalid rays, t_exit or id, zero or subnormal\n"
+    "triangles, and the M where Embree becomes faster. With --obligations: the plain loop of box.slab,\n"
+    "triangle.moller or sphere.naive with the kernel's promises (invalid rays, t_exit or id, zero or subnormal\n"
     "directions) added one at a time, and the kernel against the plain loop with all of them. Rates are medians over --reps repetitions of at\n"
     "least --min-time seconds each. The method and the JSON keys are in docs/performance.md; options\n"
     "and defaults in docs/cli.md.",

@@ -49,6 +49,17 @@ void plain_slab_rays(const RayBatch& rays, const Box& box, float* t, std::int32_
 }
 
 namespace {
+// The validity of a ray (ray.h is_valid) as the obliged loops test it: x·0 is ±0 for a finite x and
+// NaN for NaN or ±inf, so the sum of the eight products is 0 exactly when all eight are finite.
+// Plain C++, and the cheapest form the auto-vectorizer was found to make of it: eight
+// std::isfinite tests joined with & halved the sphere loop's rate (twice what this costs).
+inline bool finite_ray(float ox, float oy, float oz, float dx, float dy, float dz, float tn, float tf) {
+  const float z = ((ox * 0.0f + oy * 0.0f) + (oz * 0.0f + dx * 0.0f)) + ((dy * 0.0f + dz * 0.0f) + (tn * 0.0f + tf * 0.0f));
+  return (z == 0.0f) & (tn <= tf);
+}
+}  // namespace
+
+namespace {
 // plain_slab_rays' loop with the first L obligations of box.slab's contract (baseline.h
 // SlabObligation), each written the plain way and left to the auto-vectorizer.
 template <int L>
@@ -72,12 +83,9 @@ void slab_obliged_loop(std::size_t n, const float* __restrict ox, const float* _
     const float az = (lz - oz[i]) * iz, bz = (hz - oz[i]) * iz;
     const float t0 = std::max(std::max(std::min(ax, bx), std::min(ay, by)), std::max(std::min(az, bz), tn[i]));
     const float t1 = std::min(std::min(std::max(ax, bx), std::max(ay, by)), std::min(std::max(az, bz), tf[i]));
-    // Bitwise & rather than &&: the short-circuit branches keep GCC from vectorizing the loop.
     bool valid = true;
     if constexpr (L >= 1)
-      valid = std::isfinite(ox[i]) & std::isfinite(oy[i]) & std::isfinite(oz[i]) & std::isfinite(dx[i]) &
-              std::isfinite(dy[i]) & std::isfinite(dz[i]) & std::isfinite(tn[i]) & std::isfinite(tf[i]) &
-              (tn[i] <= tf[i]);
+      valid = finite_ray(ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
     const bool hit = valid & (t0 <= t1);
     t[i] = hit ? t0 : kInf;
     if constexpr (L >= 3) t_exit[i] = hit ? t1 : kInf;
@@ -291,7 +299,7 @@ template <int L>
                                            const float* __restrict dy, const float* __restrict dz,
                                            const float* __restrict tn, const float* __restrict tf, const MollerTri c,
                                            float* __restrict t, std::int32_t* __restrict id,
-                                           std::int32_t* __restrict status) {
+                                           std::int32_t* __restrict sub, std::int32_t* __restrict status) {
   for (std::size_t i = 0; i < n; ++i) {
     float x = dx[i], y = dy[i], z = dz[i];
     if constexpr (L >= 4) {
@@ -303,14 +311,15 @@ template <int L>
     const MollerHit h = moller(c, ox[i], oy[i], oz[i], x, y, z, tn[i], tf[i]);
     bool valid = true;
     if constexpr (L >= 1)
-      valid = std::isfinite(ox[i]) & std::isfinite(oy[i]) & std::isfinite(oz[i]) & std::isfinite(dx[i]) &
-              std::isfinite(dy[i]) & std::isfinite(dz[i]) & std::isfinite(tn[i]) & std::isfinite(tf[i]) &
-              (tn[i] <= tf[i]);
+      valid = finite_ray(ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
     // The textbook test already keeps a hit's t inside [tnear, tfar] and turns an overflowing
     // determinant into NaN barycentrics, a miss: those promises of the kernel cost it nothing here.
     const bool hit = valid & h.hit;
     t[i] = hit ? h.t : kInf;
-    if constexpr (L >= 3) id[i] = hit ? 0 : -1;
+    if constexpr (L >= 3) {
+      id[i] = hit ? 0 : -1;
+      sub[i] = -1;  // a triangle of its own has no sub-index (a mesh face would)
+    }
     if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
     else status[i] = hit ? 1 : 0;
   }
@@ -318,11 +327,11 @@ template <int L>
 }  // namespace
 
 void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
-                               std::int32_t* id, std::int32_t* status) {
+                               std::int32_t* id, std::int32_t* sub, std::int32_t* status) {
   const MollerTri c = moller_tri(tri);
   const auto run = [&](auto loop) {
     loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
-         rays.tfar(), c, t, id, status);
+         rays.tfar(), c, t, id, sub, status);
   };
   switch (upto) {
     case MollerObligation::kNone: return run(moller_obliged_loop<0>);
@@ -417,6 +426,68 @@ void sphere_rays_loop(std::size_t n, const float* __restrict ox, const float* __
 }
 
 }  // namespace
+
+namespace {
+// sphere_rays_loop (t and status) with the first L obligations of sphere.naive's contract
+// (baseline.h SphereObligation), each written the plain way and left to the auto-vectorizer.
+template <int L>
+[[gnu::noinline]] void sphere_obliged_loop(std::size_t n, const float* __restrict ox, const float* __restrict oy,
+                                           const float* __restrict oz, const float* __restrict dx,
+                                           const float* __restrict dy, const float* __restrict dz,
+                                           const float* __restrict tn, const float* __restrict tf, const Sphere sp,
+                                           float* __restrict t, std::int32_t* __restrict id,
+                                           std::int32_t* __restrict sub, std::int32_t* __restrict status) {
+  const float cx = sp.center.x, cy = sp.center.y, cz = sp.center.z, r2 = sp.radius * sp.radius;
+  for (std::size_t i = 0; i < n; ++i) {
+    float x = dx[i], y = dy[i], z = dz[i];
+    if constexpr (L >= 4) {
+      // Subnormal direction components read as zeros (semantics.md).
+      x = std::fabs(x) < 0x1p-126f ? std::copysign(0.0f, x) : x;
+      y = std::fabs(y) < 0x1p-126f ? std::copysign(0.0f, y) : y;
+      z = std::fabs(z) < 0x1p-126f ? std::copysign(0.0f, z) : z;
+    }
+    const float fx = ox[i] - cx, fy = oy[i] - cy, fz = oz[i] - cz;
+    const float a = x * x + y * y + z * z;
+    const float b = 2.0f * (fx * x + fy * y + fz * z);
+    const float c = (fx * fx + fy * fy + fz * fz) - r2;
+    const float disc = b * b - 4.0f * a * c;
+    const float root = std::sqrt(std::max(disc, 0.0f));
+    const float t0 = (-b - root) / (2.0f * a), t1 = (-b + root) / (2.0f * a);
+    const bool first = t0 >= tn[i];
+    const float th = first ? t0 : t1;
+    bool real = disc >= 0.0f;
+    // A direction so short that d·d underflows, and coefficients that overflow, miss.
+    if constexpr (L >= 4)
+      real = real & (a >= 0x1p-126f) & (((a * 0.0f + b * 0.0f) + (c * 0.0f + disc * 0.0f)) == 0.0f);
+    bool valid = true;
+    if constexpr (L >= 1)
+      valid = finite_ray(ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
+    const bool hit = valid & real & (th >= tn[i]) & (th <= tf[i]);
+    t[i] = hit ? th : kInf;
+    if constexpr (L >= 3) {
+      id[i] = hit ? 0 : -1;
+      sub[i] = hit ? (first ? 0 : 1) : -1;
+    }
+    if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
+    else status[i] = hit ? 1 : 0;
+  }
+}
+}  // namespace
+
+void plain_sphere_obliged_rays(const RayBatch& rays, const Sphere& sphere, SphereObligation upto, float* t,
+                               std::int32_t* id, std::int32_t* sub, std::int32_t* status) {
+  const auto run = [&](auto loop) {
+    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
+         rays.tfar(), sphere, t, id, sub, status);
+  };
+  switch (upto) {
+    case SphereObligation::kNone: return run(sphere_obliged_loop<0>);
+    case SphereObligation::kInvalidMiss: return run(sphere_obliged_loop<1>);
+    case SphereObligation::kInvalidStatus: return run(sphere_obliged_loop<2>);
+    case SphereObligation::kIdSub: return run(sphere_obliged_loop<3>);
+    case SphereObligation::kFiniteCoefficients: return run(sphere_obliged_loop<4>);
+  }
+}
 
 void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSphereOut& out) {
   const std::size_t n = rays.padded_size();

@@ -22,17 +22,19 @@ namespace {
 // Output arrays of one obliged loop (each loop writes its own, so a pair never shares lines).
 struct LadderOut {
   AlignedVector<float> t, t_exit;
-  AlignedVector<std::int32_t> id, status;
-  explicit LadderOut(std::size_t p) : t(p), t_exit(p), id(p), status(p) {}
+  AlignedVector<std::int32_t> id, sub, status;
+  explicit LadderOut(std::size_t p) : t(p), t_exit(p), id(p), sub(p), status(p) {}
 };
 
-// One variant's ladder: its workload, the closest fields its kernel row asks for, the level names
-// and the loop of level l.
+// One variant's ladder: its workload, the closest fields its kernel rows ask for, the level names,
+// the loop of level l, and the kernels timed against it (the variant, and for sphere.naive also
+// sphere.stable, whose target is set against the naive loop).
 struct Ladder {
   PrimitiveType workload;
   Fields fields;
   std::vector<std::string> names;
   std::function<void(const RayBatch&, int, LadderOut&)> run;
+  std::vector<std::string> kernels;
 };
 
 Ladder ladder_of(const std::string& variant) {
@@ -40,16 +42,24 @@ Ladder ladder_of(const std::string& variant) {
     Ladder l{PrimitiveType::kBox, kFieldT, {}, [](const RayBatch& rays, int level, LadderOut& o) {
                plain_slab_obliged_rays(rays, kUnitBox, kSlabObligations[level], o.t.data(), o.t_exit.data(),
                                        o.status.data());
-             }};
+             }, {variant}};
     for (SlabObligation s : kSlabObligations) l.names.emplace_back(obligation_name(s));
     return l;
   }
   if (variant == "triangle.moller") {
     Ladder l{PrimitiveType::kTriangle, kFieldT | kFieldId, {}, [](const RayBatch& rays, int level, LadderOut& o) {
                plain_moller_obliged_rays(rays, kUnitTriangle, kMollerObligations[level], o.t.data(), o.id.data(),
-                                         o.status.data());
-             }};
+                                         o.sub.data(), o.status.data());
+             }, {variant}};
     for (MollerObligation m : kMollerObligations) l.names.emplace_back(obligation_name(m));
+    return l;
+  }
+  if (variant == "sphere.naive") {
+    Ladder l{PrimitiveType::kSphere, kFieldT | kFieldId, {}, [](const RayBatch& rays, int level, LadderOut& o) {
+               plain_sphere_obliged_rays(rays, kUnitSphere, kSphereObligations[level], o.t.data(), o.id.data(),
+                                         o.sub.data(), o.status.data());
+             }, {variant, "sphere.stable"}};
+    for (SphereObligation m : kSphereObligations) l.names.emplace_back(obligation_name(m));
     return l;
   }
   std::string known;
@@ -66,6 +76,17 @@ std::string_view obligation_name(SlabObligation level) {
     case SlabObligation::kInvalidStatus: return "invalid status";
     case SlabObligation::kExit: return "t_exit";
     case SlabObligation::kZeroDirection: return "zero directions";
+  }
+  return "?";
+}
+
+std::string_view obligation_name(SphereObligation level) {
+  switch (level) {
+    case SphereObligation::kNone: return "plain";
+    case SphereObligation::kInvalidMiss: return "invalid rays miss";
+    case SphereObligation::kInvalidStatus: return "invalid status";
+    case SphereObligation::kIdSub: return "id and sub";
+    case SphereObligation::kFiniteCoefficients: return "finite coefficients";
   }
   return "?";
 }
@@ -97,8 +118,7 @@ ObligationResult run_obligations(const ObligationOptions& options) {
     if (isa_supported(isa)) isas.push_back(isa);
   for (std::size_t k = 0; k < ladders.size(); ++k) {
     const Ladder& lad = ladders[k];
-    const Variant* variant = find_variant(options.variants[k]);
-    const Scene scene = unit_scene(variant->primitive);
+    const Scene scene = unit_scene(find_variant(options.variants[k])->primitive);
     const TraceRequest req{Query::kClosest, lad.fields};
     const int top = static_cast<int>(lad.names.size()) - 1;
     for (std::size_t n : options.batches) {
@@ -111,17 +131,20 @@ ObligationResult run_obligations(const ObligationOptions& options) {
             measure_paired([&] { lad.run(rays, l, level_out); }, plain, options.min_time, options.repetitions);
         result.levels.push_back({options.variants[k], n, l, lad.names[l], p.a.scaled(per_call), p.ratio});
       }
-      for (Isa isa : isas) {
-        const TraceFn fn = variant->trace[static_cast<int>(isa)];
-        if (fn == nullptr) continue;
-        TraceResult out;
-        fn(scene, rays, req, out);  // the warm-up that sizes `out`
-        const auto kernel = [&] { fn(scene, rays, req, out); };
-        const PairedMeasurement p = measure_paired(kernel, plain, options.min_time, options.repetitions);
-        const PairedMeasurement same =
-            measure_paired(kernel, [&] { lad.run(rays, top, level_out); }, options.min_time, options.repetitions);
-        result.kernels.push_back(
-            {options.variants[k], fields_name(lad.fields), n, isa, p.a.scaled(per_call), p.ratio, same.ratio});
+      for (const std::string& name : lad.kernels) {
+        const Variant* variant = find_variant(name);
+        for (Isa isa : isas) {
+          const TraceFn fn = variant->trace[static_cast<int>(isa)];
+          if (fn == nullptr) continue;
+          TraceResult out;
+          fn(scene, rays, req, out);  // the warm-up that sizes `out`
+          const auto kernel = [&] { fn(scene, rays, req, out); };
+          const PairedMeasurement p = measure_paired(kernel, plain, options.min_time, options.repetitions);
+          const PairedMeasurement same =
+              measure_paired(kernel, [&] { lad.run(rays, top, level_out); }, options.min_time, options.repetitions);
+          result.kernels.push_back(
+              {options.variants[k], name, fields_name(lad.fields), n, isa, p.a.scaled(per_call), p.ratio, same.ratio});
+        }
       }
     }
   }
@@ -154,6 +177,7 @@ nlohmann::json obligations_json(const ObligationResult& r) {
   j["kernels"] = nlohmann::json::array();
   for (const ObligationKernelRow& k : r.kernels)
     j["kernels"].push_back({{"rays", k.rays},
+                            {"ladder", k.ladder},
                             {"variant", k.variant},
                             {"isa", std::string(isa_name(k.isa))},
                             {"query", "closest"},
@@ -180,7 +204,7 @@ std::string format_obligations(const ObligationResult& r) {
         s += line;
       }
       for (const ObligationKernelRow& k : r.kernels) {
-        if (k.rays != n || k.variant != v) continue;
+        if (k.rays != n || k.ladder != v) continue;
         const std::string what = k.variant + " " + std::string(isa_name(k.isa));
         std::snprintf(line, sizeof line, "%9zu  %-32s %11.1f %9.2f %9.2f\n", n, what.c_str(), k.rate.median * 1e-6,
                       k.ratio_plain.median, k.ratio_same_contract.median);

@@ -124,7 +124,7 @@ enum class MollerObligation {
   kNone,           ///< plain_moller_rays with t: status 1/0, t
   kInvalidMiss,    ///< + a ray with a NaN/inf component or tnear > tfar misses
   kInvalidStatus,  ///< + and is reported as invalid (status −1)
-  kId,             ///< + the primitive id is written (0 on a hit, −1 on a miss)
+  kId,             ///< + the primitive id (0 on a hit, −1 on a miss) and sub-index (−1) are written
   kSubnormalDirections,  ///< + direction components below 2^-126 read as zeros of their sign (semantics.md)
 };
 inline constexpr MollerObligation kMollerObligations[] = {MollerObligation::kNone, MollerObligation::kInvalidMiss,
@@ -132,10 +132,10 @@ inline constexpr MollerObligation kMollerObligations[] = {MollerObligation::kNon
                                                           MollerObligation::kSubnormalDirections};
 
 /// Many rays × one triangle: plain_moller_rays' loop with triangle.moller's obligations up to
-/// `upto` in plain C++. t and status hold padded_size() entries, id too from kId on (else it may be
-/// nullptr). A bar for the cost of the contract: the formula stays the textbook one.
+/// `upto` in plain C++. t and status hold padded_size() entries, id and sub too from kId on (else
+/// they may be nullptr). A bar for the cost of the contract: the formula stays the textbook one.
 void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
-                               std::int32_t* id, std::int32_t* status);
+                               std::int32_t* id, std::int32_t* sub, std::int32_t* status);
 
 /// Many rays × one quad: plain_moller_rays' test on both halves (v0, v1, v3) and (v2, v3, v1), the
 /// closer kept (ties: half 0); u, v are the half's own barycentrics and ng its normal (this loop
@@ -156,6 +156,25 @@ struct PlainSphereOut {
 /// Many rays × one sphere: the textbook quadratic loop over every padded lane. Three compiled
 /// loops: status only (out.t == nullptr), t and status, and t, status and normal (out.ng[0] set).
 void plain_sphere_rays(const RayBatch& rays, const Sphere& sphere, const PlainSphereOut& out);
+
+/// What sphere.naive promises beyond the textbook loop (closest with t and id), in the order
+/// plain_sphere_obliged_rays adds them (each level includes the ones before).
+enum class SphereObligation {
+  kNone,                ///< plain_sphere_rays with t: status 1/0, t
+  kInvalidMiss,         ///< + a ray with a NaN/inf component or tnear > tfar misses
+  kInvalidStatus,       ///< + and is reported as invalid (status −1)
+  kIdSub,               ///< + the id (0 / −1) and the root's sub-index (0 entering, 1 exiting, −1) written
+  kFiniteCoefficients,  ///< + subnormal directions read as zeros; d·d < 2^-126 or a non-finite a, b, c', Δ misses
+};
+inline constexpr SphereObligation kSphereObligations[] = {SphereObligation::kNone, SphereObligation::kInvalidMiss,
+                                                          SphereObligation::kInvalidStatus, SphereObligation::kIdSub,
+                                                          SphereObligation::kFiniteCoefficients};
+
+/// Many rays × one sphere: plain_sphere_rays' loop with sphere.naive's obligations up to `upto` in
+/// plain C++. t and status hold padded_size() entries, id and sub too from kIdSub on (else they may
+/// be nullptr). A bar for the cost of the contract: the formula stays the textbook one.
+void plain_sphere_obliged_rays(const RayBatch& rays, const Sphere& sphere, SphereObligation upto, float* t,
+                               std::int32_t* id, std::int32_t* sub, std::int32_t* status);
 
 /// Many rays × one disk: the textbook ray–disk test (the plane's t = n·(c − o) / (n·d), then
 /// |o + t·d − c|² ≤ r²), hit when n·d ≠ 0, the point is within the radius and t ∈ [tnear, tfar];

@@ -9,10 +9,11 @@
 //
 // Method (docs/performance.md, docs/box.md, docs/triangle.md): on the variant's workload
 // (perf/workload.h) each level of its obliged plain loop (baseline.h: SlabObligation for box.slab,
-// MollerObligation for triangle.moller; level 0 is the textbook loop of `isect bench`, each later
+// MollerObligation for triangle.moller, SphereObligation for sphere.naive; level 0 is the textbook loop of `isect bench`, each later
 // level adds one promise) is timed paired with level 0 (measure_paired: per-repetition ratios,
 // median). Then the kernel's closest query (box.slab: t, so status, t and t_exit; triangle.moller:
-// t and id, so status, t and id: what the top level writes) is timed at each ISA paired with level 0
+// and sphere.naive: t and id, so status, t, id and for spheres sub: what the top level writes; for
+// sphere.naive also sphere.stable, whose target is set against the naive loop) is timed at each ISA paired with level 0
 // and, separately, with the top level: "kernel / plain" is the ratio `isect bench` reports,
 // "kernel / same contract" the ratio against a plain loop that keeps the promises the kernel keeps.
 #pragma once
@@ -31,7 +32,7 @@
 namespace isect::perf {
 
 /// The variants that have an obliged plain loop.
-inline constexpr const char* kObligationVariants[] = {"box.slab", "triangle.moller"};
+inline constexpr const char* kObligationVariants[] = {"box.slab", "triangle.moller", "sphere.naive"};
 
 struct ObligationOptions {
   std::vector<std::string> variants = {"box.slab"};  ///< names from kObligationVariants
@@ -52,9 +53,10 @@ struct ObligationLevelRow {
   Rate ratio_plain;        ///< this level / kNone, per-repetition ratios (1 for kNone itself)
 };
 
-/// The kernel at one ISA on one batch.
+/// A kernel at one ISA on one batch, timed against one ladder.
 struct ObligationKernelRow {
-  std::string variant;
+  std::string ladder;   ///< the variant whose obliged loop it is timed against
+  std::string variant;  ///< the kernel: the ladder's variant, or sphere.stable beside sphere.naive
   std::string fields;  ///< the closest query's fields
   std::size_t rays = 0;
   Isa isa = Isa::kScalar;
@@ -73,6 +75,8 @@ struct ObligationResult {
 std::string_view obligation_name(SlabObligation level);
 /// "plain", "invalid rays miss", "invalid status", "id", "subnormal directions".
 std::string_view obligation_name(MollerObligation level);
+/// "plain", "invalid rays miss", "invalid status", "id and sub", "finite coefficients".
+std::string_view obligation_name(SphereObligation level);
 
 /// Runs the measurements. Throws std::invalid_argument (one line, naming the option) for a variant
 /// without an obliged loop, no variant, an empty or zero batch list or bad timing options;
