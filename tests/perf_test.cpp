@@ -133,6 +133,37 @@ TEST(PerfBaseline, PlainSlabAgreesWithRegisteredRobustKernel) {
   EXPECT_GT(isas_checked, 0);
 }
 
+// The checks every obliged loop shares, level by level (baseline.h): level 0 is the textbook loop
+// bit for bit (t0, s0); from level 1 on an invalid ray misses, and from level 2 on it is reported
+// as −1; a valid ray gets status 0 or 1, and the textbook's when `as_plain` (the levels that do not
+// change decisions on these rays). `run(level)` fills t and s; `own(level, i, ray)` checks what the
+// level adds. Every failure names the seed, the level and the ray.
+template <class Run, class Own>
+void check_obliged_levels(std::uint64_t seed, const RayBatch& rays, int levels, const float* t0, const std::int32_t* s0,
+                          const float* t, const std::int32_t* s, bool as_plain, Run run, Own own) {
+  for (int l = 0; l < levels; ++l) {
+    run(l);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Ray r = rays.get(i);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
+                   io::describe(r));
+      if (l == 0) {
+        ASSERT_EQ(s[i], s0[i]);
+        ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
+        continue;
+      }
+      if (!is_valid(r)) {
+        ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
+        continue;
+      }
+      ASSERT_TRUE(s[i] == 0 || s[i] == 1);
+      if (as_plain) ASSERT_EQ(s[i], s0[i]);
+      own(l, i, r);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+}
+
 // Each level of plain_slab_obliged_rays keeps the promise it adds and the decisions of the ones
 // before: kNone is plain_slab_rays; invalid rays miss, then are reported as −1; t_exit is the far
 // end of the hit; with zero directions no hit has a NaN t or t_exit. On the margin rays every level
@@ -169,28 +200,16 @@ TEST(PerfBaseline, ObligedSlabLevelsKeepTheirPromises) {
     AlignedVector<float> t0(p), t(p), t_exit(p);
     AlignedVector<std::int32_t> s0(p), s(p);
     perf::plain_slab_rays(*rays, kUnitBox, t0.data(), s0.data());
-    for (perf::SlabObligation level : perf::kSlabObligations) {
-      const int l = static_cast<int>(level);
-      perf::plain_slab_obliged_rays(*rays, kUnitBox, level, t.data(), t_exit.data(), s.data());
-      for (std::size_t i = 0; i < rays->size(); ++i) {
-        const Ray r = rays->get(i);
-        SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) +
-                     ": " + io::describe(r));
-        if (level == perf::SlabObligation::kNone) {
-          ASSERT_EQ(s[i], s0[i]);
-          ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
-          continue;
-        }
-        if (!is_valid(r)) {
-          ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
-          continue;
-        }
-        ASSERT_TRUE(s[i] == 0 || s[i] == 1);
-        if (rays == &margin) ASSERT_EQ(s[i] == 1, ref.hits.status[i] == kHit);
-        if (s[i] == 1 && l >= 3) ASSERT_LE(t[i], t_exit[i]);
-        if (s[i] == 1 && l >= 4) ASSERT_TRUE(!std::isnan(t[i]) && !std::isnan(t_exit[i]));
-      }
-    }
+    const bool on_margin = rays == &margin;  // the hostile rays' zero directions change decisions
+    check_obliged_levels(
+        seed, *rays, static_cast<int>(std::size(perf::kSlabObligations)), t0.data(), s0.data(), t.data(), s.data(),
+        on_margin,
+        [&](int l) { perf::plain_slab_obliged_rays(*rays, kUnitBox, perf::kSlabObligations[l], t.data(), t_exit.data(), s.data()); },
+        [&](int l, std::size_t i, const Ray&) {
+          if (on_margin) ASSERT_EQ(s[i] == 1, ref.hits.status[i] == kHit);
+          if (s[i] == 1 && l >= 3) ASSERT_LE(t[i], t_exit[i]);
+          if (s[i] == 1 && l >= 4) ASSERT_TRUE(!std::isnan(t[i]) && !std::isnan(t_exit[i]));
+        });
   }
 }
 
@@ -232,30 +251,19 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
   o.t = t0.data();
   perf::plain_moller_rays(rays, perf::kUnitTriangle, o);
   int hits = 0;
-  for (perf::MollerObligation level : perf::kMollerObligations) {
-    const int l = static_cast<int>(level);
-    perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, level, t.data(), id.data(), sub.data(), s.data());
-    for (std::size_t i = 0; i < rays.size(); ++i) {
-      const Ray r = rays.get(i);
-      SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
-                   io::describe(r));
-      if (level == perf::MollerObligation::kNone) {
-        ASSERT_EQ(s[i], s0[i]);
-        ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
-        continue;
-      }
-      if (!is_valid(r)) {
-        ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
-        continue;
-      }
-      ASSERT_EQ(s[i], s0[i]);
-      if (l >= 3) {
-        ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
-        ASSERT_EQ(sub[i], -1);
-      }
-      hits += l == 4 && s[i] == 1;
-    }
-  }
+  check_obliged_levels(
+      seed, rays, static_cast<int>(std::size(perf::kMollerObligations)), t0.data(), s0.data(), t.data(), s.data(), true,
+      [&](int l) {
+        perf::plain_moller_obliged_rays(rays, perf::kUnitTriangle, perf::kMollerObligations[l], t.data(), id.data(),
+                                        sub.data(), s.data());
+      },
+      [&](int l, std::size_t i, const Ray&) {
+        if (l >= 3) {
+          ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+          ASSERT_EQ(sub[i], -1);
+        }
+        hits += l == 4 && s[i] == 1;
+      });
   EXPECT_GT(hits, 500);
 }
 
@@ -305,32 +313,20 @@ TEST(PerfBaseline, ObligedSphereLevelsKeepTheirPromises) {
   o.t = t0.data();
   perf::plain_sphere_rays(rays, perf::kUnitSphere, o);
   int inside = 0;
-  for (perf::SphereObligation level : perf::kSphereObligations) {
-    const int l = static_cast<int>(level);
-    perf::plain_sphere_obliged_rays(rays, perf::kUnitSphere, level, t.data(), id.data(), sub.data(), s.data());
-    for (std::size_t i = 0; i < rays.size(); ++i) {
-      const Ray r = rays.get(i);
-      SCOPED_TRACE("seed " + std::to_string(seed) + " level " + std::to_string(l) + " ray " + std::to_string(i) + ": " +
-                   io::describe(r));
-      if (level == perf::SphereObligation::kNone) {
-        ASSERT_EQ(s[i], s0[i]);
-        ASSERT_TRUE(std::memcmp(&t[i], &t0[i], sizeof(float)) == 0);
-        continue;
-      }
-      if (!is_valid(r)) {
-        ASSERT_EQ(s[i], l >= 2 ? -1 : 0);
-        continue;
-      }
-      ASSERT_EQ(s[i], s0[i]);
-      if (l >= 3) {
+  check_obliged_levels(
+      seed, rays, static_cast<int>(std::size(perf::kSphereObligations)), t0.data(), s0.data(), t.data(), s.data(), true,
+      [&](int l) {
+        perf::plain_sphere_obliged_rays(rays, perf::kUnitSphere, perf::kSphereObligations[l], t.data(), id.data(),
+                                        sub.data(), s.data());
+      },
+      [&](int l, std::size_t i, const Ray& r) {
+        if (l < 3) return;
         ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
         const double dist = glm::length(glm::dvec3(r.org) - glm::dvec3(0.5));
         if (s[i] == 1 && std::fabs(dist - 0.5) > 1e-3) ASSERT_EQ(sub[i], dist < 0.5 ? 1 : 0);
         if (s[i] != 1) ASSERT_EQ(sub[i], -1);
         inside += l == 3 && s[i] == 1 && sub[i] == 1;
-      }
-    }
-  }
+      });
   EXPECT_GT(inside, 20) << "no ray started inside the sphere";
 }
 

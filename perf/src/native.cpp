@@ -57,6 +57,13 @@ inline bool finite_ray(float ox, float oy, float oz, float dx, float dy, float d
   const float z = ((ox * 0.0f + oy * 0.0f) + (oz * 0.0f + dx * 0.0f)) + ((dy * 0.0f + dz * 0.0f) + (tn * 0.0f + tf * 0.0f));
   return (z == 0.0f) & (tn <= tf);
 }
+// A direction component as the kernels read it when kCanonical: below 2^-126 in magnitude, a zero
+// of its sign (ray.h canonical_dir); as given otherwise.
+template <bool kCanonical>
+inline float read_dir(float d) {
+  if constexpr (kCanonical) return std::fabs(d) < 0x1p-126f ? std::copysign(0.0f, d) : d;
+  else return d;
+}
 }  // namespace
 
 namespace {
@@ -301,13 +308,8 @@ template <int L>
                                            float* __restrict t, std::int32_t* __restrict id,
                                            std::int32_t* __restrict sub, std::int32_t* __restrict status) {
   for (std::size_t i = 0; i < n; ++i) {
-    float x = dx[i], y = dy[i], z = dz[i];
-    if constexpr (L >= 4) {
-      // Subnormal direction components read as zeros (semantics.md).
-      x = std::fabs(x) < 0x1p-126f ? std::copysign(0.0f, x) : x;
-      y = std::fabs(y) < 0x1p-126f ? std::copysign(0.0f, y) : y;
-      z = std::fabs(z) < 0x1p-126f ? std::copysign(0.0f, z) : z;
-    }
+    // From level 4 on, subnormal direction components read as zeros (semantics.md).
+    const float x = read_dir<L >= 4>(dx[i]), y = read_dir<L >= 4>(dy[i]), z = read_dir<L >= 4>(dz[i]);
     const MollerHit h = moller(c, ox[i], oy[i], oz[i], x, y, z, tn[i], tf[i]);
     bool valid = true;
     if constexpr (L >= 1)
@@ -439,13 +441,8 @@ template <int L>
                                            std::int32_t* __restrict sub, std::int32_t* __restrict status) {
   const float cx = sp.center.x, cy = sp.center.y, cz = sp.center.z, r2 = sp.radius * sp.radius;
   for (std::size_t i = 0; i < n; ++i) {
-    float x = dx[i], y = dy[i], z = dz[i];
-    if constexpr (L >= 4) {
-      // Subnormal direction components read as zeros (semantics.md).
-      x = std::fabs(x) < 0x1p-126f ? std::copysign(0.0f, x) : x;
-      y = std::fabs(y) < 0x1p-126f ? std::copysign(0.0f, y) : y;
-      z = std::fabs(z) < 0x1p-126f ? std::copysign(0.0f, z) : z;
-    }
+    // From level 4 on, subnormal direction components read as zeros (semantics.md).
+    const float x = read_dir<L >= 4>(dx[i]), y = read_dir<L >= 4>(dy[i]), z = read_dir<L >= 4>(dz[i]);
     const float fx = ox[i] - cx, fy = oy[i] - cy, fz = oz[i] - cz;
     const float a = x * x + y * y + z * z;
     const float b = 2.0f * (fx * x + fy * y + fz * z);
