@@ -41,10 +41,14 @@ struct vint16 {
   ISECT_INLINE void stream(std::int32_t* p) const { _mm512_stream_si512(reinterpret_cast<__m512i*>(p), v); }
 };
 
-ISECT_INLINE vbool16 operator&(vbool16 a, vbool16 b) { return _kand_mask16(a, b); }
-ISECT_INLINE vbool16 operator|(vbool16 a, vbool16 b) { return _kor_mask16(a, b); }
-ISECT_INLINE vbool16 operator^(vbool16 a, vbool16 b) { return _kxor_mask16(a, b); }
-ISECT_INLINE vbool16 operator!(vbool16 a) { return _knot_mask16(a); }
+// Mask logic as plain integer operations on __mmask16, not the _k*_mask16 intrinsics: those pin
+// every & and | to a k-register instruction, while on plain integers GCC folds a mask into the
+// compare that produces the other operand (vcmpps k{m}) or into the masked blend that consumes it.
+// The same bits, and fewer instructions in every loop with long mask chains (docs/performance.md).
+ISECT_INLINE vbool16 operator&(vbool16 a, vbool16 b) { return static_cast<__mmask16>(a.v & b.v); }
+ISECT_INLINE vbool16 operator|(vbool16 a, vbool16 b) { return static_cast<__mmask16>(a.v | b.v); }
+ISECT_INLINE vbool16 operator^(vbool16 a, vbool16 b) { return static_cast<__mmask16>(a.v ^ b.v); }
+ISECT_INLINE vbool16 operator!(vbool16 a) { return static_cast<__mmask16>(~a.v); }
 ISECT_INLINE std::uint32_t movemask(vbool16 a) { return static_cast<std::uint32_t>(a.v); }
 ISECT_INLINE bool any(vbool16 a) { return a.v != 0; }
 ISECT_INLINE bool all(vbool16 a) { return a.v == 0xffff; }
