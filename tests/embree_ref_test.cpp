@@ -388,6 +388,81 @@ TEST(EmbreeOracle, FrozenCullingCasesAreHit) {
   }
 }
 
+// embree::node_tests_keep against Embree: rays built to pass exactly through a point of a box's
+// edge or of a box that is a segment (zero extent on two axes: FuzzRegression.
+// EmbreeFastNodeTestKeepsASegmentBox), from origins 2^-6 … 2^14 times the box's scale away, with
+// tnear < 0 for half of them. The exact reference confirms each hit; wherever node_tests_keep holds,
+// every entry point must find the box. Neighbouring boxes make Embree test BVH nodes.
+TEST(EmbreeOracle, NodeTestsKeepWhatTheirPredicateSays) {
+  constexpr std::uint64_t kSeed = 0x5eed00a1;
+  constexpr int kScenes = 400, kRaysPerScene = 64;
+  Rng g{kSeed};
+  std::size_t kept = 0, rays_total = 0, misses_not_kept = 0;
+  for (int sc = 0; sc < kScenes; ++sc) {
+    const int e = g.below(41) - 20;  // the box's scale 2^e
+    const float scale = std::ldexp(1.0f, e);
+    auto coarse = [&](int n) { return std::ldexp(static_cast<float>(g.below(2 * n + 1) - n), e - 3); };  // k·2^(e-3)
+    const int axis = g.below(3), b = (axis + 1) % 3, c = (axis + 2) % 3;
+    const bool segment = sc % 2 == 0;
+    Box target;
+    target.lo[axis] = coarse(8) - scale;
+    target.hi[axis] = target.lo[axis] + 2 * scale;
+    for (int o : {b, c}) {
+      target.lo[o] = coarse(8);
+      target.hi[o] = segment ? target.lo[o] : target.lo[o] + scale;
+    }
+    Scene s;
+    s.add(target);
+    s.add(Box{{0, 0, 0}, {0, 0, 0}});
+    for (int i = 0; i < 6; ++i) {
+      const glm::vec3 lo{coarse(16), coarse(16), coarse(16)};
+      s.add(Box{lo, lo + glm::vec3(scale * 0.5f)});
+    }
+    const embree::EmbreeScene es(device(), s, embree::reference_callbacks());
+    std::vector<Ray> rays;
+    std::vector<bool> keep;
+    while (static_cast<int>(rays.size()) < kRaysPerScene) {
+      // p on the edge (hi[b], hi[c]) of the box, or on the segment.
+      glm::vec3 p;
+      p[axis] = target.lo[axis] + std::ldexp(static_cast<float>(g.below(17)), e - 3);
+      p[b] = target.hi[b];
+      p[c] = target.hi[c];
+      glm::vec3 d;
+      for (int a = 0; a < 3; ++a) d[a] = static_cast<float>(g.below(31) - 15);
+      if (d == glm::vec3(0.0f)) continue;
+      const float k = std::ldexp(1.0f, e + g.below(21) - 6 - 4);  // |k·d| ≈ 2^-6 … 2^14 times the scale
+      const bool behind = g.below(2) == 1;                          // the hit at t = −k, tnear < 0
+      glm::dvec3 org_exact = glm::dvec3(p) + (behind ? 1.0 : -1.0) * double{k} * glm::dvec3(d);
+      const glm::vec3 org(org_exact);
+      if (glm::dvec3(org) != org_exact) continue;  // only rays through p exactly
+      const Ray r = make_ray(org, d, behind ? -2 * k : 0.0f);
+      const ref::ExactHit x = ref::box(r, target);
+      ASSERT_EQ(x.status, kHit) << "seed " << kSeed << " scene " << sc << " " << describe(r);
+      rays.push_back(r);
+      keep.push_back(embree::node_tests_keep(s, PrimitiveType::kBox, 0, r, x.t));
+    }
+    for (EntryPoint ep : kAllEntryPoints) {
+      const auto all = per_ray(run(es, batch_of(rays), Query::kAll, ep), rays.size());
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        const bool found = std::any_of(all[i].begin(), all[i].end(), [](const HitRecord& h) { return h.id == 0; });
+        if (keep[i]) {
+          ASSERT_TRUE(found) << "seed " << kSeed << " scene " << sc << " entry " << embree::entry_point_name(ep)
+                             << " misses " << describe(target) << ": "
+                             << describe(rays[i]);
+        } else if (ep == EntryPoint::k1 && !found) {
+          ++misses_not_kept;
+        }
+      }
+    }
+    for (bool k : keep) kept += k;
+    rays_total += rays.size();
+  }
+  // The predicate holds for a good part of the rays (origins up to about 2^8 times the scale away).
+  EXPECT_GT(kept, rays_total / 3);
+  std::printf("node_tests_keep: %zu of %zu rays; rtcIntersect1 missed %zu of the others\n", kept, rays_total,
+              misses_not_kept);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Random rays: every entry point against every other, and against brute force
 

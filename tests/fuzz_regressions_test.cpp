@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -147,10 +148,12 @@ TEST(FuzzRegression, EmbreeClampsTinyDirectionComponents) {
 }
 
 // fuzz_box, Embree check (second case): a zero direction component counts as 1e-18 too. The ray
-// runs along the top edge (y = 1, z = 0) of a flat box, 1.5·2^20 ray lengths away: Embree's node
-// test on z sees the line leave the box's padded plane (2^-40) after t = 2^-40 / 1e-18 ≈ 9.1e5 and
-// culls it; from 2^10 away it finds the box. The fuzz targets require Embree to find such a box
-// only within t ≤ kBoundsPaddingAbs / (2·kEmbreeMinDirection).
+// runs along the top edge (y = 1, z = 0) of a flat box; it was missed 1.5·2^20 ray lengths away,
+// when the padding was 2^-40 on z (then relative to each coordinate, 0 here): Embree's node test on
+// z saw the line leave the box's padded plane after t = 2^-40 / 1e-18 ≈ 9.1e5. The padding on z is
+// now 2^-12 (relative to the box's largest coordinate, 1), so Embree keeps the box up to t ≈ 1.2e14;
+// a direction of 2^-59 (below 1e-18 as well) puts the box at t = 2^59 and Embree misses it again.
+// embree::node_tests_keep holds exactly where Embree must find the box.
 TEST(FuzzRegression, EmbreeTreatsZeroDirectionComponentsAsTiny) {
   Scene s;
   s.add(Box{{-1, -1, -1}, {1, 0, 0}});
@@ -160,18 +163,66 @@ TEST(FuzzRegression, EmbreeTreatsZeroDirectionComponentsAsTiny) {
   s.add(flat);
   embree::Device device("threads=1,verbose=0");
   const embree::EmbreeScene es(device, s, embree::reference_callbacks());
-  for (const float x : {-0x1.8p+20f, -0x1p+10f}) {
-    const Ray r{{x, 1, 0}, {1, 0, 0}, 0, 0x1.fffffep+127f};
-    SCOPED_TRACE(io::describe(r));
-    const ref::ExactHit exact = ref::box(r, flat);
+  struct Case {
+    Ray ray;
+    bool keep;
+  };
+  const Case cases[] = {{Ray{{-0x1p+6f, 1, 0}, {1, 0, 0}, 0, 0x1.fffffep+127f}, true},
+                        {Ray{{-1, 1, 0}, {0x1p-59f, 0, 0}, 0, 0x1.fffffep+127f}, false}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(io::describe(c.ray));
+    const ref::ExactHit exact = ref::box(c.ray, flat);
     ASSERT_EQ(exact.status, kHit);
+    EXPECT_EQ(embree::node_tests_keep(s, PrimitiveType::kBox, 3, c.ray, exact.t), c.keep);
     RayBatch rays(1);
-    rays.set(0, r);
+    rays.set(0, c.ray);
     TraceResult out;
     embree::trace(es, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, embree::EntryPoint::k1, out);
     const bool found = std::any_of(out.all.begin(), out.all.end(), [](const HitRecord& h) { return h.id == 3; });
-    const bool trusted = exact.t <= embree::kBoundsPaddingAbs / (2.0f * embree::kEmbreeMinDirection);
-    EXPECT_EQ(found, trusted) << "Embree's handling of zero direction components changed";
+    EXPECT_EQ(found, c.keep) << "Embree's handling of zero direction components changed";
+  }
+}
+
+// fuzz_box, Embree check (CI run of 2026-12-24): a box that is a segment of the x axis (zero
+// extent in y and z), in a scene with a second box so that Embree tests a BVH node, is missed by a
+// ray that crosses the segment at t = −1 from 12 units away. Embree traverses user geometry with its
+// fast node test, RTC_SCENE_FLAG_ROBUST or not: the ray's t-intervals on y and z are each a few ulps
+// wide and were computed with different roundings, so they did not overlap, and the 2^-40 of padding
+// (all the padding a coordinate of 0 got) could not make up for it. Padding is now relative to the
+// largest coordinate of the primitive on every axis (kBoundsPadding), and embree::node_tests_keep
+// states when it is enough.
+TEST(FuzzRegression, EmbreeFastNodeTestKeepsASegmentBox) {
+  Scene s;
+  Obb nan_half;
+  nan_half.center = {-0x1.bf812ep+27f, 0x1.0e806ep-25f, 0x1.00d4p-135f};
+  nan_half.half = {std::numeric_limits<float>::quiet_NaN(), 0x1.3fbf8p-132f, 0x1.81ecp-126f};
+  nan_half.axes = glm::mat3(glm::vec3(0x1.8p-134f, 0x1.81a4p-134f, 0x1.017ecp-113f),
+                            glm::vec3(0x1.30100ep+2f, -0x1.01d4p-135f, 0x1.7ep-142f),
+                            glm::vec3(0x1.900058p+107f, 0x1.e0cacep+67f, 0x1.e6cacep+83f));
+  s.add(nan_half);
+  s.add(Grid{{0x1.d328p-136f, 0x1p-134f, 0x1.03f2fcp-127f}, {0x1.3p-134f, 0, 0}, {1, 1, 1}});
+  const Box segment{{-0x1.04p+6f, 0, 0}, {0, 0, 0}};
+  s.add(segment);
+  s.add(Box{{0, 0, 0}, {0, 0, 0}});
+  const Ray r{{0x1.336338p+2f, -0x1.89e1cp+3f, -0x1.2995bep+3f},
+              {0x1.336d0ep+2f, -0x1.89e1cp+3f, -0x1.2995bep+3f},
+              -0x1.2f6d0ep+2f,
+              0x1.6f9abep+1f};
+  SCOPED_TRACE(io::describe(r));
+  const ref::ExactHit exact = ref::box(r, segment);
+  ASSERT_EQ(exact.status, kHit);
+  ASSERT_EQ(exact.t, -0x1p+0f);
+  EXPECT_TRUE(embree::node_tests_keep(s, PrimitiveType::kBox, 0, r, exact.t));
+  embree::Device device("threads=1,verbose=0");
+  const embree::EmbreeScene es(device, s, embree::reference_callbacks());
+  RayBatch rays(1);
+  rays.set(0, r);
+  for (embree::EntryPoint ep : embree::kAllEntryPoints) {
+    TraceResult out;
+    embree::trace(es, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, ep, out);
+    const auto rec = std::find_if(out.all.begin(), out.all.end(), [](const HitRecord& h) { return h.id == 2; });
+    ASSERT_NE(rec, out.all.end()) << "rtcIntersect" << embree::entry_point_name(ep) << " misses the segment box";
+    EXPECT_EQ(rec->t, exact.t);
   }
 }
 

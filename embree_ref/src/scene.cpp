@@ -33,17 +33,20 @@ float round_up(const mpq_class& q) {
 bool representable(float x) { return std::fabs(x) < kEmbreeMaxCoordinate; }  // false for NaN too
 bool representable(const glm::vec3& v) { return representable(v.x) && representable(v.y) && representable(v.z); }
 
-// Bounds handed to Embree are the exact bounds padded outward by kBoundsPadding·|x| + kBoundsPaddingAbs.
-// Embree's BVH traversal, even with RTC_SCENE_FLAG_ROBUST, skips a node when the ray lies in one of
-// its planes with a zero direction component on that axis, and its packet paths (4/8/16, 1M) skip
-// a node whose entry equals tfar (both frozen in tests/embree_ref_test.cpp). With padding, no point
-// of a primitive lies on a node plane, so neither case can skip a primitive the segment touches;
-// the callbacks still decide on the exact primitive.
-float pad_down(float x) { return x - (std::fabs(x) * kBoundsPadding + kBoundsPaddingAbs); }
-float pad_up(float x) { return x + (std::fabs(x) * kBoundsPadding + kBoundsPaddingAbs); }
-
+// Bounds handed to Embree are the exact bounds padded outward on every axis by
+// kBoundsPadding·m + kBoundsPaddingAbs, m the largest coordinate magnitude of the exact bounds.
+// Embree's BVH traversal skips a node when the ray lies in one of its planes with a zero direction
+// component on that axis, and its packet paths (4/8/16, 1M) skip a node whose entry equals tfar
+// (both frozen in tests/embree_ref_test.cpp); user geometry is traversed with the fast node test,
+// RTC_SCENE_FLAG_ROBUST or not, whose t-intervals are off by a few ulps, so a ray through an edge
+// or a box thin on two axes can fall between them (FuzzRegression.EmbreeFastNodeTestKeepsASegmentBox).
+// Padding keeps every point of a primitive inside its node's planes by more than those errors
+// (node_tests_keep says for which rays); the callbacks still decide on the exact primitive.
 RTCBounds padded(float lx, float ly, float lz, float ux, float uy, float uz) {
-  return RTCBounds{pad_down(lx), pad_down(ly), pad_down(lz), 0.0f, pad_up(ux), pad_up(uy), pad_up(uz), 0.0f};
+  float m = 0.0f;
+  for (float x : {lx, ly, lz, ux, uy, uz}) m = std::max(m, std::fabs(x));
+  const float pad = m * kBoundsPadding + kBoundsPaddingAbs;
+  return RTCBounds{lx - pad, ly - pad, lz - pad, 0.0f, ux + pad, uy + pad, uz + pad, 0.0f};
 }
 RTCBounds box_bounds(const Box& b) { return padded(b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z); }
 bool representable(const RTCBounds& r) {
@@ -219,6 +222,26 @@ bool user_bounds(const isect::Scene& scene, PrimitiveType type, std::size_t inde
     default: return false;  // grids (one primitive per cell) and native geometry
   }
   return ok && representable(out);
+}
+
+bool node_tests_keep(const isect::Scene& scene, PrimitiveType type, std::size_t index, const Ray& r, float t) {
+  RTCBounds b;
+  if (!user_bounds(scene, type, index, b)) return false;
+  const float lo[3] = {b.lower_x, b.lower_y, b.lower_z}, hi[3] = {b.upper_x, b.upper_y, b.upper_z};
+  // The padding, recovered from the padded bounds: their largest magnitude is m + pad with
+  // pad = kBoundsPadding·m + kBoundsPaddingAbs (less a margin for the rounding of lo − pad, hi + pad).
+  double m_padded = 0.0;
+  for (int a = 0; a < 3; ++a) m_padded = std::max({m_padded, std::fabs(double{lo[a]}), std::fabs(double{hi[a]})});
+  const double rel = kBoundsPadding, abs_pad = kBoundsPaddingAbs;
+  const double pad = (rel * (m_padded - abs_pad) / (1.0 + rel) + abs_pad) * (1.0 - 0x1p-10);
+  for (int a = 0; a < 3; ++a) {
+    if (!(std::isfinite(r.org[a]) && std::isfinite(r.dir[a]) && std::isfinite(t))) return false;
+    const double plane = std::max(std::fabs(double{lo[a]}), std::fabs(double{hi[a]}));
+    double need = kNodeTestError * (plane + std::fabs(double{r.org[a]}));
+    if (std::fabs(r.dir[a]) < kEmbreeMinDirection) need += std::fabs(double{t}) * 2.0 * kEmbreeMinDirection;
+    if (!(pad >= need)) return false;
+  }
+  return true;
 }
 
 Box grid_cell_box(const Grid& g, std::int64_t cell) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <span>
 
 #include "isect/dispatch.h"
@@ -296,21 +297,21 @@ class Checker {
   // finds exactly the boxes and OBBs the exact segment touches, each with the reference's t. Grid
   // cells are closed boxes to the oracle but half-open pieces to the DDA, and native triangles and
   // quads are Embree's own floating-point tests, so for those only the first check and the
-  // t-range and id checks apply. Rays or primitives Embree cannot represent are skipped; for a ray
-  // with a direction component Embree's traversal clamps (embree::kEmbreeMinDirection, zero
-  // included) a box Embree misses counts only when the exact t is within what the padding absorbs.
+  // t-range and id checks apply. Rays or primitives Embree cannot represent are skipped; a
+  // primitive Embree misses counts only where the bounds padding covers its node tests' rounding
+  // and, for a direction component it clamps (embree::kEmbreeMinDirection, zero included), the
+  // drift of its line (embree::node_tests_keep).
   void check_embree() {
     const Ray& r = c_.ray;
-    // Embree's traversal sees a direction component below kEmbreeMinDirection (zero included) as
-    // that value: its line drifts from the ray's by up to t·2·kEmbreeMinDirection on that axis, which
-    // the oracle's absolute bounds padding absorbs only up to trust_t.
-    bool drifts = false;
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
       if (!(std::fabs(r.org[a]) <= embree::kEmbreeMaxCoordinate && std::fabs(r.dir[a]) <= embree::kEmbreeMaxCoordinate))
         if (!ref_invalid_) return;
-      if (std::fabs(r.dir[a]) < embree::kEmbreeMinDirection) drifts = true;
+    // The index of each primitive in its type's array of the scene (what the oracle's functions take).
+    std::vector<std::size_t> index_in_type(c_.prims.size());
+    {
+      std::map<PrimitiveType, std::size_t> seen;
+      for (std::size_t i = 0; i < c_.prims.size(); ++i) index_in_type[i] = seen[type_of(c_.prims[i])]++;
     }
-    const float trust_t = embree::kBoundsPaddingAbs / (2.0f * embree::kEmbreeMinDirection);
     static embree::Device device("threads=1,verbose=0");
     const embree::EmbreeScene es(device, scene_, embree::reference_callbacks());
     const bool complete = es.unrepresentable().empty();
@@ -365,7 +366,8 @@ class Checker {
         const auto rec = std::find_if(all.all.begin(), all.all.end(), [&](const HitRecord& h) { return h.id == id; });
         const bool exact_hit = ref_[i].status == kHit;
         if (type == PrimitiveType::kPlane && exact_hit && !within_plane_extent(r, ref_[i].t)) continue;
-        if (exact_hit && rec == all.all.end() && drifts && !(std::fabs(ref_[i].t) <= trust_t)) continue;
+        if (exact_hit && rec == all.all.end() && !embree::node_tests_keep(scene_, type, index_in_type[i], r, ref_[i].t))
+          continue;
         if (exact_hit != (rec != all.all.end()))
           fail_plain(where + (exact_hit ? ": misses #" : ": hits #") + std::to_string(i) +
                      (exact_hit ? " that the exact segment touches (t " + hex(ref_[i].t) + ")" : " that the exact segment misses") +

@@ -35,8 +35,10 @@
 //    scene and t in [tnear, tfar]; for scenes of user geometry only (the box family, planes, cylinders, ellipsoids, cones, general quadrics), the entry point
 //    the input picks (4, 8, 16, 1M) gives the bits of rtcIntersect1; with the exact reference as the
 //    callback, the boxes, OBBs, planes, cylinders, ellipsoids, cones and quadrics Embree reports are exactly those the exact segment touches,
-//    each at the reference's t (rays Embree cannot represent, or with a direction component below
-//    embree::kEmbreeMinDirection, are not compared; nor are plane hits beyond embree::kPlaneExtent / 2).
+//    each at the reference's t (rays Embree cannot represent are not compared; a primitive Embree
+//    misses counts only where embree::node_tests_keep holds, the padding covering its node tests'
+//    rounding and the drift of a direction component below embree::kEmbreeMinDirection; plane hits
+//    beyond embree::kPlaneExtent / 2 are not compared).
 // Mixed scenes (a Box and an Obb, a Triangle and a Quad) run each variant together with the
 // variant of the same algorithm for the other types (box.slab_robust with obb.slab_robust,
 // triangle.watertight with quad.watertight; the type's default where there is none), so the

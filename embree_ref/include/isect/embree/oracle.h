@@ -15,8 +15,9 @@
 //     native triangle and quad hits pass through filter functions that apply the same rules;
 //   * Embree's segments start at 0: a ray with tnear < 0 is traced as two exact Embree rays, the
 //     forward part [max(tnear, 0), tfar] and the reversed part (−dir) [max(−tfar, 0), −tnear];
-//   * bounds given to Embree are padded outward (kBoundsPadding), so Embree's culling never decides
-//     a boundary case: the callbacks decide on the exact primitive;
+//   * bounds given to Embree are padded outward (kBoundsPadding), so Embree's culling does not
+//     decide a boundary case (for which rays: node_tests_keep): the callbacks decide on the exact
+//     primitive;
 //   * native hits are Embree's t, u, v, Ng (the library's conventions, other rounding: compare
 //     normals with a tolerance); with the default flags Embree's Möller test excludes t = tnear,
 //     which the widened segment repairs except at t = 0 (an origin on the surface is not a hit);
@@ -136,10 +137,18 @@ inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
 /// t·2·kEmbreeMinDirection on that axis, so beyond t ≈ kBoundsPaddingAbs / (2·kEmbreeMinDirection)
 /// it can cull a node holding a primitive the ray touches on a face plane or edge.
 inline constexpr float kEmbreeMinDirection = 1e-18f;
-/// Relative and absolute outward padding of the bounds given to Embree (see docs/embree.md: Embree's
-/// traversal skips nodes whose planes the ray lies in or ends on; padding keeps primitives off them).
-inline constexpr float kBoundsPadding = 0x1p-20f;
+/// Outward padding of the bounds given to Embree, on every axis kBoundsPadding·m + kBoundsPaddingAbs
+/// with m the largest coordinate magnitude of the primitive's exact bounds (docs/embree.md: Embree's
+/// traversal skips nodes whose planes the ray lies in or ends on, and its node test for user
+/// geometry rounds; padding keeps primitives away from node planes by more than that).
+inline constexpr float kBoundsPadding = 0x1p-12f;
 inline constexpr float kBoundsPaddingAbs = 0x1p-40f;
+/// Bound on the error of Embree's fast BVH node test (the one it uses for user geometry, also with
+/// RTC_SCENE_FLAG_ROBUST), in units of the coordinates it works with: on axis a the slab test of a
+/// node plane at coordinate p is off by at most kNodeTestError·(|p| + |org_a|) along that axis
+/// (a reciprocal good to about 2^-22, the products and the difference rounded to float: about
+/// 2^-21.5 in all; this is twice that, rounded up to a power of two).
+inline constexpr double kNodeTestError = 0x1p-20;
 /// Half the side of the cube that bounds a plane's user primitive (2^60 ≈ 1.15e18, inside Embree's range).
 inline constexpr float kPlaneExtent = 0x1p60f;
 /// Most grid cells the oracle turns into user primitives (one BVH leaf each).
@@ -152,10 +161,20 @@ inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 24;
 /// the other types. Degenerate primitives are not checked here: pass the ones the scene keeps.
 bool user_bounds(const isect::Scene& scene, PrimitiveType type, std::size_t index, RTCBounds& out);
 
+/// True when Embree's node tests cannot cull the user primitive `index` of `type` (as user_bounds)
+/// for ray r with a hit at parameter t (the exact t of the original ray; either half of a split
+/// ray): on every axis the padding exceeds the node test's rounding, kNodeTestError·(|bound| +
+/// |org|), plus, for a direction component Embree raises to kEmbreeMinDirection, the drift
+/// |t|·2·kEmbreeMinDirection of its line. Then the oracle with the exact reference as the callback
+/// finds the primitive whenever the exact segment touches it; for other rays Embree may miss it.
+/// False also for what user_bounds rejects and for non-finite rays or t.
+bool node_tests_keep(const isect::Scene& scene, PrimitiveType type, std::size_t index, const Ray& r, float t);
+
 struct BuildOptions {
-  /// RTC_SCENE_FLAG_ROBUST (conservative BVH node tests and, for native triangles and quads,
+  /// RTC_SCENE_FLAG_ROBUST (for native triangles and quads, conservative BVH node tests and
   /// Embree's robust Plücker test; the oracle's default) or RTC_SCENE_FLAG_NONE (Embree's fast
-  /// traversal and Möller–Trumbore test, which may skip primitives the ray grazes).
+  /// traversal and Möller–Trumbore test, which may skip primitives the ray grazes). User geometry
+  /// is traversed with the fast node test either way (node_tests_keep).
   bool robust = true;
   RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
 };
