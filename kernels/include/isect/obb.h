@@ -9,9 +9,11 @@
 //
 // obb.slab_robust: the float transform carries the error bounds (Higham, "Accuracy and Stability of
 // Numerical Algorithms", §3.1, dot products)
-//   |o'_c − o'| ≤ E_o = γ(6)·Σ_j |a_ij|·|o_j − c_j|,   |d'_c − d'| ≤ E_d = γ(5)·Σ_j |a_ij|·|d_j|
-// (one more γ step than the operations need, to cover rounding of the bounds themselves), each plus
-// 2^-123 for products that underflow (with or without FTZ). Every t
+//   |o'_c − o'| ≤ γ(6)·Σ_j |a_ij|·|o_j − c_j|,   |d'_c − d'| ≤ γ(5)·Σ_j |a_ij|·|d_j|
+// (one more γ step than the operations need, to cover rounding of the bounds themselves), used in
+// the cheaper, wider form E_o = γ(6)·‖a_i‖₁·max_j |o_j − c_j|, E_d = γ(5)·‖a_i‖₁·max_j |d_j| (the
+// coefficients per box, rounded up), each plus 2^-123 for products that underflow (with or without
+// FTZ). Every t
 // that satisfies the exact slab satisfies |o'_c + t·d'_c| ≤ h + E_o + |t|·E_d; for D = |d'_c| > E_d
 // that set lies in [(−h' − o'_c)/(D ∓ E_d), (h' − o'_c)/(D ± E_d)] (sign-normalized, h' = h + E_o,
 // taking the wider end of each). For D ≤ E_d the slab is unbounded, except that a direction known
@@ -34,7 +36,15 @@ inline constexpr float kTransformSlack = 0x1p-123f;
 template <int K>
 struct ObbK {
   vfloat<K> c[3], h[3], axis[3][3];  ///< axis[i][j] = component j of axis i
+  vfloat<K> e_org[3], e_dir[3];      ///< γ(6)·‖a_i‖₁ and γ(5)·‖a_i‖₁, rounded up (obb.slab_robust)
 };
+
+/// γ(n)·‖a‖₁ for an axis, rounded up: the sum and the product each lose at most an ulp, which the
+/// factor 1 + 2^-20 covers; at most FLT_MAX, so that a zero coordinate times it stays zero.
+inline float axis_error_coefficient(const glm::vec3& a, int n) {
+  const float norm1 = std::fabs(a.x) + std::fabs(a.y) + std::fabs(a.z);
+  return std::min(gamma_bound(n) * norm1 * (1.0f + 0x1p-20f), kMaxFloat);
+}
 
 template <int K>
 ISECT_INLINE ObbK<K> broadcast_obb(const Obb& b) {
@@ -43,6 +53,8 @@ ISECT_INLINE ObbK<K> broadcast_obb(const Obb& b) {
     r.c[i] = vfloat<K>(b.center[i]);
     r.h[i] = vfloat<K>(b.half[i]);
     for (int j = 0; j < 3; ++j) r.axis[i][j] = vfloat<K>(b.axes[i][j]);
+    r.e_org[i] = vfloat<K>(axis_error_coefficient(b.axes[i], 6));
+    r.e_dir[i] = vfloat<K>(axis_error_coefficient(b.axes[i], 5));
   }
   return r;
 }
@@ -72,6 +84,12 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
   }
   vfloat<K> tn[3], tf[3];
   const vfloat<K> zero(0.0f);
+  [[maybe_unused]] vfloat<K> w_max, d_max, abs_o[3], h_up[3];
+  [[maybe_unused]] vbool<K> unbounded[3];
+  if constexpr (Policy::kRobust) {
+    w_max = max(abs(w[0]), max(abs(w[1]), abs(w[2])));
+    d_max = max(abs(dir[0]), max(abs(dir[1]), abs(dir[2])));
+  }
   for (int i = 0; i < 3; ++i) {
     const vfloat<K> os = b.axis[i][0] * w[0] + b.axis[i][1] * w[1] + b.axis[i][2] * w[2];
     const vfloat<K> ds = b.axis[i][0] * dir[0] + b.axis[i][1] * dir[1] + b.axis[i][2] * dir[2];
@@ -80,15 +98,10 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
     const vbool<K> neg = copysign(vfloat<K>(1.0f), ds) < zero;
     if constexpr (Policy::kRobust) {
       // Relative bounds plus an absolute 2^-123 for products and sums that underflow (each of the
-      // few operations loses at most 2^-126 even when FTZ flushes it).
-      const vfloat<K> e_o =
-          vfloat<K>(gamma_bound(6)) *
-              (abs(b.axis[i][0]) * abs(w[0]) + abs(b.axis[i][1]) * abs(w[1]) + abs(b.axis[i][2]) * abs(w[2])) +
-          vfloat<K>(kTransformSlack);
-      const vfloat<K> e_d = vfloat<K>(gamma_bound(5)) * (abs(b.axis[i][0]) * abs(dir[0]) +
-                                                         abs(b.axis[i][1]) * abs(dir[1]) +
-                                                         abs(b.axis[i][2]) * abs(dir[2])) +
-                            vfloat<K>(kTransformSlack);
+      // few operations loses at most 2^-126 even when FTZ flushes it). Σ_j |a_ij|·|x_j| is bounded
+      // by ‖a_i‖₁·max_j |x_j|: one product per axis instead of a dot product.
+      const vfloat<K> e_o = b.e_org[i] * w_max + vfloat<K>(kTransformSlack);
+      const vfloat<K> e_d = b.e_dir[i] * d_max + vfloat<K>(kTransformSlack);
       // Sign-normalize so the direction is positive: s(t) = σ·os + t·D with D = |ds|.
       const vfloat<K> o_n = select(neg, -os, os);
       const vfloat<K> big_d = abs(ds);
@@ -96,19 +109,15 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       const vfloat<K> hp = (b.h[i] + e_o) * vfloat<K>(1.0f + 0x1p-22f);
       const vfloat<K> dm = big_d - e_d, dp = big_d + e_d;
       const vfloat<K> n_lo = -hp - o_n, n_hi = hp - o_n;
-      // The wider end of each: numerators of either sign divided by the smaller or larger D.
-      const vfloat<K> lo = min(n_lo / dm, n_lo / dp);
-      const vfloat<K> hi = max(n_hi / dm, n_hi / dp);
-      const vbool<K> bounded = dm > zero;
-      // D ≤ E_d: the direction along this axis may be zero. If it is exactly zero the slab
-      // holds for every t or none, by |o'| ≤ h'. Otherwise the sign of d' is unknown and the slab
-      // is treated as unbounded (−inf … +inf, which the reductions ignore).
-      // Exactly zero means every product a_ij·d_j is zero as a real number (not merely underflowed).
-      vbool<K> exact_zero = splat_mask<K>(true);
-      for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (dir[j] == zero));
-      const vbool<K> open = (!exact_zero) | (abs(o_n) <= hp);
-      tn[i] = select(bounded, lo, select(open, vfloat<K>(-kInf), vfloat<K>(kInf)));
-      tf[i] = select(bounded, hi, select(open, vfloat<K>(kInf), vfloat<K>(-kInf)));
+      // The wider end of each: a negative numerator divided by the smaller D, a positive one by
+      // the larger (the min and max of both quotients, with one division each).
+      const vfloat<K> lo = n_lo / select(n_lo < zero, dm, dp);
+      const vfloat<K> hi = n_hi / select(n_hi < zero, dp, dm);
+      tn[i] = lo;
+      tf[i] = hi;
+      unbounded[i] = !(dm > zero);
+      abs_o[i] = abs(o_n);
+      h_up[i] = hp;
     } else {
       const vfloat<K> tiny(0x1p-64f);
       const vfloat<K> d = select(abs(ds) < tiny, copysign(tiny, ds), ds);
@@ -118,6 +127,22 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       const vfloat<K> far_plane = select(neg, -b.h[i], b.h[i]);
       tn[i] = fmsub(near_plane, rd, ord);
       tf[i] = fmsub(far_plane, rd, ord);
+    }
+  }
+  if constexpr (Policy::kRobust) {
+    // D ≤ E_d: the direction along axis i may be zero. If it is exactly zero the slab holds for
+    // every t or none, by |o'| ≤ h'. Otherwise the sign of d' is unknown and the slab is treated
+    // as unbounded (−inf … +inf, which the reductions ignore). Exactly zero means every product
+    // a_ij·d_j is zero as a real number (not merely underflowed). Rare (a direction within the
+    // bound of perpendicular to an axis), so it is a branch: the lanes' values are the same either way.
+    if (any(unbounded[0] | unbounded[1] | unbounded[2])) [[unlikely]] {
+      for (int i = 0; i < 3; ++i) {
+        vbool<K> exact_zero = splat_mask<K>(true);
+        for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (dir[j] == zero));
+        const vbool<K> open = (!exact_zero) | (abs_o[i] <= h_up[i]);
+        tn[i] = select(unbounded[i], select(open, vfloat<K>(-kInf), vfloat<K>(kInf)), tn[i]);
+        tf[i] = select(unbounded[i], select(open, vfloat<K>(kInf), vfloat<K>(-kInf)), tf[i]);
+      }
     }
   }
   res.t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
