@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "isect/dispatch.h"
+#include "isect/obb.h"
 #include "isect/embree/oracle.h"
 #include "isect/reference.h"
 #include "isect/io/describe.h"
@@ -115,11 +116,78 @@ TEST(FuzzRegression, GridWiderThanTheFloatRangeIsDegenerate) {
   EXPECT_FALSE(is_degenerate(Grid{{0, 0, -0x1p+126f}, {1, 1, 0x1p+126f}, {1, 1, 4}}));
 }
 
+// fuzz_box, never_false_miss of obb.slab_robust (CI run of 2026-12-24, after its error bounds became
+// γ·‖a_i‖₁·max_j|x_j|): axis 0 of the OBB has a component −2^127, so its frame coordinate
+// a_0·(o − c) overflows to −inf, while the bound γ(6)·‖a_0‖₁·max|o − c| (about 2.7e37) stayed finite
+// and the slab rejected every t. The dot-product bound it replaced overflowed to inf with the
+// coordinate. The bound is now ‖a_i‖₁·max|x_j| first (infinite wherever the coordinate can
+// overflow), times γ after.
+TEST(FuzzRegression, ObbRobustBoundOverflowsWithTheFrameCoordinate) {
+  Obb o;
+  o.center = {0x1.19850cp-56f, -0x1.a15ea2p+1f, -0x1.b24fc6p+2f};
+  o.half = {0x1.0f7cccp+2f, 0x1.55af8cp+0f, 0x1.0fbccp-3f};
+  o.axes = glm::mat3(glm::vec3(0x1p+0f, 0x0p+0f, -0x1p+127f), glm::vec3(0x0p+0f, 0x1p+0f, 0x0p+0f),
+                     glm::vec3(0x0p+0f, 0x0p+0f, 0x1p+0f));
+  const Ray r{{0x1.04df5p+17f, 0x1.2afff6p+17f, 0x1.a86a18p+18f},
+              {-0x1.1d189cp-2f, -0x1.46c308p-2f, -0x1.cfd26ep-1f},
+              0,
+              0x1.fffffep+127f};
+  SCOPED_TRACE(io::describe(r));
+  const ref::ExactHit exact = ref::obb(r, o);
+  ASSERT_EQ(exact.status, kHit);
+  ASSERT_EQ(exact.t, 0x1.d481a4p+18f);
+  Scene s;
+  s.add(o);
+  RayBatch rays(1);
+  rays.set(0, r);
+  const Variant* chosen[] = {find_variant("obb.slab_robust")};
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    for (Query q : {Query::kClosest, Query::kAny, Query::kAll}) {
+      TraceResult out;
+      trace_scene(s, rays, TraceRequest{q, q == Query::kAny ? Fields{0} : kFieldT | kFieldId}, isa, chosen, out);
+      EXPECT_EQ(out.hits.status[0], kHit) << isa_name(isa) << " query " << static_cast<int>(q);
+      if (q == Query::kAll) {
+        EXPECT_EQ(out.all.size(), 1u) << isa_name(isa);
+      }
+    }
+    EXPECT_TRUE(intersect_single<BoxRobust>(r, o).hit);
+  }
+}
+
+// Found while fixing the case above (not by the fuzzer): o − c overflows to inf on x, so the frame
+// coordinates of the y and z axes are 0·inf = NaN, although exactly they are 0, and the direction
+// is exactly perpendicular to those axes. The zero-direction rule kept such a slab only when
+// |o'| ≤ h', which is false for a NaN: the OBB the ray reaches at t ≈ 2 was missed. The rule is now
+// "not |o'| > h'", so a NaN keeps the slab (conservative, as the contract asks).
+TEST(FuzzRegression, ObbRobustKeepsAZeroDirectionSlabWithANaNCoordinate) {
+  Obb o;
+  o.center = {-0x1.fffffep+127f, 0, 0};
+  o.half = {1, 1, 1};
+  const Ray r{{0x1.fffffep+127f, 0, 0}, {-0x1.fffffep+127f, 0, 0}, 0, 0x1.fffffep+127f};
+  SCOPED_TRACE(io::describe(r));
+  const ref::ExactHit exact = ref::obb(r, o);
+  ASSERT_EQ(exact.status, kHit);
+  Scene s;
+  s.add(o);
+  RayBatch rays(1);
+  rays.set(0, r);
+  const Variant* chosen[] = {find_variant("obb.slab_robust")};
+  for (Isa isa : kAllIsas) {
+    if (!isa_supported(isa)) continue;
+    TraceResult out;
+    trace_scene(s, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, out);
+    EXPECT_EQ(out.hits.status[0], kHit) << isa_name(isa);
+  }
+  EXPECT_TRUE(intersect_single<BoxRobust>(r, o).hit);
+}
+
 // fuzz_box, Embree check: with the exact reference as the boxes' callback, Embree missed a box the
 // exact segment touches. The ray's direction components are about 1e-19: Embree's traversal raises
 // nonzero components below 1e-18 in magnitude to 1e-18 before taking reciprocals, and the node
-// test then misses (docs/embree.md). Embree's convention, frozen here: the fuzz targets and the
-// campaign do not compare such rays with the reference (embree::kEmbreeMinDirection).
+// test then misses (docs/embree.md). Embree's convention, frozen here: the fuzz targets count such
+// a miss only within the drift the padding covers (embree::node_tests_keep); campaigns count it,
+// adjudicated by the reference.
 TEST(FuzzRegression, EmbreeClampsTinyDirectionComponents) {
   Scene s;
   s.add(Box{{0, 0, 0}, {0, 0, 0}});

@@ -11,14 +11,16 @@
 // Numerical Algorithms", §3.1, dot products)
 //   |o'_c − o'| ≤ γ(6)·Σ_j |a_ij|·|o_j − c_j|,   |d'_c − d'| ≤ γ(5)·Σ_j |a_ij|·|d_j|
 // (one more γ step than the operations need, to cover rounding of the bounds themselves), used in
-// the cheaper, wider form E_o = γ(6)·‖a_i‖₁·max_j |o_j − c_j|, E_d = γ(5)·‖a_i‖₁·max_j |d_j| (the
-// coefficients per box, rounded up), each plus 2^-123 for products that underflow (with or without
-// FTZ). Every t
+// the cheaper, wider form E_o = γ(6)·‖a_i‖₁·max_j |o_j − c_j|, E_d = γ(5)·‖a_i‖₁·max_j |d_j| (‖a_i‖₁
+// per box, rounded up; ‖a_i‖₁·max_j|x_j| is computed first, so it is infinite wherever o'_c or d'_c
+// can overflow, where the γ-bounds do not hold), each plus 2^-123 for products that underflow (with
+// or without FTZ). Every t
 // that satisfies the exact slab satisfies |o'_c + t·d'_c| ≤ h + E_o + |t|·E_d; for D = |d'_c| > E_d
 // that set lies in [(−h' − o'_c)/(D ∓ E_d), (h' − o'_c)/(D ± E_d)] (sign-normalized, h' = h + E_o,
 // taking the wider end of each). For D ≤ E_d the slab is unbounded, except that a direction known
-// to be exactly zero (every a_ij·d_j = 0) keeps or rejects the whole ray by |o'_c| ≤ h'. The interval
-// ends are then widened by 2γ(3) and 2^-125 like box.slab_robust. Contract: never a false miss;
+// to be exactly zero (every a_ij·d_j = 0) rejects the whole ray only where |o'_c| > h' (a NaN,
+// from an overflow, keeps it). The interval ends are then widened by 2γ(3) and 2^-125 like
+// box.slab_robust. Contract: never a false miss;
 // identical bits at every width. t is as accurate as the transform allows: no ulp bound is promised.
 //
 // Normal on entry: −sign(d'_i)·a_i (the axis as given, unit when the axes are); (u, v) are
@@ -36,14 +38,15 @@ inline constexpr float kTransformSlack = 0x1p-123f;
 template <int K>
 struct ObbK {
   vfloat<K> c[3], h[3], axis[3][3];  ///< axis[i][j] = component j of axis i
-  vfloat<K> e_org[3], e_dir[3];      ///< γ(6)·‖a_i‖₁ and γ(5)·‖a_i‖₁, rounded up (obb.slab_robust)
+  vfloat<K> norm1[3];  ///< ‖a_i‖₁·(1 + 2^-20), rounded up (obb.slab_robust)
 };
 
-/// γ(n)·‖a‖₁ for an axis, rounded up: the sum and the product each lose at most an ulp, which the
-/// factor 1 + 2^-20 covers; at most FLT_MAX, so that a zero coordinate times it stays zero.
-inline float axis_error_coefficient(const glm::vec3& a, int n) {
+/// ‖a‖₁ of an axis, rounded up: the two sums lose at most an ulp each, which the factor 1 + 2^-20
+/// covers. Infinite when it overflows: then ‖a‖₁·max|x_j| is infinite, or NaN for x = 0, and a NaN
+/// slab end is ignored by the reductions (the slab is unbounded), which is conservative too.
+inline float axis_norm1_up(const glm::vec3& a) {
   const float norm1 = std::fabs(a.x) + std::fabs(a.y) + std::fabs(a.z);
-  return std::min(gamma_bound(n) * norm1 * (1.0f + 0x1p-20f), kMaxFloat);
+  return norm1 * (1.0f + 0x1p-20f);
 }
 
 template <int K>
@@ -53,8 +56,7 @@ ISECT_INLINE ObbK<K> broadcast_obb(const Obb& b) {
     r.c[i] = vfloat<K>(b.center[i]);
     r.h[i] = vfloat<K>(b.half[i]);
     for (int j = 0; j < 3; ++j) r.axis[i][j] = vfloat<K>(b.axes[i][j]);
-    r.e_org[i] = vfloat<K>(axis_error_coefficient(b.axes[i], 6));
-    r.e_dir[i] = vfloat<K>(axis_error_coefficient(b.axes[i], 5));
+    r.norm1[i] = vfloat<K>(axis_norm1_up(b.axes[i]));
   }
   return r;
 }
@@ -99,9 +101,12 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
     if constexpr (Policy::kRobust) {
       // Relative bounds plus an absolute 2^-123 for products and sums that underflow (each of the
       // few operations loses at most 2^-126 even when FTZ flushes it). Σ_j |a_ij|·|x_j| is bounded
-      // by ‖a_i‖₁·max_j |x_j|: one product per axis instead of a dot product.
-      const vfloat<K> e_o = b.e_org[i] * w_max + vfloat<K>(kTransformSlack);
-      const vfloat<K> e_d = b.e_dir[i] * d_max + vfloat<K>(kTransformSlack);
+      // by ‖a_i‖₁·max_j |x_j|: one product per axis instead of a dot product. That product comes
+      // first: it is at least (1 + 2^-21) times every partial sum of the frame coordinate, so it is
+      // infinite wherever the coordinate overflows (the γ-bound holds only without overflow;
+      // FuzzRegression.ObbRobustBoundOverflowsWithTheFrameCoordinate).
+      const vfloat<K> e_o = (b.norm1[i] * w_max) * vfloat<K>(gamma_bound(6)) + vfloat<K>(kTransformSlack);
+      const vfloat<K> e_d = (b.norm1[i] * d_max) * vfloat<K>(gamma_bound(5)) + vfloat<K>(kTransformSlack);
       // Sign-normalize so the direction is positive: s(t) = σ·os + t·D with D = |ds|.
       const vfloat<K> o_n = select(neg, -os, os);
       const vfloat<K> big_d = abs(ds);
@@ -139,7 +144,8 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       for (int i = 0; i < 3; ++i) {
         vbool<K> exact_zero = splat_mask<K>(true);
         for (int j = 0; j < 3; ++j) exact_zero = exact_zero & ((b.axis[i][j] == zero) | (dir[j] == zero));
-        const vbool<K> open = (!exact_zero) | (abs_o[i] <= h_up[i]);
+        // Not |o'| > h' rather than |o'| ≤ h': a NaN (an overflowed coordinate or bound) keeps the slab.
+        const vbool<K> open = (!exact_zero) | !(abs_o[i] > h_up[i]);
         tn[i] = select(unbounded[i], select(open, vfloat<K>(-kInf), vfloat<K>(kInf)), tn[i]);
         tf[i] = select(unbounded[i], select(open, vfloat<K>(kInf), vfloat<K>(-kInf)), tf[i]);
       }

@@ -134,8 +134,8 @@ inline constexpr float kEmbreeMaxCoordinate = 1.844e18f;
 /// Smallest direction component magnitude Embree's BVH traversal handles as given: it raises the
 /// magnitude of smaller components, ±0 included, to this value before taking reciprocals
 /// (docs/embree.md). Its node tests then follow a line that drifts from the ray by up to
-/// t·2·kEmbreeMinDirection on that axis, so beyond t ≈ kBoundsPaddingAbs / (2·kEmbreeMinDirection)
-/// it can cull a node holding a primitive the ray touches on a face plane or edge.
+/// t·2·kEmbreeMinDirection on that axis, so beyond t ≈ padding / (2·kEmbreeMinDirection) it can
+/// cull a node holding a primitive the ray touches on a face plane or edge (node_tests_keep).
 inline constexpr float kEmbreeMinDirection = 1e-18f;
 /// Outward padding of the bounds given to Embree, on every axis kBoundsPadding·m + kBoundsPaddingAbs
 /// with m the largest coordinate magnitude of the primitive's exact bounds (docs/embree.md: Embree's
@@ -147,7 +147,8 @@ inline constexpr float kBoundsPaddingAbs = 0x1p-40f;
 /// RTC_SCENE_FLAG_ROBUST), in units of the coordinates it works with: on axis a the slab test of a
 /// node plane at coordinate p is off by at most kNodeTestError·(|p| + |org_a|) along that axis
 /// (a reciprocal good to about 2^-22, the products and the difference rounded to float: about
-/// 2^-21.5 in all; this is twice that, rounded up to a power of two).
+/// 2^-21.5 in all; this is twice that, rounded up to a power of two; measured to hold down to 2^-24,
+/// EmbreeOracle.NodeTestsKeepWhatTheirPredicateSays).
 inline constexpr double kNodeTestError = 0x1p-20;
 /// Half the side of the cube that bounds a plane's user primitive (2^60 ≈ 1.15e18, inside Embree's range).
 inline constexpr float kPlaneExtent = 0x1p60f;
