@@ -16,6 +16,7 @@
 #include "isect/dispatch.h"
 #include "isect/grid.h"
 #include "isect/obb.h"
+#include "isect/reference.h"
 
 namespace isect {
 namespace {
@@ -187,6 +188,38 @@ TEST(BoxSlabRobust, TouchingCasesAreHits) {
     if (h.hit) {
       EXPECT_GE(h.t, c.ray.tnear) << c.what;
       EXPECT_LE(h.t, c.ray.tfar) << c.what;
+    }
+  }
+}
+
+// Frozen (found reading the code): plane − org overflows to ±inf when both are near the float
+// range with opposite signs, although the segment reaches the box at a small t; the slab's t was then
+// ±inf and box.slab_robust missed. Every case is a hit of the exact segment (t ≈ 2 or 3).
+TEST(BoxSlabRobust, PlaneMinusOriginOverflowStillHits) {
+  const float m = 0x1.fffffep+127f;
+  const TouchCase cases[] = {
+      {"origin at +FLT_MAX, box at −FLT_MAX", Ray{{m, 0, 0}, {-m, 0, 0}, 0, kMaxFloat},
+       Box{{-m, -1, -1}, {-0x1.fffffcp+127f, 1, 1}}},
+      {"origin at −FLT_MAX, box at +FLT_MAX", Ray{{-m, 0, 0}, {m, 0, 0}, 0, kMaxFloat},
+       Box{{0x1.fffffcp+127f, -1, -1}, {m, 1, 1}}},
+      {"on y, the box from 2^127 to FLT_MAX", Ray{{0, -m, 0}, {0, 0x1p+127f, 0}, 0, kMaxFloat},
+       Box{{-1, 0x1p+127f, -1}, {1, m, 1}}},
+      {"tnear < 0, the box behind", Ray{{m, 0, 0}, {m, 0, 0}, -4, 0}, Box{{-m, -1, -1}, {-0x1p+127f, 1, 1}}},
+  };
+  for (const TouchCase& c : cases) {
+    SCOPED_TRACE(std::string(c.what) + ": " + describe(c.ray));
+    ASSERT_EQ(ref::box(c.ray, c.box).status, kHit);
+    EXPECT_TRUE(intersect_single<BoxRobust>(c.ray, c.box).hit);
+    Scene one;
+    one.add(c.box);
+    RayBatch rays(1);
+    rays.set(0, c.ray);
+    const Variant* chosen[] = {find_variant("box.slab_robust")};
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      TraceResult out;
+      trace_scene(one, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, out);
+      EXPECT_EQ(out.hits.status[0], kHit) << isa_name(isa);
     }
   }
 }

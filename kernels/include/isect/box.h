@@ -257,15 +257,41 @@ ISECT_INLINE vfloat<K> unit_coordinate(vfloat<K> q, vfloat<K> extent) {
 template <class Policy, int K>
 ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>& b) {
   vfloat<K> tn[3], tf[3];
+  [[maybe_unused]] vfloat<K> dn[3], df[3];
   for (int a = 0; a < 3; ++a) {
     const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
     const vfloat<K> far_plane = select(r.neg[a], b.lo[a], b.hi[a]);
     if constexpr (Policy::kRobust) {
-      tn[a] = (near_plane - r.org[a]) * r.rdir[a];
-      tf[a] = (far_plane - r.org[a]) * r.rdir[a];
+      dn[a] = near_plane - r.org[a];
+      df[a] = far_plane - r.org[a];
+      tn[a] = dn[a] * r.rdir[a];
+      tf[a] = df[a] * r.rdir[a];
     } else {
       tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
       tf[a] = fmsub(far_plane, r.rdir[a], r.org_rdir[a]);
+    }
+  }
+  if constexpr (Policy::kRobust) {
+    // plane − org overflows to ±inf only where one of them is at least 2^127 in magnitude, and the
+    // segment may still reach the plane at a small t (BoxSlabRobust.PlaneMinusOriginOverflowStillHits).
+    // There, halve both (exact at that size; an operand too small to halve exactly is below half
+    // an ulp of the other) and double 1/d instead: the same product, so the same bits wherever
+    // the difference does not overflow, and a finite t where it does. Rare, so a branch.
+    vfloat<K> nonfinite = dn[0] * vfloat<K>(0.0f);
+    nonfinite = accumulate_nonfinite<K>(nonfinite, dn[1]);
+    nonfinite = accumulate_nonfinite<K>(nonfinite, dn[2]);
+    nonfinite = accumulate_nonfinite<K>(nonfinite, df[0]);
+    nonfinite = accumulate_nonfinite<K>(nonfinite, df[1]);
+    nonfinite = accumulate_nonfinite<K>(nonfinite, df[2]);
+    if (any(!(nonfinite == vfloat<K>(0.0f)))) [[unlikely]] {
+      const vfloat<K> half(0.5f), two(2.0f);
+      for (int a = 0; a < 3; ++a) {
+        const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
+        const vfloat<K> far_plane = select(r.neg[a], b.lo[a], b.hi[a]);
+        const vfloat<K> rdir2 = r.rdir[a] * two;
+        tn[a] = select(abs(dn[a]) == vfloat<K>(kInf), (near_plane * half - r.org[a] * half) * rdir2, tn[a]);
+        tf[a] = select(abs(df[a]) == vfloat<K>(kInf), (far_plane * half - r.org[a] * half) * rdir2, tf[a]);
+      }
     }
   }
   BoxTestResult<K> res;
