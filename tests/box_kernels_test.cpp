@@ -209,7 +209,9 @@ TEST(BoxSlabRobust, PlaneMinusOriginOverflowStillHits) {
   for (const TouchCase& c : cases) {
     SCOPED_TRACE(std::string(c.what) + ": " + describe(c.ray));
     ASSERT_EQ(ref::box(c.ray, c.box).status, kHit);
-    EXPECT_TRUE(intersect_single<BoxRobust>(c.ray, c.box).hit);
+    const SingleHit h = intersect_single<BoxRobust>(c.ray, c.box);
+    EXPECT_TRUE(h.hit);
+    EXPECT_EQ(h.ng, ref::box(c.ray, c.box).ng);  // the entry face is found too
     Scene one;
     one.add(c.box);
     RayBatch rays(1);

@@ -346,8 +346,16 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
   vfloat<K> tn[3];
   for (int a = 0; a < 3; ++a) {
     const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
-    if constexpr (Policy::kRobust) tn[a] = (near_plane - r.org[a]) * r.rdir[a];
-    else tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
+    if constexpr (Policy::kRobust) {
+      const vfloat<K> dn = near_plane - r.org[a];
+      tn[a] = dn * r.rdir[a];
+      // The overflow case of box_test, computed the same way so the entry axis is found there too.
+      if (any(abs(dn) == vfloat<K>(kInf))) [[unlikely]]
+        tn[a] = select(abs(dn) == vfloat<K>(kInf),
+                       (near_plane * vfloat<K>(0.5f) - r.org[a] * vfloat<K>(0.5f)) * (r.rdir[a] * vfloat<K>(2.0f)), tn[a]);
+    } else {
+      tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
+    }
   }
   // Entry through a face when the slab entry is inside the segment; otherwise the segment starts inside.
   const vfloat<K> t_enter = max(tn[0], max(tn[1], max(tn[2], vfloat<K>(-kInf))));
