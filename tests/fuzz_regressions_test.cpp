@@ -30,6 +30,19 @@ bool has_control_byte(std::string_view s) {
   return false;
 }
 
+// One ray through a scene of one primitive with one kernel at one ISA.
+template <class P>
+TraceResult trace_one(const P& prim, const Ray& r, const char* kernel, TraceRequest req, Isa isa) {
+  Scene s;
+  s.add(prim);
+  RayBatch rays(1);
+  rays.set(0, r);
+  const Variant* chosen[] = {find_variant(kernel)};
+  TraceResult out;
+  trace_scene(s, rays, req, isa, chosen, out);
+  return out;
+}
+
 // fuzz_ply: an element name with control bytes and a NUL went into the message unescaped, so what()
 // stopped at the NUL (the reason was lost) and the line held raw control bytes.
 TEST(FuzzRegression, PlyElementNameWithControlBytesStaysOneLine) {
@@ -70,17 +83,11 @@ TEST(FuzzRegression, GridClosestTiesGoToTheSmallestCell) {
   const Grid g{{0x1.c6b658p-48f, 0x1.f6345ap-48f, 0x1.9ed556p-46f}, {0x1.c6b65ap-48f, 0x1.f6345cp-48f, 0x1.9ed558p-46f}, {8, 2, 6}};
   const Ray r{{0x1.c6bc92p-48f, 0x1.f6345cp-48f, 0x1.9ed47ep-46f}, {-0x1.8f739ep-64f, -0x0p+0f, 0x1.b4633cp-65f}, 0x0p+0f,
               0x1.fffffep+127f};
-  Scene s;
-  s.add(g);
-  RayBatch rays(1);
-  rays.set(0, r);
-  const Variant* chosen[] = {find_variant("grid.dda")};
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
     SCOPED_TRACE(std::string(isa_name(isa)) + ": " + io::describe(r) + " vs " + io::describe(g));
-    TraceResult all, closest;
-    trace_scene(s, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, isa, chosen, all);
-    trace_scene(s, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, closest);
+    const TraceResult all = trace_one(g, r, "grid.dda", TraceRequest{Query::kAll, kFieldT | kFieldId}, isa);
+    const TraceResult closest = trace_one(g, r, "grid.dda", TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa);
     ASSERT_GE(all.all.size(), 2u);
     EXPECT_EQ(all.all[0].t, all.all[1].t);  // the tie this case is about
     EXPECT_EQ(all.all[0].sub, 92);
@@ -100,16 +107,10 @@ TEST(FuzzRegression, GridWiderThanTheFloatRangeIsDegenerate) {
   ASSERT_TRUE(is_degenerate(g)) << io::describe(g);
   const Ray r{{0, 0x1p-1f, 0x1p-1f}, {1, 0, 0}, 0, 0x1.fffffep+127f};
   EXPECT_TRUE(ref::grid_cells(r, g).empty());
-  Scene s;
-  s.add(g);
-  RayBatch rays(1);
-  rays.set(0, r);
-  const Variant* chosen[] = {find_variant("grid.dda")};
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
-    TraceResult out;
-    trace_scene(s, rays, TraceRequest{Query::kAll, kFieldT | kFieldId}, isa, chosen, out);
-    EXPECT_TRUE(out.all.empty()) << isa_name(isa);
+    EXPECT_TRUE(trace_one(g, r, "grid.dda", TraceRequest{Query::kAll, kFieldT | kFieldId}, isa).all.empty())
+        << isa_name(isa);
   }
   // One axis wide, the others ordinary: still degenerate; a grid that fits is not.
   EXPECT_TRUE(is_degenerate(Grid{{0, 0, -0x1p+127f}, {1, 1, 0x1p+127f}, {1, 1, 4}}));
@@ -136,16 +137,11 @@ TEST(FuzzRegression, ObbRobustBoundOverflowsWithTheFrameCoordinate) {
   const ref::ExactHit exact = ref::obb(r, o);
   ASSERT_EQ(exact.status, kHit);
   ASSERT_EQ(exact.t, 0x1.d481a4p+18f);
-  Scene s;
-  s.add(o);
-  RayBatch rays(1);
-  rays.set(0, r);
-  const Variant* chosen[] = {find_variant("obb.slab_robust")};
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
     for (Query q : {Query::kClosest, Query::kAny, Query::kAll}) {
-      TraceResult out;
-      trace_scene(s, rays, TraceRequest{q, q == Query::kAny ? Fields{0} : kFieldT | kFieldId}, isa, chosen, out);
+      const TraceResult out =
+          trace_one(o, r, "obb.slab_robust", TraceRequest{q, q == Query::kAny ? Fields{0} : kFieldT | kFieldId}, isa);
       EXPECT_EQ(out.hits.status[0], kHit) << isa_name(isa) << " query " << static_cast<int>(q);
       if (q == Query::kAll) {
         EXPECT_EQ(out.all.size(), 1u) << isa_name(isa);
@@ -168,16 +164,10 @@ TEST(FuzzRegression, ObbRobustKeepsAZeroDirectionSlabWithANaNCoordinate) {
   SCOPED_TRACE(io::describe(r));
   const ref::ExactHit exact = ref::obb(r, o);
   ASSERT_EQ(exact.status, kHit);
-  Scene s;
-  s.add(o);
-  RayBatch rays(1);
-  rays.set(0, r);
-  const Variant* chosen[] = {find_variant("obb.slab_robust")};
   for (Isa isa : kAllIsas) {
     if (!isa_supported(isa)) continue;
-    TraceResult out;
-    trace_scene(s, rays, TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa, chosen, out);
-    EXPECT_EQ(out.hits.status[0], kHit) << isa_name(isa);
+    EXPECT_EQ(trace_one(o, r, "obb.slab_robust", TraceRequest{Query::kClosest, kFieldT | kFieldId}, isa).hits.status[0], kHit)
+        << isa_name(isa);
   }
   EXPECT_TRUE(intersect_single<BoxRobust>(r, o).hit);
 }
