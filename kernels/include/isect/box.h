@@ -253,6 +253,17 @@ ISECT_INLINE vfloat<K> unit_coordinate(vfloat<K> q, vfloat<K> extent) {
   return select(extent > zero, min(max(q, zero), vfloat<K>(1.0f)), zero);
 }
 
+/// (plane − org)·rdir where plane − org overflows to ±inf (one of them at least 2^127 in magnitude,
+/// opposite signs): both halved (exact at that size; an operand too small to halve exactly is below
+/// half an ulp of the other) and 1/d doubled, the same product without the overflow
+/// (BoxSlabRobust.PlaneMinusOriginOverflowStillHits); t, the value computed as usual, elsewhere.
+template <int K>
+ISECT_INLINE vfloat<K> slab_t_without_overflow(vfloat<K> diff, vfloat<K> plane, vfloat<K> org, vfloat<K> rdir,
+                                               vfloat<K> t) {
+  const vfloat<K> half(0.5f);
+  return select(abs(diff) == vfloat<K>(kInf), (plane * half - org * half) * (rdir * vfloat<K>(2.0f)), t);
+}
+
 /// The slab test: masks and t, no division.
 template <class Policy, int K>
 ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>& b) {
@@ -272,11 +283,8 @@ ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>
     }
   }
   if constexpr (Policy::kRobust) {
-    // plane − org overflows to ±inf only where one of them is at least 2^127 in magnitude, and the
-    // segment may still reach the plane at a small t (BoxSlabRobust.PlaneMinusOriginOverflowStillHits).
-    // There, halve both (exact at that size; an operand too small to halve exactly is below half
-    // an ulp of the other) and double 1/d instead: the same product, so the same bits wherever
-    // the difference does not overflow, and a finite t where it does. Rare, so a branch.
+    // plane − org may overflow although the segment reaches the plane at a small t: rare, so a
+    // branch (slab_t_without_overflow; the same bits wherever it does not overflow).
     vfloat<K> nonfinite = dn[0] * vfloat<K>(0.0f);
     nonfinite = accumulate_nonfinite<K>(nonfinite, dn[1]);
     nonfinite = accumulate_nonfinite<K>(nonfinite, dn[2]);
@@ -284,13 +292,11 @@ ISECT_INLINE BoxTestResult<K> box_test(const BoxRay<Policy, K>& r, const BoxK<K>
     nonfinite = accumulate_nonfinite<K>(nonfinite, df[1]);
     nonfinite = accumulate_nonfinite<K>(nonfinite, df[2]);
     if (any(!(nonfinite == vfloat<K>(0.0f)))) [[unlikely]] {
-      const vfloat<K> half(0.5f), two(2.0f);
       for (int a = 0; a < 3; ++a) {
         const vfloat<K> near_plane = select(r.neg[a], b.hi[a], b.lo[a]);
         const vfloat<K> far_plane = select(r.neg[a], b.lo[a], b.hi[a]);
-        const vfloat<K> rdir2 = r.rdir[a] * two;
-        tn[a] = select(abs(dn[a]) == vfloat<K>(kInf), (near_plane * half - r.org[a] * half) * rdir2, tn[a]);
-        tf[a] = select(abs(df[a]) == vfloat<K>(kInf), (far_plane * half - r.org[a] * half) * rdir2, tf[a]);
+        tn[a] = slab_t_without_overflow<K>(dn[a], near_plane, r.org[a], r.rdir[a], tn[a]);
+        tf[a] = slab_t_without_overflow<K>(df[a], far_plane, r.org[a], r.rdir[a], tf[a]);
       }
     }
   }
@@ -351,8 +357,7 @@ ISECT_INLINE BoxFinal<K> box_finalize(const BoxRay<Policy, K>& r, const BoxK<K>&
       tn[a] = dn * r.rdir[a];
       // The overflow case of box_test, computed the same way so the entry axis is found there too.
       if (any(abs(dn) == vfloat<K>(kInf))) [[unlikely]]
-        tn[a] = select(abs(dn) == vfloat<K>(kInf),
-                       (near_plane * vfloat<K>(0.5f) - r.org[a] * vfloat<K>(0.5f)) * (r.rdir[a] * vfloat<K>(2.0f)), tn[a]);
+        tn[a] = slab_t_without_overflow<K>(dn, near_plane, r.org[a], r.rdir[a], tn[a]);
     } else {
       tn[a] = fmsub(near_plane, r.rdir[a], r.org_rdir[a]);
     }
