@@ -1,5 +1,5 @@
 // Lane operations whose wide forms are not the scalar formula written lane-wise (at K = 16
-// flush_subnormal is a bit operation, abs_max and clamp_abs are VRANGEPS; is_finite beside them;
+// flush_subnormal is a bit operation, abs_max and clamp_abs are VRANGEPS; is_finite and sign_bit beside them;
 // sphere.stable's exponent read inv_pow2_floor, integer operations on the bits at every width):
 // every width against K = 1 and K = 1 against the plain definition, on every class of float (zeros,
 // subnormals on both sides of 2^-126, normals, ±inf, NaN) and on random bit patterns, with and
@@ -27,6 +27,7 @@ struct LaneOut {
   std::uint8_t* finite;
   float* clamp;
   float* pow2;
+  std::uint8_t* sign;
 };
 template <int IsaIndex>
 void lane_ops(const float* a, const float* b, std::size_t n, const LaneOut& out);
@@ -59,7 +60,7 @@ std::vector<float> inputs() {
 
 struct Expected {
   float flush, abs_max, clamp, pow2;
-  bool finite;
+  bool finite, sign;
 };
 
 // sphere_detail::inv_pow2_floor(x) for x = |a| by its definition: 2^-e, e = ilogb(x) clamped to
@@ -72,20 +73,22 @@ float inv_pow2_reference(float x) {
 Expected scalar_reference(float a, float b) {
   const float m = std::fabs(b);
   return {std::fabs(a) < 0x1p-126f ? std::copysign(0.0f, a) : a, std::fmax(std::fabs(a), std::fabs(b)),
-          a > m ? m : a < -m ? -m : a, inv_pow2_reference(std::fabs(a)), std::isfinite(a)};
+          a > m ? m : a < -m ? -m : a, inv_pow2_reference(std::fabs(a)), std::isfinite(a),
+          (bits_of(a) >> 31) != 0};
 }
 
 struct Outputs {
   AlignedVector<float> flush, abs_max;
   std::vector<std::uint8_t> finite;
   AlignedVector<float> clamp, pow2;
+  std::vector<std::uint8_t> sign;
 };
 
 Outputs run_width(Isa isa, const AlignedVector<float>& a, const AlignedVector<float>& b, bool ftz) {
   const std::size_t n = a.size();
   Outputs o{AlignedVector<float>(n), AlignedVector<float>(n), std::vector<std::uint8_t>(n), AlignedVector<float>(n),
-            AlignedVector<float>(n)};
-  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data(), o.clamp.data(), o.pow2.data()};
+            AlignedVector<float>(n), std::vector<std::uint8_t>(n)};
+  const LaneOut out{o.flush.data(), o.abs_max.data(), o.finite.data(), o.clamp.data(), o.pow2.data(), o.sign.data()};
   const unsigned saved = _mm_getcsr();
   if (ftz) _mm_setcsr(saved | 0x8040u);  // FTZ (bit 15) and DAZ (bit 6)
   switch (isa) {
@@ -115,6 +118,9 @@ void check_width(Isa isa, bool ftz) {
     EXPECT_EQ(bits_of(got.flush[i]), bits_of(ref.flush[i])) << "flush_subnormal";
     EXPECT_EQ(ref.finite[i] != 0, e.finite) << "is_finite, K = 1";
     EXPECT_EQ(got.finite[i], ref.finite[i]) << "is_finite";
+    // The sign bit, −0 and NaN included (a bit operation: the same under FTZ/DAZ).
+    EXPECT_EQ(ref.sign[i] != 0, e.sign) << "sign_bit, K = 1";
+    EXPECT_EQ(got.sign[i], ref.sign[i]) << "sign_bit";
     // The exponent read is an integer operation: the same bits with and without FTZ/DAZ.
     EXPECT_EQ(bits_of(ref.pow2[i]), bits_of(e.pow2)) << "inv_pow2_floor, K = 1";
     EXPECT_EQ(bits_of(got.pow2[i]), bits_of(ref.pow2[i])) << "inv_pow2_floor";

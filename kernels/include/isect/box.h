@@ -176,7 +176,6 @@ struct BoxRay {
 template <class Policy, int K>
 ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
   BoxRay<Policy, K> p;
-  const vfloat<K> zero(0.0f);
   for (int a = 0; a < 3; ++a) {
     p.org[a] = r.org[a];
     if constexpr (Policy::kRobust) {
@@ -190,8 +189,10 @@ ISECT_INLINE BoxRay<Policy, K> precompute_box(const RayK<K>& r) {
       p.rdir[a] = clamp_abs(vfloat<K>(1.0f) / r.dir[a], vfloat<K>(0x1p64f));
       p.org_rdir[a] = r.org[a] * p.rdir[a];
     }
-    // The sign of 1/d, not d < 0: −0 gives −inf and must pick hi as the near plane.
-    p.neg[a] = p.rdir[a] < zero;
+    // The sign of 1/d, not d < 0: −0 gives −inf and must pick hi as the near plane. Read as the
+    // sign bit of d (that of 1/d for every d but a NaN, an invalid ray): the plane choice, and
+    // box_test's plane − org with it, then does not wait for the division.
+    p.neg[a] = sign_bit(p.dir[a]);
   }
   p.tnear = r.tnear;
   p.tfar = r.tfar;

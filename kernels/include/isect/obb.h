@@ -97,7 +97,7 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
     const vfloat<K> ds = b.axis[i][0] * dir[0] + b.axis[i][1] * dir[1] + b.axis[i][2] * dir[2];
     res.s_org[i] = os;
     res.s_dir[i] = ds;
-    const vbool<K> neg = copysign(vfloat<K>(1.0f), ds) < zero;
+    const vbool<K> neg = sign_bit(ds);
     if constexpr (Policy::kRobust) {
       // Relative bounds plus an absolute 2^-123 for products and sums that underflow (each of the
       // few operations loses at most 2^-126 even when FTZ flushes it). Σ_j |a_ij|·|x_j| is bounded
@@ -108,7 +108,7 @@ ISECT_INLINE ObbTestResult<K> obb_test(const RayK<K>& r, const ObbK<K>& b) {
       const vfloat<K> e_o = (b.norm1[i] * w_max) * vfloat<K>(gamma_bound(6)) + vfloat<K>(kTransformSlack);
       const vfloat<K> e_d = (b.norm1[i] * d_max) * vfloat<K>(gamma_bound(5)) + vfloat<K>(kTransformSlack);
       // Sign-normalize so the direction is positive: s(t) = σ·os + t·D with D = |ds|.
-      const vfloat<K> o_n = select(neg, -os, os);
+      const vfloat<K> o_n = xorsign(os, ds);
       const vfloat<K> big_d = abs(ds);
       // h + E_o rounded up: when E_o is below half an ulp of h the sum would drop it.
       const vfloat<K> hp = (b.h[i] + e_o) * vfloat<K>(1.0f + 0x1p-22f);

@@ -84,6 +84,7 @@ ISECT_INLINE vfloat8 copysign(vfloat8 b, vfloat8 a) {
   return _mm256_or_ps(_mm256_andnot_ps(s, b), _mm256_and_ps(s, a));
 }
 ISECT_INLINE vfloat8 xorsign(vfloat8 b, vfloat8 a) { return _mm256_xor_ps(b, _mm256_and_ps(_mm256_set1_ps(-0.0f), a)); }
+ISECT_INLINE vbool8 sign_bit(vfloat8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }
 ISECT_INLINE vfloat8 fmadd(vfloat8 a, vfloat8 b, vfloat8 c) { return _mm256_fmadd_ps(a, b, c); }
 ISECT_INLINE vfloat8 fmsub(vfloat8 a, vfloat8 b, vfloat8 c) { return _mm256_fmsub_ps(a, b, c); }
 ISECT_INLINE vfloat8 fnmadd(vfloat8 a, vfloat8 b, vfloat8 c) { return _mm256_fnmadd_ps(a, b, c); }

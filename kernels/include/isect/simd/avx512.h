@@ -98,6 +98,7 @@ ISECT_INLINE vfloat16 xorsign(vfloat16 b, vfloat16 a) {
   const __m512i s = _mm512_set1_epi32(static_cast<int>(0x80000000u));
   return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(b), _mm512_and_si512(s, _mm512_castps_si512(a))));
 }
+ISECT_INLINE vbool16 sign_bit(vfloat16 a) { return _mm512_movepi32_mask(_mm512_castps_si512(a)); }
 ISECT_INLINE vfloat16 fmadd(vfloat16 a, vfloat16 b, vfloat16 c) { return _mm512_fmadd_ps(a, b, c); }
 ISECT_INLINE vfloat16 fmsub(vfloat16 a, vfloat16 b, vfloat16 c) { return _mm512_fmsub_ps(a, b, c); }
 ISECT_INLINE vfloat16 fnmadd(vfloat16 a, vfloat16 b, vfloat16 c) { return _mm512_fnmadd_ps(a, b, c); }

@@ -66,6 +66,9 @@ ISECT_INLINE float abs_max(float a, float b) { return max(abs(a), abs(b)); }
 ISECT_INLINE float clamp_abs(float a, float m) { return min(max(a, -m), m); }
 /// Sign bit of a moved onto |b| (works on ±0 and NaN like the bit operation it is).
 ISECT_INLINE float copysign(float b, float a) { return std::copysign(b, a); }
+/// The sign bit of a as a mask (−0 and a NaN with its sign bit set included): one bit operation,
+/// unlike a < 0, which is false for −0 and NaN.
+ISECT_INLINE bool sign_bit(float a) { return std::signbit(a); }
 /// Exclusive-or of the sign of a into b: b * sign(a) without a multiply (and without NaN for a = ±0).
 ISECT_INLINE float xorsign(float b, float a) {
   std::uint32_t ub, ua;

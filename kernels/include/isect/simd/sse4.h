@@ -95,6 +95,7 @@ ISECT_INLINE vfloat4 copysign(vfloat4 b, vfloat4 a) {
   return _mm_or_ps(_mm_andnot_ps(s, b), _mm_and_ps(s, a));
 }
 ISECT_INLINE vfloat4 xorsign(vfloat4 b, vfloat4 a) { return _mm_xor_ps(b, _mm_and_ps(_mm_set1_ps(-0.0f), a)); }
+ISECT_INLINE vbool4 sign_bit(vfloat4 a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a), 31)); }
 ISECT_INLINE float extract(vfloat4 a, int i) {
   alignas(16) float t[4];
   _mm_store_ps(t, a);
