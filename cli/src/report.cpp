@@ -101,7 +101,8 @@ Setup parse_common(const Args& args, std::string_view name) {
         throw UsageError("--meshes: no mesh '" + n + ".off' in " + *o.mesh_dir);
   }
   // The command as it reproduces this report.
-  o.command = "isect " + std::string(name);
+  o.command = "isect ";  // appended, not "isect " + std::string(name): GCC 12's -Wrestrict false positive
+  o.command += name;
   for (const char* opt : {"--rays", "--kernel", "--isa", "--seed", "--meshes"})
     if (args.has(opt)) o.command += " " + std::string(opt) + " " + std::string(*args.value(opt));
   if (o.quick) o.command += " --quick";

@@ -133,9 +133,17 @@ std::string extremes_table(const json& g, const std::string& axis) {
     s += "| " + std::to_string(e) + " |";
     for (const auto& k : kernels)
       for (const json& r : g["extremes"])
-        if (r["axis"] == axis && r["kernel"] == k && r["exponent"] == e)
-          s += " " + (r["ulp_samples"].get<std::uint64_t>() > 0 ? ulps(r["ulp_p99"]) : std::string("–")) + " / " +
-               pct(r["false_miss_rate"]) + " / " + pct(r["false_hit_rate"]) + " |";
+        if (r["axis"] == axis && r["kernel"] == k && r["exponent"] == e) {
+          // Appended piece by piece: GCC 12 warns (-Wrestrict, a known false positive) on
+          // "literal" + std::string temporaries here.
+          s += ' ';
+          s += r["ulp_samples"].get<std::uint64_t>() > 0 ? ulps(r["ulp_p99"]) : std::string("–");
+          s += " / ";
+          s += pct(r["false_miss_rate"]);
+          s += " / ";
+          s += pct(r["false_hit_rate"]);
+          s += " |";
+        }
     s += "\n";
   }
   s += "\nHit decisions break (false misses or false hits in more than 0.1% of the cases) at 10^e for e in: ";
