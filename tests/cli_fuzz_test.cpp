@@ -76,10 +76,17 @@ class CliFuzz : public ::testing::Test {
 
   CliRun run(const std::vector<std::string>& args) const {
     std::string cmd = quoted(ISECT_CLI_PATH);
-    for (const std::string& a : args) cmd += " " + quoted(a);
+    for (const std::string& a : args) {
+      cmd += ' ';
+      cmd += quoted(a);
+    }
     CliRun r;
     r.command = cmd;
-    cmd += " > " + quoted((dir_ / "stdout").string()) + " 2> " + quoted((dir_ / "stderr").string()) + " < /dev/null";
+    cmd += " > ";
+    cmd += quoted((dir_ / "stdout").string());
+    cmd += " 2> ";
+    cmd += quoted((dir_ / "stderr").string());
+    cmd += " < /dev/null";
     const int status = std::system(cmd.c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.out = slurp(dir_ / "stdout");
@@ -195,7 +202,7 @@ TEST_F(CliFuzz, MergedShardsEqualTheUnshardedRun) {
 
   // Three shards as well, merged in a scrambled order.
   for (int s = 0; s < 3; ++s)
-    ASSERT_EQ(fuzz("t" + std::to_string(s) + ".json", {"--shard", std::to_string(s) + "/3"}).code, 0);
+    ASSERT_EQ(fuzz(std::string("t") + std::to_string(s) + ".json", {"--shard", std::to_string(s) + "/3"}).code, 0);
   const CliRun m3 = run({"merge", path("t2.json"), path("t0.json"), path("t1.json"), "--json", path("m3.json")});
   ASSERT_EQ(m3.code, 0) << m3.err;
   EXPECT_EQ(read_json("m3.json").at("cells"), full.at("cells"));

@@ -53,7 +53,10 @@ class CliTest : public ::testing::Test {
   }
   CliRun run(const std::vector<std::string>& args, const std::string& env = "") const {
     std::string cmd = quoted(ISECT_CLI_PATH);
-    for (const std::string& a : args) cmd += " " + quoted(a);
+    for (const std::string& a : args) {
+      cmd += ' ';
+      cmd += quoted(a);
+    }
     CliRun r;
     r.command = (env.empty() ? "" : env + " ") + cmd;
     const std::string full = r.command + " > " + quoted((dir_ / "stdout").string()) + " 2> " +

@@ -96,8 +96,15 @@ class Cli : public ::testing::Test {
 
   CliRun run(const std::vector<std::string>& args) const {
     std::string cmd = quoted(ISECT_CLI_PATH);
-    for (const std::string& a : args) cmd += " " + quoted(a);
-    cmd += " > " + quoted((dir_ / "stdout").string()) + " 2> " + quoted((dir_ / "stderr").string()) + " < /dev/null";
+    for (const std::string& a : args) {
+      cmd += ' ';
+      cmd += quoted(a);
+    }
+    cmd += " > ";
+    cmd += quoted((dir_ / "stdout").string());
+    cmd += " 2> ";
+    cmd += quoted((dir_ / "stderr").string());
+    cmd += " < /dev/null";
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -62,7 +62,16 @@ std::string hex(float f) {
   std::snprintf(b, sizeof b, "%a", static_cast<double>(f));
   return b;
 }
-std::string hex(const glm::vec3& v) { return "(" + hex(v.x) + "," + hex(v.y) + "," + hex(v.z) + ")"; }
+std::string hex(const glm::vec3& v) {
+  std::string s(1, '(');
+  s += hex(v.x);
+  s += ',';
+  s += hex(v.y);
+  s += ',';
+  s += hex(v.z);
+  s += ')';
+  return s;
+}
 std::string describe(const Ray& r, const Sphere& s) {
   return "ray org " + hex(r.org) + " dir " + hex(r.dir) + " [" + hex(r.tnear) + "," + hex(r.tfar) + "] sphere " +
          hex(s.center) + " r " + hex(s.radius);

@@ -56,6 +56,17 @@ ISECT_INLINE vfloat<K> grid_plane(const GridBoundaries& gb, int a, vint<K> i) {
   return select(i < I(1), F(gb.lo[a]), select(I(gb.n[a]) < i + I(1), F(gb.hi[a]), inner));
 }
 
+/// grid_plane(gb, a, i) and grid_plane(gb, a, i + 1) for i in [0, n − 1] (a cell index): the
+/// same bits with the tests those indices cannot fail left out.
+template <int K>
+ISECT_INLINE void grid_cell_planes(const GridBoundaries& gb, int a, vint<K> i, vfloat<K>& below, vfloat<K>& above) {
+  using F = vfloat<K>;
+  using I = vint<K>;
+  const I next = i + I(1);
+  below = select(i < I(1), F(gb.lo[a]), F(gb.lo[a]) + to_float(i) * F(gb.size[a]));
+  above = select(next == I(gb.n[a]), F(gb.hi[a]), F(gb.lo[a]) + to_float(next) * F(gb.size[a]));
+}
+
 /// One step of the walk for K lanes.
 template <int K>
 struct GridStep {
@@ -102,13 +113,19 @@ ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundarie
     I ci = select(active, floor_to_int(q), I(0));
     const vbool<K> pos = pre.dir[a] > zero, neg = pre.dir[a] < zero;
     // One correction step each way against the float boundaries (the guess is off by at most one).
-    const F b_lo = grid_plane<K>(gb, a, ci), b_hi = grid_plane<K>(gb, a, ci + I(1));
+    F b_lo, b_hi;
+    grid_cell_planes<K>(gb, a, ci, b_lo, b_hi);
     const vbool<K> below = select(neg, x <= b_lo, x < b_lo) & (I(0) < ci);
     const vbool<K> above = select(neg, x > b_hi, x >= b_hi) & (ci < last);
-    ci = select(below, ci - I(1), select(above, ci + I(1), ci));
+    // The next boundary in the direction of travel: one of the two just computed unless the
+    // guess was corrected (rare: x within rounding of a boundary).
+    F plane = select(pos, b_hi, b_lo);
+    if (any(below | above)) [[unlikely]] {
+      ci = select(below, ci - I(1), select(above, ci + I(1), ci));
+      plane = grid_plane<K>(gb, a, select(pos, ci + I(1), ci));
+    }
     c[a] = ci;
     step[a] = select(pos, I(1), select(neg, I(-1), I(0)));
-    const F plane = grid_plane<K>(gb, a, select(pos, ci + I(1), ci));
     t_next[a] = select(pos | neg, (plane - r.org[a]) * pre.rdir[a], F(kInf));
   }
 
