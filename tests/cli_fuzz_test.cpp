@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "isect/dispatch.h"
 
 namespace fs = std::filesystem;
@@ -26,31 +27,10 @@ using nlohmann::json;
 namespace isect {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err, command;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::size_t line_count(const std::string& s) {
-  std::size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using testing::CliRun;
+using testing::line_count;
+using testing::slurp;
+using testing::write_file;
 
 // Keys every fuzz cell has (docs/cli.md, "fuzz JSON").
 const char* const kCellKeys[] = {
@@ -62,39 +42,8 @@ const char* const kCellKeys[] = {
     "broken",          "first_failures",
 };
 
-class CliFuzz : public ::testing::Test {
+class CliFuzz : public testing::CliTest {
  protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/isect_cli_fuzz_test_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  CliRun run(const std::vector<std::string>& args) const {
-    std::string cmd = quoted(ISECT_CLI_PATH);
-    for (const std::string& a : args) {
-      cmd += ' ';
-      cmd += quoted(a);
-    }
-    CliRun r;
-    r.command = cmd;
-    cmd += " > ";
-    cmd += quoted((dir_ / "stdout").string());
-    cmd += " 2> ";
-    cmd += quoted((dir_ / "stderr").string());
-    cmd += " < /dev/null";
-    const int status = std::system(cmd.c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir_ / "stdout");
-    r.err = slurp(dir_ / "stderr");
-    return r;
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
   // The small campaign of these tests, with extra flags, its JSON written to `name`.
   CliRun fuzz(const std::string& name, std::vector<std::string> extra = {}) const {
     std::vector<std::string> args = {"fuzz",     "--rays",   "2000",           "--dist", "targeted,axis",
@@ -114,8 +63,6 @@ class CliFuzz : public ::testing::Test {
       EXPECT_FALSE(fs::exists(dir_ / out)) << r.command << " created " << out;
     }
   }
-
-  fs::path dir_;
 };
 
 std::vector<std::string> supported_isa_names() {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "isect/dispatch.h"
 #include "isect/io/float_text.h"
 
@@ -25,27 +26,10 @@ namespace fs = std::filesystem;
 namespace isect {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using testing::CliRun;
+using testing::quoted;
+using testing::slurp;
+using testing::write_file;
 
 // Rows of a CSV text, each split at commas (header included).
 std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
@@ -66,12 +50,10 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
-class Cli : public ::testing::Test {
+class Cli : public testing::CliTest {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/isect_cli_test_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
+    CliTest::SetUp();
     write_file(dir_ / "boxes.json", R"({"primitives": [
         {"type": "box", "lo": [-1, -1, -1], "hi": [1, 1, 1]},
         {"type": "box", "lo": [-1, -1, 3], "hi": [1, 1, 4]},
@@ -89,30 +71,6 @@ class Cli : public ::testing::Test {
                "0,0,-5,0,0,1,5,100\n"
                "-5,-0.5,-0.5,1,0,0,0,100\n");
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  CliRun run(const std::vector<std::string>& args) const {
-    std::string cmd = quoted(ISECT_CLI_PATH);
-    for (const std::string& a : args) {
-      cmd += ' ';
-      cmd += quoted(a);
-    }
-    cmd += " > ";
-    cmd += quoted((dir_ / "stdout").string());
-    cmd += " 2> ";
-    cmd += quoted((dir_ / "stderr").string());
-    cmd += " < /dev/null";
-    const int status = std::system(cmd.c_str());
-    CliRun r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir_ / "stdout");
-    r.err = slurp(dir_ / "stderr");
-    return r;
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   // Runs trace on boxes.json + rays.csv with extra args; expects success and returns stdout.
   std::string trace(std::vector<std::string> extra) const {
@@ -123,8 +81,6 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(r.err, "") << "stderr is not a terminal, so no progress may appear";
     return r.out;
   }
-
-  fs::path dir_;
 };
 
 std::vector<std::string> supported_isa_names() {
