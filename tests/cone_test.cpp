@@ -27,39 +27,15 @@
 #include "isect/quadric.h"
 #include "isect/raygen_cone.h"
 #include "isect/reference.h"
+#include "shape_test_support.h"
 
 namespace isect {
 namespace {
 
 constexpr std::uint64_t kSeed = 20261218;
 constexpr const char* kNames[] = {"cone.fast", "cone.stable"};
-constexpr float kNaN = __builtin_nanf("");
 
-const Variant& variant(const char* name) {
-  const Variant* v = find_variant(name);
-  EXPECT_NE(v, nullptr) << name;
-  return *v;
-}
-
-template <class P>
-Scene scene_of(const P& c) {
-  Scene s;
-  s.add(c);
-  return s;
-}
-
-RayBatch one(const Ray& r) {
-  RayBatch b(1);
-  b.set(0, r);
-  return b;
-}
-
-TraceResult trace(const char* kernel, const Scene& s, const RayBatch& rays, Query q, Fields f, Isa isa = Isa::kScalar) {
-  const Variant* chosen[] = {&variant(kernel)};
-  TraceResult out;
-  trace_scene(s, rays, TraceRequest{q, f}, isa, chosen, out);
-  return out;
-}
+using namespace testing;  // kNaN, variant, scene_of, one, trace, json_error: shape_test_support.h
 
 // Radius 4 at z = 0 narrowing to the apex (0, 0, 4): the radius at height z is 4 − z, slope −1.
 const Cone kCone{{0, 0, 0}, 4, {0, 0, 4}, 0, true};
@@ -234,41 +210,7 @@ TEST(ConeKernels, ScalarEntryPointMatchesTheTrace) {
 }
 
 TEST(ConeKernels, IdenticalBitsAtEveryIsaAndQuery) {
-  for (const char* kernel : kNames)
-    for (gen::Dist d : gen::kAllDists) {
-      const std::size_t n = 96;
-      for (std::uint64_t block = 0; block < 3; ++block) {
-        const Cone c = gen::cone_for(d, kSeed, block);
-        RayBatch rays(n);
-        for (std::size_t i = 0; i < n; ++i) rays.set(i, gen::cone_ray(d, kSeed, block * gen::kRaysPerPrimitive + i, c));
-        const Scene s = scene_of(c);
-        for (Query q : {Query::kClosest, Query::kAll, Query::kCount, Query::kAny}) {
-          const Fields f = q == Query::kClosest || q == Query::kAll ? kAllFields : 0;
-          const TraceResult base = trace(kernel, s, rays, q, f);
-          for (Isa isa : kAllIsas) {
-            if (!isa_supported(isa) || isa == Isa::kScalar) continue;
-            const TraceResult got = trace(kernel, s, rays, q, f, isa);
-            ASSERT_EQ(got.all.size(), base.all.size()) << kernel << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t k = 0; k < got.all.size(); ++k)
-              ASSERT_EQ(std::memcmp(&got.all[k], &base.all[k], sizeof(HitRecord)), 0)
-                  << kernel << " " << isa_name(isa) << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t i = 0; i < n; ++i) {
-              ASSERT_EQ(got.hits.status[i], base.hits.status[i])
-                  << kernel << " " << isa_name(isa) << " " << io::describe(rays.get(i)) << " " << io::describe(c);
-              if (q == Query::kClosest) {
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]));
-                ASSERT_EQ(got.hits.sub[i], base.hits.sub[i]);
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.u[i]), std::bit_cast<std::uint32_t>(base.hits.u[i]));
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.v[i]), std::bit_cast<std::uint32_t>(base.hits.v[i]));
-                for (int a = 0; a < 3; ++a)
-                  ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.ng[a][i]), std::bit_cast<std::uint32_t>(base.hits.ng[a][i]));
-              }
-              if (q == Query::kCount) ASSERT_EQ(got.hits.count[i], base.hits.count[i]);
-            }
-          }
-        }
-      }
-    }
+  testing::expect_identical_bits_at_every_isa(kNames, kSeed, {.blocks = 3, .rays = 96}, gen::cone_for, gen::cone_ray);
 }
 
 // The stable variant's bound (cone_stable.h): on well-conditioned hits — the whole ray, origin
@@ -482,15 +424,6 @@ TEST(ConeRaygen, ReproducibleAndCoversTheCases) {
               "%g ... %g\n",
               hits, rays, rim, tangent, parallel, on_surface, degenerate, equal, apex, static_cast<double>(rmin),
               static_cast<double>(rmax));
-}
-
-std::string json_error(const std::string& text) {
-  try {
-    io::parse_scene_json(text, "s.json");
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(ConeScene, JsonRoundTripAndErrors) {

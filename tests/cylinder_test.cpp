@@ -23,38 +23,15 @@
 #include "isect/quadric.h"
 #include "isect/raygen_cylinder.h"
 #include "isect/reference.h"
+#include "shape_test_support.h"
 
 namespace isect {
 namespace {
 
 constexpr std::uint64_t kSeed = 20261218;
 constexpr const char* kNames[] = {"cylinder.fast", "cylinder.stable"};
-constexpr float kNaN = __builtin_nanf("");
 
-const Variant& variant(const char* name) {
-  const Variant* v = find_variant(name);
-  EXPECT_NE(v, nullptr) << name;
-  return *v;
-}
-
-Scene scene_of(const Cylinder& c) {
-  Scene s;
-  s.add(c);
-  return s;
-}
-
-RayBatch one(const Ray& r) {
-  RayBatch b(1);
-  b.set(0, r);
-  return b;
-}
-
-TraceResult trace(const char* kernel, const Scene& s, const RayBatch& rays, Query q, Fields f, Isa isa = Isa::kScalar) {
-  const Variant* chosen[] = {&variant(kernel)};
-  TraceResult out;
-  trace_scene(s, rays, TraceRequest{q, f}, isa, chosen, out);
-  return out;
-}
+using namespace testing;  // kNaN, variant, scene_of, one, trace, json_error: shape_test_support.h
 
 // Radius 5 around the z axis from z = 0 to z = 4: (3, 4, z) is on the side, (3, 4, 0) and (3, 4, 4)
 // on the rims.
@@ -210,41 +187,7 @@ TEST(CylinderKernels, ScalarEntryPointMatchesTheTrace) {
 }
 
 TEST(CylinderKernels, IdenticalBitsAtEveryIsaAndQuery) {
-  for (const char* kernel : kNames)
-    for (gen::Dist d : gen::kAllDists) {
-      const std::size_t n = 128;
-      for (std::uint64_t block = 0; block < 4; ++block) {
-        const Cylinder c = gen::cylinder_for(d, kSeed, block);
-        RayBatch rays(n);
-        for (std::size_t i = 0; i < n; ++i) rays.set(i, gen::cylinder_ray(d, kSeed, block * gen::kRaysPerPrimitive + i, c));
-        const Scene s = scene_of(c);
-        for (Query q : {Query::kClosest, Query::kAll, Query::kCount, Query::kAny}) {
-          const Fields f = q == Query::kClosest || q == Query::kAll ? kAllFields : 0;
-          const TraceResult base = trace(kernel, s, rays, q, f);
-          for (Isa isa : kAllIsas) {
-            if (!isa_supported(isa) || isa == Isa::kScalar) continue;
-            const TraceResult got = trace(kernel, s, rays, q, f, isa);
-            ASSERT_EQ(got.all.size(), base.all.size()) << kernel << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t k = 0; k < got.all.size(); ++k)
-              ASSERT_EQ(std::memcmp(&got.all[k], &base.all[k], sizeof(HitRecord)), 0)
-                  << kernel << " " << isa_name(isa) << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t i = 0; i < n; ++i) {
-              ASSERT_EQ(got.hits.status[i], base.hits.status[i])
-                  << kernel << " " << isa_name(isa) << " " << io::describe(rays.get(i)) << " " << io::describe(c);
-              if (q == Query::kClosest) {
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]));
-                ASSERT_EQ(got.hits.sub[i], base.hits.sub[i]);
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.u[i]), std::bit_cast<std::uint32_t>(base.hits.u[i]));
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.v[i]), std::bit_cast<std::uint32_t>(base.hits.v[i]));
-                for (int a = 0; a < 3; ++a)
-                  ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.ng[a][i]), std::bit_cast<std::uint32_t>(base.hits.ng[a][i]));
-              }
-              if (q == Query::kCount) ASSERT_EQ(got.hits.count[i], base.hits.count[i]);
-            }
-          }
-        }
-      }
-    }
+  testing::expect_identical_bits_at_every_isa(kNames, kSeed, {.blocks = 4, .rays = 128}, gen::cylinder_for, gen::cylinder_ray);
 }
 
 // Frozen: the axis was once rounded to float before the frame, and GCC 12 kept that rounding in
@@ -435,15 +378,6 @@ TEST(CylinderRaygen, ReproducibleAndCoversTheCases) {
   std::printf("cylinder cases: %zu of %zu rays hit; %zu exactly on a rim, %zu tangent hits, %zu parallel to the axis, "
               "%zu starting on the surface, %zu degenerate cylinders; scale radii %g ... %g\n",
               hits, rays, rim, tangent, parallel, on_surface, degenerate, static_cast<double>(rmin), static_cast<double>(rmax));
-}
-
-std::string json_error(const std::string& text) {
-  try {
-    io::parse_scene_json(text, "s.json");
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(CylinderScene, JsonRoundTripAndErrors) {

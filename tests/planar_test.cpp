@@ -22,6 +22,7 @@
 #include "isect/quadric.h"
 #include "isect/raygen_planar.h"
 #include "isect/reference.h"
+#include "shape_test_support.h"
 
 namespace isect {
 namespace {
@@ -29,33 +30,8 @@ namespace {
 constexpr std::uint64_t kSeed = 20261217;
 constexpr const char* kDiskNames[] = {"disk.fast", "disk.stable"};
 constexpr const char* kPlaneNames[] = {"plane.fast", "plane.stable"};
-constexpr float kNaN = __builtin_nanf("");
 
-const Variant& variant(const char* name) {
-  const Variant* v = find_variant(name);
-  EXPECT_NE(v, nullptr) << name;
-  return *v;
-}
-
-template <class P>
-Scene scene_of(const P& p) {
-  Scene s;
-  s.add(p);
-  return s;
-}
-
-RayBatch one(const Ray& r) {
-  RayBatch b(1);
-  b.set(0, r);
-  return b;
-}
-
-TraceResult trace(const char* kernel, const Scene& s, const RayBatch& rays, Query q, Fields f, Isa isa = Isa::kScalar) {
-  const Variant* chosen[] = {&variant(kernel)};
-  TraceResult out;
-  trace_scene(s, rays, TraceRequest{q, f}, isa, chosen, out);
-  return out;
-}
+using namespace testing;  // kNaN, variant, scene_of, one, trace, json_error: shape_test_support.h
 
 const Disk kDisk{{0, 0, 0}, {0, 0, 2}, 5};  // radius 5 in z = 0; (3, 4, 0) is on the rim
 
@@ -155,42 +131,11 @@ TEST(PlanarKernels, ScalarEntryPointsMatchTheTrace) {
   EXPECT_EQ(std::bit_cast<std::uint32_t>(b.t), std::bit_cast<std::uint32_t>(rp.hits.t[0]));
 }
 
-template <class P, class Gen, class RayGen>
-void every_isa_identical(const char* kernel, Gen prim_for, RayGen ray_for) {
-  for (gen::Dist d : gen::kAllDists) {
-    const std::size_t n = 200;
-    for (std::uint64_t block = 0; block < 6; ++block) {
-      const P prim = prim_for(d, kSeed, block);
-      RayBatch rays(n);
-      for (std::size_t i = 0; i < n; ++i) rays.set(i, ray_for(d, kSeed, block * gen::kRaysPerPrimitive + i, prim));
-      const Scene s = scene_of(prim);
-      for (Query q : {Query::kClosest, Query::kAll, Query::kCount, Query::kAny}) {
-        const Fields f = q == Query::kClosest || q == Query::kAll ? kAllFields : 0;
-        const TraceResult base = trace(kernel, s, rays, q, f);
-        for (Isa isa : kAllIsas) {
-          if (!isa_supported(isa) || isa == Isa::kScalar) continue;
-          const TraceResult got = trace(kernel, s, rays, q, f, isa);
-          ASSERT_EQ(got.all.size(), base.all.size()) << kernel << " " << gen::dist_name(d) << " seed " << kSeed;
-          for (std::size_t i = 0; i < n; ++i) {
-            ASSERT_EQ(got.hits.status[i], base.hits.status[i]) << kernel << " " << isa_name(isa) << " " << io::describe(rays.get(i));
-            if (q == Query::kClosest) {
-              ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]));
-              ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.u[i]), std::bit_cast<std::uint32_t>(base.hits.u[i]));
-              ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.v[i]), std::bit_cast<std::uint32_t>(base.hits.v[i]));
-              for (int a = 0; a < 3; ++a)
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.ng[a][i]), std::bit_cast<std::uint32_t>(base.hits.ng[a][i]));
-            }
-            if (q == Query::kCount) ASSERT_EQ(got.hits.count[i], base.hits.count[i]);
-          }
-        }
-      }
-    }
-  }
-}
-
 TEST(PlanarKernels, IdenticalBitsAtEveryIsaAndQuery) {
-  for (const char* k : kDiskNames) every_isa_identical<Disk>(k, gen::disk_for, gen::disk_ray);
-  for (const char* k : kPlaneNames) every_isa_identical<Plane>(k, gen::plane_for, gen::plane_ray);
+  // Each kernel on its own: a failure of one does not stop the others.
+  const testing::IsaCheck check{.blocks = 6, .rays = 200, .records = false, .status_names_prim = false};
+  for (const char* k : kDiskNames) testing::expect_identical_bits_at_every_isa({&k, 1}, kSeed, check, gen::disk_for, gen::disk_ray);
+  for (const char* k : kPlaneNames) testing::expect_identical_bits_at_every_isa({&k, 1}, kSeed, check, gen::plane_for, gen::plane_ray);
 }
 
 // Condition numbers of the stable variants' dot products, exactly (reference.h's rationals).
@@ -322,15 +267,6 @@ TEST(PlanarRaygen, ReproducibleAndCoversTheCases) {
   EXPECT_GT(degenerate, 5u);
   std::printf("disk cases: %zu exactly on the rim, %zu parallel, %zu starting on the surface, %zu degenerate disks\n", rim,
               parallel, on_surface, degenerate);
-}
-
-std::string json_error(const std::string& text) {
-  try {
-    io::parse_scene_json(text, "s.json");
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(PlanarScene, JsonRoundTripAndErrors) {

@@ -29,6 +29,7 @@
 #include "isect/raygen_quadric.h"
 #include "isect/raygen_sphere.h"
 #include "isect/reference.h"
+#include "shape_test_support.h"
 #include "ulp_errors.h"
 
 namespace isect {
@@ -36,33 +37,8 @@ namespace {
 
 constexpr std::uint64_t kSeed = 20261218;
 constexpr const char* kNames[] = {"quadric.fast", "quadric.stable"};
-constexpr float kNaN = __builtin_nanf("");
 
-const Variant& variant(const char* name) {
-  const Variant* v = find_variant(name);
-  EXPECT_NE(v, nullptr) << name;
-  return *v;
-}
-
-template <class P>
-Scene scene_of(const P& p) {
-  Scene s;
-  s.add(p);
-  return s;
-}
-
-RayBatch one(const Ray& r) {
-  RayBatch b(1);
-  b.set(0, r);
-  return b;
-}
-
-TraceResult trace(const char* kernel, const Scene& s, const RayBatch& rays, Query q, Fields f, Isa isa = Isa::kScalar) {
-  const Variant* chosen[] = {&variant(kernel)};
-  TraceResult out;
-  trace_scene(s, rays, TraceRequest{q, f}, isa, chosen, out);
-  return out;
-}
+using namespace testing;  // kNaN, variant, scene_of, one, trace, json_error: shape_test_support.h
 
 SphereHitPair scalar(const char* name, const Ray& r, const Quadric& q) {
   return std::string(name) == "quadric.fast" ? intersect_quadric<QuadricFast>(r, q) : intersect_quadric<QuadricStable>(r, q);
@@ -268,47 +244,9 @@ TEST(QuadricKernels, ScalarEntryPointsMatchTheTrace) {
 }
 
 TEST(QuadricKernels, IdenticalBitsAtEveryIsaAndQuery) {
-  for (const char* kernel : kNames) {
-    for (gen::Dist d : gen::kAllDists) {
-      const std::size_t n = 100;
-      for (std::uint64_t block = 0; block < 4; ++block) {
-        const Quadric prim = gen::quadric_for(d, kSeed, block);
-        RayBatch rays(n);
-        for (std::size_t i = 0; i < n; ++i) rays.set(i, gen::quadric_ray(d, kSeed, block * gen::kRaysPerPrimitive + i, prim));
-        const Scene s = scene_of(prim);
-        for (Query q : {Query::kClosest, Query::kAll, Query::kCount, Query::kAny}) {
-          const Fields f = q == Query::kClosest || q == Query::kAll ? kAllFields : 0;
-          const TraceResult base = trace(kernel, s, rays, q, f);
-          for (Isa isa : kAllIsas) {
-            if (!isa_supported(isa)) {
-              std::printf("[ SKIPPED ] %s not supported on this CPU\n", std::string(isa_name(isa)).c_str());
-              continue;
-            }
-            if (isa == Isa::kScalar) continue;
-            const TraceResult got = trace(kernel, s, rays, q, f, isa);
-            ASSERT_EQ(got.all.size(), base.all.size()) << kernel << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t k = 0; k < got.all.size(); ++k)
-              ASSERT_EQ(std::memcmp(&got.all[k], &base.all[k], sizeof(HitRecord)), 0)
-                  << kernel << " " << isa_name(isa) << " " << gen::dist_name(d) << " seed " << kSeed;
-            for (std::size_t i = 0; i < n; ++i) {
-              ASSERT_EQ(got.hits.status[i], base.hits.status[i]) << kernel << " " << isa_name(isa) << " " << io::describe(rays.get(i));
-              if (q == Query::kClosest) {
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.t[i]), std::bit_cast<std::uint32_t>(base.hits.t[i]))
-                    << kernel << " " << isa_name(isa) << " " << gen::dist_name(d) << " seed " << kSeed << ": "
-                    << io::describe(rays.get(i)) << " vs " << io::describe(prim);
-                ASSERT_EQ(got.hits.sub[i], base.hits.sub[i]);
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.u[i]), std::bit_cast<std::uint32_t>(base.hits.u[i]));
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.v[i]), std::bit_cast<std::uint32_t>(base.hits.v[i]));
-                for (int a = 0; a < 3; ++a)
-                  ASSERT_EQ(std::bit_cast<std::uint32_t>(got.hits.ng[a][i]), std::bit_cast<std::uint32_t>(base.hits.ng[a][i]));
-              }
-              if (q == Query::kCount) ASSERT_EQ(got.hits.count[i], base.hits.count[i]);
-            }
-          }
-        }
-      }
-    }
-  }
+  testing::expect_identical_bits_at_every_isa(
+      kNames, kSeed, {.blocks = 4, .rays = 100, .report_skipped = true, .status_names_prim = false, .t_names_case = true},
+      gen::quadric_for, gen::quadric_ray);
 }
 
 // Coefficients that the kernel's shift to the box centre keeps exact: every product and sum of
@@ -583,15 +521,6 @@ TEST(QuadricRaygen, ReproducibleAndCoversTheCases) {
   EXPECT_GT(start_on, 0u);
 }
 
-std::string json_error(const std::string& text) {
-  try {
-    io::parse_scene_json(text, "s.json");
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
 TEST(QuadricScene, JsonRoundTripAndErrors) {
   const std::string text = R"({"primitives": [
       {"type": "sphere", "center": [0, 0, 0], "radius": 1},
@@ -743,34 +672,7 @@ TEST(QuadricEmbree, EveryEntryPointMatchesTheLibrary) {
 TEST(QuadricEmbree, AgreesWithTheExactReferenceOnTheDistributions) {
   // With the exact reference as the callback Embree reports exactly the reference's closest hits
   // (same t bits), whenever the ray and the box are representable.
-  embree::Device device("threads=1,verbose=0");
-  for (gen::Dist d : gen::kAllDists) {
-    for (std::uint64_t p = 0; p < 5; ++p) {
-      const Quadric q = gen::quadric_for(d, kSeed, p);
-      const Scene scene = scene_of(q);
-      const embree::EmbreeScene es(device, scene, embree::reference_callbacks());
-      if (!es.unrepresentable().empty()) continue;
-      const std::size_t n = 64;
-      RayBatch rays(n);
-      for (std::size_t k = 0; k < n; ++k) rays.set(k, gen::quadric_ray(d, kSeed, p * gen::kRaysPerPrimitive + k, q));
-      TraceResult got;
-      embree::trace(es, rays, {Query::kClosest, kFieldT | kFieldId}, embree::kAllEntryPoints[p % 5], got);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Ray r = rays.get(i);
-        bool drifts = false, large = false;
-        for (int a = 0; a < 3; ++a) {
-          large |= !(std::fabs(r.org[a]) <= 1.844e18f && std::fabs(r.dir[a]) <= 1.844e18f);
-          drifts |= std::fabs(r.dir[a]) < embree::kEmbreeMinDirection;
-        }
-        const ref::ExactQuadricHit x = ref::quadric(r, q);
-        if (large || (drifts && x.status == kHit && x.t > embree::kBoundsPaddingAbs / (2.0f * embree::kEmbreeMinDirection)))
-          continue;
-        ASSERT_EQ(got.hits.status[i], x.status) << gen::dist_name(d) << " seed " << kSeed << ": " << io::describe(r) << " vs "
-                                                << io::describe(q);
-        if (x.status == kHit) ASSERT_EQ(got.hits.t[i], x.t);
-      }
-    }
-  }
+  testing::expect_embree_agrees_with_the_exact_reference(kSeed, 5, gen::quadric_for, gen::quadric_ray, ref::quadric);
 }
 
 class QuadricCli : public testing::CliTest {
