@@ -59,7 +59,8 @@ struct TriangleAdapter {
     if constexpr (Policy::kPrecomputed) return broadcast_baldwin_weber<kK>(j.bw[m]);
     else return broadcast_triangle<kK>(j.prims[m]);
   }
-  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return triangle_test<Policy, kK>(p, s); }
+  template <TDivision kDivision>
+  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return triangle_test<Policy, kK, kDivision>(p, s); }
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return triangle_finalize<Policy, kK>(p, s, h, f);
   }
@@ -77,7 +78,8 @@ struct QuadAdapter {
     if constexpr (Policy::kPrecomputed) return quad_shape_baldwin_weber<kK>(j.bw[2 * m], j.bw[2 * m + 1]);
     else return quad_shape<Policy, kK>(j.prims[m], j.halves[m]);
   }
-  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return quad_test<Policy, kK>(p, s); }
+  template <TDivision kDivision>
+  static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return quad_test<Policy, kK, kDivision>(p, s); }
   static ISECT_INLINE TriangleFinal<kK> finalize(const Pre& p, const Shape& s, const Test& h, Fields f) {
     return quad_finalize<Policy, kK>(p, s, h, f);
   }
@@ -129,7 +131,8 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
     B hit = splat_mask<kK>(false);
     for (std::size_t m = 0; m < count_m; ++m) {
       const typename A::Shape& s = shape_of(m);
-      const typename A::Test h = A::test(p, s);
+      // One primitive: t beside the test (triangle.h TDivision).
+      const typename A::Test h = A::template test<kSingle ? TDivision::kAlways : TDivision::kWhenAnyHit>(p, s);
       if constexpr (Q == Query::kClosest && kSingle) {
         // One candidate: its hits are the answer (h.t < +inf holds for every hit); no merge.
         best_t = h.t;

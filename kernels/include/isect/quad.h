@@ -80,12 +80,12 @@ struct QuadTestResult {
   TriangleTestResult<Policy, K> h[2];
 };
 
-template <class Policy, int K>
+template <class Policy, int K, TDivision kDivision = TDivision::kWhenAnyHit>
 ISECT_INLINE QuadTestResult<Policy, K> quad_test(const typename Policy::template Kernel<K>::Ray& r,
                                                  const QuadShape<Policy, K>& s) {
   QuadTestResult<Policy, K> q;
   for (int i = 0; i < 2; ++i) {
-    q.h[i] = triangle_test<Policy, K>(r, s.h[i]);
+    q.h[i] = triangle_test<Policy, K, kDivision>(r, s.h[i]);
     q.h[i].hit = q.h[i].hit & s.ok[i];
   }
   // Ties go to half 0: half 1 wins only where it is strictly closer or half 0 missed.

@@ -41,7 +41,16 @@ struct TriangleTestResult {
   typename Kernel::Test k;
 };
 
-template <class Policy, int K>
+/// When triangle_test computes t (the division of the kernels that test without one): the same t
+/// either way.
+enum class TDivision {
+  kWhenAnyHit,  ///< only for packets with a hit: loops over many primitives, most of which a packet misses
+  kAlways,      ///< in every packet, beside the interval test rather than after it: one primitive,
+                ///< where packets with a hit are common and the branch only makes the division wait
+                ///< for the whole test (docs/performance.md)
+};
+
+template <class Policy, int K, TDivision kDivision = TDivision::kWhenAnyHit>
 ISECT_INLINE TriangleTestResult<Policy, K> triangle_test(const typename Policy::template Kernel<K>::Ray& r,
                                                          const typename Policy::template Kernel<K>::Shape& s) {
   using Kernel = typename Policy::template Kernel<K>;
@@ -49,7 +58,9 @@ ISECT_INLINE TriangleTestResult<Policy, K> triangle_test(const typename Policy::
   res.k = Kernel::test(r, s);
   res.hit = res.k.hit;
   res.t = vfloat<K>(0.0f);
-  if (any(res.hit)) res.t = select(res.hit, Kernel::t(r, res.k), res.t);
+  // Lanes that miss may divide by zero or overflow; the select drops what they compute.
+  if constexpr (kDivision == TDivision::kAlways) res.t = select(res.hit, Kernel::t(r, res.k), res.t);
+  else if (any(res.hit)) res.t = select(res.hit, Kernel::t(r, res.k), res.t);
   return res;
 }
 
