@@ -58,7 +58,8 @@ install(TARGETS isect_kernels isect_dispatch EXPORT isectTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/isect dispatch/include/isect DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-# The per-ISA flags, for tests that build their own per-ISA units (tests/CMakeLists.txt).
+# The per-ISA flags, for the other per-ISA units (tests/CMakeLists.txt, perf/CMakeLists.txt).
 foreach(isa RANGE 0 3)
   set(ISECT_ISA_FLAGS_${isa} "${ISECT_ISA_FLAGS_${isa}}" PARENT_SCOPE)
 endforeach()
+set(ISECT_ISA_COMMON_FLAGS "${ISECT_ISA_COMMON_FLAGS}" PARENT_SCOPE)

@@ -1,10 +1,21 @@
 # isect::perf — the timing harness (`isect bench`, benchmarks/): perf::measure, the bandwidth
-# probe, the plain compiler-vectorized baselines, run_bench, run_crossover and run_obligations.
+# probe, the plain compiler-vectorized baselines, run_bench, run_crossover, run_obligations and run_roof (the compute-roof probe).
 add_library(isect_perf STATIC src/timer.cpp src/workload.cpp src/bench.cpp src/crossover.cpp src/embree_column.cpp
-            src/native.cpp src/obligations.cpp)
+            src/native.cpp src/obligations.cpp src/roof.cpp)
 add_library(isect::perf ALIAS isect_perf)
 target_include_directories(isect_perf PUBLIC include)
 target_link_libraries(isect_perf PUBLIC isect_dispatch nlohmann_json::nlohmann_json PRIVATE isect_embree_ref)
+
+# The compute-roof probe (roof.h) times the SIMD layer's operations at each width: one translation
+# unit per ISA with the kernels' flags for it (kernels/CMakeLists.txt), as the kernels are built.
+foreach(isa RANGE 0 3)
+  add_library(isect_perf_roof_${isa} OBJECT src/roof_isa.cpp)
+  target_compile_definitions(isect_perf_roof_${isa} PRIVATE ISECT_ROOF_ISA=${isa})
+  target_compile_options(isect_perf_roof_${isa} PRIVATE ${ISECT_ISA_FLAGS_${isa}} ${ISECT_ISA_COMMON_FLAGS})
+  target_include_directories(isect_perf_roof_${isa} PRIVATE include)
+  target_link_libraries(isect_perf_roof_${isa} PRIVATE isect::kernels nlohmann_json::nlohmann_json isect_dispatch)
+  target_sources(isect_perf PRIVATE $<TARGET_OBJECTS:isect_perf_roof_${isa}>)
+endforeach()
 
 # The baselines are "what the compiler does on its own": -O3 and every instruction this CPU has.
 # -ffp-contract=off comes from the global options and is repeated here because it must hold.

@@ -337,6 +337,27 @@ TEST_F(CliFuzz, BenchObligationsWritesEveryLevelAndTheKernel) {
                      "p.json");
 }
 
+TEST_F(CliFuzz, BenchRoofWritesEveryOperationOfEveryIsa) {
+  const CliRun r = run({"bench", "--roof", "--isa", "scalar", "--reps", "2", "--min-time", "0.002", "--json",
+                        path("roof.json")});
+  ASSERT_EQ(r.code, 0) << r.command << "\n" << r.err;
+  EXPECT_NE(r.out.find("float mul+add"), std::string::npos) << r.out;
+  const json j = read_json("roof.json");
+  EXPECT_EQ(j.at("schema"), "isect.roof/1");
+  ASSERT_EQ(j.at("rows").size(), 10u) << j.dump();  // perf::kAllRoofOps
+  for (const json& row : j.at("rows")) {
+    EXPECT_EQ(row.at("isa"), "scalar");
+    EXPECT_GT(row.at("ops_per_s").at("median").get<double>(), 0.0) << row.dump();
+  }
+  // Options about kernels and rays do not apply and are refused, not ignored.
+  for (const char* flag : {"--kernel", "--batch", "--obligations"}) {
+    std::vector<std::string> args = {"bench", "--roof", "--json", path("q.json"), flag};
+    if (std::string(flag) != "--obligations") args.push_back(std::string(flag) == "--kernel" ? "box.slab" : "64");
+    expect_usage_error(run(args), flag, "q.json");
+  }
+  expect_usage_error(run({"bench", "--roof", "--isa", "mmx", "--json", path("q.json")}), "--isa", "q.json");
+}
+
 TEST_F(CliFuzz, BenchRejectsBadUsage) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--kernel", "box.nope"}, "--kernel"}, {{"--batch", "0"}, "--batch"},

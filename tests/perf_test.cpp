@@ -28,6 +28,7 @@
 #include "isect/perf/crossover.h"
 #include "isect/perf/embree_column.h"
 #include "isect/perf/obligations.h"
+#include "isect/perf/roof.h"
 #include "isect/perf/timer.h"
 #include "isect/perf/workload.h"
 
@@ -1680,6 +1681,70 @@ TEST(PerfCli, BenchCrossoverAndTriangleQueries) {
     std::ifstream f(out);
     EXPECT_FALSE(f.good()) << bad << " wrote " << out;
   }
+}
+
+
+// The probe loops compute what they claim on every ISA: after n rounds each of the twelve chains
+// holds the same value at every width (the SIMD layer's operations give the same bits at every
+// width, fmadd included), and the sums, selects and square roots have closed forms.
+TEST(PerfRoof, ProbesComputeTheSameChainsAtEveryIsa) {
+  using Probe = double (*)(perf::RoofOp, std::int64_t);
+  const Probe probes[] = {perf::roof_probe<0>, perf::roof_probe<1>, perf::roof_probe<2>, perf::roof_probe<3>};
+  constexpr std::int64_t kRounds = 100;
+  for (perf::RoofOp op : perf::kAllRoofOps) {
+    const std::string name(perf::roof_op_name(op));
+    const double scalar = probes[0](op, kRounds);
+    // The sum over twelve chains of (first lane − 1).
+    if (op == perf::RoofOp::kFloatAdd || op == perf::RoofOp::kDoubleAdd) EXPECT_EQ(scalar, 12.0 * kRounds * 0x1p-20) << name;
+    if (op == perf::RoofOp::kFloatSelect) EXPECT_EQ(scalar, 12.0 * 0x1p-23) << name;
+    if (op == perf::RoofOp::kFloatSqrt) EXPECT_EQ(scalar, 0.0) << name;  // √ from 2 reaches 1 in float
+    if (op != perf::RoofOp::kFloatSqrt) EXPECT_NE(scalar, 0.0) << name << ": the chains did not move";
+    EXPECT_TRUE(std::isfinite(scalar)) << name;
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) {
+        std::printf("[ SKIPPED ] roof probe at %s: not supported on this CPU\n", std::string(isa_name(isa)).c_str());
+        continue;
+      }
+      const double v = probes[static_cast<int>(isa)](op, kRounds);
+      // Doubles at K > 1 run six two-register chains: six first lanes and six second-half first
+      // lanes, the same twelve values.
+      EXPECT_EQ(v, scalar) << name << " at " << isa_name(isa);
+    }
+  }
+}
+
+TEST(PerfRoof, RowsCoverEveryOperationAndCountLanes) {
+  perf::RoofOptions o;
+  o.isas = {Isa::kScalar, best_isa()};
+  o.min_time = 0.002;
+  o.repetitions = 2;
+  const perf::RoofResult r = perf::run_roof(o);
+  const std::size_t isas = best_isa() == Isa::kScalar ? 1 : 2;
+  ASSERT_EQ(r.rows.size(), isas * std::size(perf::kAllRoofOps));
+  for (const perf::RoofRow& row : r.rows) {
+    EXPECT_EQ(row.width, width_of(row.isa));
+    EXPECT_GT(row.ops_per_s.median, 0.0);
+    EXPECT_TRUE(std::isfinite(row.ops_per_s.median));
+    EXPECT_DOUBLE_EQ(row.lane_ops_per_s.median, row.ops_per_s.median * row.width);
+  }
+  const nlohmann::json j = perf::roof_json(r);
+  EXPECT_EQ(j["schema"], "isect.roof/1");
+  for (const auto& row : j["rows"])
+    for (const char* key : {"isa", "width", "operation", "ops_per_s", "lane_ops_per_s"})
+      ASSERT_TRUE(row.contains(key)) << row.dump();
+  EXPECT_NE(perf::format_roof(r).find("double div"), std::string::npos);
+  perf::RoofOptions bad;
+  bad.repetitions = 0;
+  EXPECT_THROW(perf::run_roof(bad), std::invalid_argument);
+  bad.repetitions = 1;
+  bad.min_time = 0.0;
+  EXPECT_THROW(perf::run_roof(bad), std::invalid_argument);
+  for (Isa isa : kAllIsas)
+    if (!isa_supported(isa)) {
+      perf::RoofOptions unsupported;
+      unsupported.isas = {isa};
+      EXPECT_THROW(perf::run_roof(unsupported), std::invalid_argument);
+    }
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // `isect bench`: times kernels through the variant registry beside the plain compiler-vectorized
 // loop of their family and Embree (isect::perf::run_bench), or brute force against Embree's BVH
 // for growing triangle scenes (--crossover, isect::perf::run_crossover), or what a kernel's promises
-// cost a plain loop (--obligations, isect::perf::run_obligations); the table on stdout, the JSON
-// document with --json.
+// cost a plain loop (--obligations, isect::perf::run_obligations), or the machine's compute roof
+// (--roof, isect::perf::run_roof); the table on stdout, the JSON document with --json.
 //
 // The method and the JSON keys are in docs/performance.md. Every flag is checked before timing
 // starts; nothing is printed or written unless the whole run succeeds.
@@ -20,6 +20,7 @@
 #include "isect/perf/bench.h"
 #include "isect/perf/crossover.h"
 #include "isect/perf/obligations.h"
+#include "isect/perf/roof.h"
 #include "output.h"
 #include "select.h"
 
@@ -43,6 +44,7 @@ constexpr OptionSpec kBenchOptions[] = {
     {"--sizes", "M[,M...]", "with --crossover: triangles per scene (default: 1,16,256,4096)"},
     {"--obligations", "", "a plain loop with a kernel's promises added one at a time, beside the kernel "
                           "(--kernel box.slab | triangle.moller | sphere.naive, default box.slab)"},
+    {"--roof", "", "the compute roof: rates of the SIMD layer's add, mul, fma, div, sqrt and select per ISA"},
     {"--json", "FILE", "write the JSON document here (replaced only on success)"},
 };
 
@@ -218,7 +220,36 @@ int run_obligations_command(const Args& args) {
   return kExitOk;
 }
 
+int run_roof_command(const Args& args) {
+  for (const char* flag : {"--kernel", "--batch", "--query", "--fields", "--seed", "--no-embree", "--embree-path",
+                           "--sizes", "--crossover", "--obligations"})
+    if (args.has(flag)) throw UsageError(std::string(flag) + ": not used with --roof (no kernel, no rays)");
+  perf::RoofOptions opt;
+  const IsaSelection isas = select_isas("--isa", args.value_or("--isa", "all"));
+  opt.isas = isas.isas;
+  opt.repetitions = static_cast<int>(parse_integer("--reps", args.value_or("--reps", "7"), 1, 1000));
+  if (const auto t = args.value("--min-time")) opt.min_time = parse_seconds("--min-time", *t);
+  const auto json_path = output_file_option(args, "--json");
+  for (Isa isa : isas.skipped)
+    std::fprintf(stderr, "isect bench: skipping %s (not supported on this CPU)\n", std::string(isa_name(isa)).c_str());
+  Progress line;
+  line.step("bench: compute roof of " + std::to_string(opt.isas.size()) + " ISAs x " +
+            std::to_string(std::size(perf::kAllRoofOps)) + " operations");
+  perf::RoofResult result;
+  try {
+    result = perf::run_roof(opt);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  line.clear();
+  const std::string table = perf::format_roof(result);
+  if (json_path) write_output(json_path, perf::roof_json(result).dump(2) + "\n");
+  write_output(std::nullopt, table);
+  return kExitOk;
+}
+
 int run_bench_command(const Args& args) {
+  if (args.has("--roof")) return run_roof_command(args);
   if (args.has("--obligations")) return run_obligations_command(args);
   if (args.has("--crossover")) return run_crossover_command(args);
   if (args.has("--sizes")) throw UsageError("--sizes: only used with --crossover");
@@ -264,14 +295,17 @@ const Command kBenchCommand = {
     "isect bench [--kernel K[,K...]] [--isa ISA] [--batch N[,N...]] [--query Q[,Q...]] [--fields F[,F...]]\n"
     "                   [--reps R] [--min-time S] [--seed S] [--no-embree] [--embree-path P] [--json FILE]\n"
     "       isect bench --crossover [--kernel K[,K...]] [--isa ISA] [--sizes M[,M...]] [--batch N] ...\n"
-    "       isect bench --obligations [--kernel box.slab,triangle.moller,sphere.naive] [--isa ISA] ...",
+    "       isect bench --obligations [--kernel box.slab,triangle.moller,sphere.naive] [--isa ISA] ...\n"
+    "       isect bench --roof [--isa ISA] [--reps R] [--min-time S] [--json FILE]",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
     "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
     "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
     "triangles, and the M where Embree becomes faster. With --obligations: the plain loop of box.slab,\n"
     "triangle.moller or sphere.naive with the kernel's promises (invalid rays, t_exit or id, zero or subnormal\n"
-    "directions) added one at a time, and the kernel against the plain loop with all of them. Rates are medians over --reps repetitions of at\n"
+    "directions) added one at a time, and the kernel against the plain loop with all of them. With --roof:\n"
+    "the rate of each SIMD operation the kernels are written in (12 independent chains), per ISA: an upper\n"
+    "bound on any loop made of them. Rates are medians over --reps repetitions of at\n"
     "least --min-time seconds each. The method and the JSON keys are in docs/performance.md; options\n"
     "and defaults in docs/cli.md.",
     kBenchOptions,
