@@ -3,8 +3,13 @@
 //
 // Algorithm. S. Woop, C. Benthin and I. Wald, "Watertight Ray/Triangle Intersection", Journal of
 // Computer Graphics Techniques 2(1), 2013. Per ray: kz = the axis of largest |dir| (ties: lowest
-// axis), kx = kz + 1, ky = kx + 1 (mod 3), kx and ky swapped when dir[kz] < 0 so the winding is
-// kept; Sx = dir[kx]/dir[kz], Sy = dir[ky]/dir[kz], Sz = 1/dir[kz]. Per triangle: A, B, C = v0, v1,
+// axis), kx = kz + 1, ky = kx + 1 (mod 3); Sx = dir[kx]/dir[kz], Sy = dir[ky]/dir[kz],
+// Sz = 1/dir[kz]. (The paper also swaps kx and ky when dir[kz] < 0, so that the sign of U, V, W
+// keeps the triangle's winding for back-face culling. The test here is two-sided: the swap would
+// negate U, V, W, det and T exactly, each a difference or sum of the same rounded products taken
+// the other way round, and leave every decision and t = T/det, u = V/det, v = W/det as they are,
+// but for the sign of a t that is exactly 0; at K = 16 its per-lane mask logic was a large share of
+// the precompute.) Per triangle: A, B, C = v0, v1,
 // v2 − org; sheared Ax = A[kx] − Sx·A[kz], Ay = A[ky] − Sy·A[kz] (likewise B, C); 2-D edge functions
 //   U = Cx·By − Cy·Bx,  V = Ax·Cy − Ay·Cx,  W = Bx·Ay − By·Ax
 // (plain products and one subtraction each: no FMA, so the presence of an FMA unit cannot change
@@ -69,17 +74,15 @@ struct WatertightKernel {
     const F ax = abs(b.dir[0]), ay = abs(b.dir[1]), az = abs(b.dir[2]);
     const B kz0 = (ax >= ay) & (ax >= az);
     const B kz1 = (!kz0) & (ay >= az);
-    const B kz2 = (!kz0) & (!kz1);
+    const B kz2 = !(kz0 | kz1);
     const F dz = pick(b.dir, kz0, kz1);
-    const B neg = dz < F(0.0f);
-    const B pos = !neg;
-    // kz = 0: (kx, ky) = (1, 2), or (2, 1) when dir[kz] < 0; kz = 1: (2, 0) / (0, 2); kz = 2: (0, 1) / (1, 0).
+    // kx = kz + 1, ky = kz + 2 (mod 3), whatever the sign of dir[kz]: (1, 2), (2, 0), (0, 1).
     r.z0 = kz0;
     r.z1 = kz1;
-    r.x0 = (kz2 & pos) | (kz1 & neg);
-    r.x1 = (kz0 & pos) | (kz2 & neg);
-    r.y0 = (kz1 & pos) | (kz2 & neg);
-    r.y1 = (kz2 & pos) | (kz0 & neg);
+    r.x0 = kz2;
+    r.x1 = kz0;
+    r.y0 = kz1;
+    r.y1 = kz2;
     r.Sx = pick(b.dir, r.x0, r.x1) / dz;
     r.Sy = pick(b.dir, r.y0, r.y1) / dz;
     r.Sz = F(1.0f) / dz;
