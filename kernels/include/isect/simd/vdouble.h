@@ -83,9 +83,11 @@ ISECT_INLINE vbool<K> compare(const vdoubleK<K>& a, const vdoubleK<K>& b) {
   else if constexpr (K == 16) {
     constexpr int kImm = P == Cmp::kLt ? _CMP_LT_OQ : P == Cmp::kLe ? _CMP_LE_OQ : P == Cmp::kGt ? _CMP_GT_OQ
                          : P == Cmp::kGe ? _CMP_GE_OQ : _CMP_EQ_OQ;
-    const unsigned lo = _mm512_cmp_pd_mask((__m512d)a.lo, (__m512d)b.lo, kImm);
-    const unsigned hi = _mm512_cmp_pd_mask((__m512d)a.hi, (__m512d)b.hi, kImm);
-    return vbool16(static_cast<__mmask16>(lo | (hi << 8)));
+    const __mmask8 lo = _mm512_cmp_pd_mask((__m512d)a.lo, (__m512d)b.lo, kImm);
+    const __mmask8 hi = _mm512_cmp_pd_mask((__m512d)a.hi, (__m512d)b.hi, kImm);
+    // KUNPCKBW joins the halves in the mask registers; written as lo | (hi << 8), GCC moved both
+    // to general registers and the result back, in every compare.
+    return vbool16(_mm512_kunpackb(hi, lo));
   }
 #endif
   else {
