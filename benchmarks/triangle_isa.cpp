@@ -23,7 +23,7 @@ void rays_loop(const RaySoA& r, const Triangle& tri, const BaldwinWeberCompact& 
   using Kernel = typename Policy::template Kernel<K>;
   typename Kernel::Shape s;
   if constexpr (Policy::kPrecomputed) s = broadcast_baldwin_weber<K>(bw);
-  else s = broadcast_triangle<K>(tri);
+  else s = kernel_shape<Kernel>(broadcast_triangle<K>(tri));
   const vfloat<K> inf(std::numeric_limits<float>::infinity()), zero(0.0f);
   for (std::size_t i = 0; i < r.padded_size; i += K) {
     const vfloat<K> org[3] = {load<K>(r.org[0] + i), load<K>(r.org[1] + i), load<K>(r.org[2] + i)};

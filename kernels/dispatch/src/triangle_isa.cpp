@@ -57,7 +57,7 @@ struct TriangleAdapter {
   static ISECT_INLINE Pre pre(const RayK<kK>& r) { return Kernel::precompute(r); }
   static ISECT_INLINE Shape shape(const Job<Triangle>& j, std::size_t m) {
     if constexpr (Policy::kPrecomputed) return broadcast_baldwin_weber<kK>(j.bw[m]);
-    else return broadcast_triangle<kK>(j.prims[m]);
+    else return kernel_shape<Kernel>(broadcast_triangle<kK>(j.prims[m]));
   }
   template <TDivision kDivision>
   static ISECT_INLINE Test test(const Pre& p, const Shape& s) { return triangle_test<Policy, kK, kDivision>(p, s); }

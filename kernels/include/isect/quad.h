@@ -52,8 +52,12 @@ ISECT_INLINE void quad_triangles(const Quad& q, TriangleK<K>& h0, TriangleK<K>& 
 /// The shape of a quad for a policy that reads the triangle (not kPrecomputed).
 template <class Policy, int K>
 ISECT_INLINE QuadShape<Policy, K> quad_shape(const Quad& q, std::uint8_t halves) {
+  using Kernel = typename Policy::template Kernel<K>;
   QuadShape<Policy, K> s;
-  quad_triangles<K>(q, s.h[0], s.h[1]);
+  TriangleK<K> h0, h1;
+  quad_triangles<K>(q, h0, h1);
+  s.h[0] = kernel_shape<Kernel>(h0);
+  s.h[1] = kernel_shape<Kernel>(h1);
   s.ok[0] = splat_mask<K>((halves & 1) != 0);
   s.ok[1] = splat_mask<K>((halves & 2) != 0);
   return s;

@@ -4,8 +4,9 @@
 // Usage (one ray, one triangle):
 //   isect::SingleHit h = isect::intersect_triangle<isect::TriangleWatertight>(ray, tri);
 // Packets of K rays: load_rays<K>() → Kernel::precompute() → triangle_test() → triangle_finalize(),
-// with `using Kernel = typename Policy::template Kernel<K>` and a shape from broadcast_triangle<K>()
-// (or broadcast_baldwin_weber<K>() for the precomputed variant). Quads: quad.h; one ray × M
+// with `using Kernel = typename Policy::template Kernel<K>` and a shape from triangle_shape<Policy, K>()
+// (kernel_shape<Kernel>(broadcast_triangle<K>()), or broadcast_baldwin_weber<K>() for the precomputed
+// variant). Quads: quad.h; one ray × M
 // triangles: triangle_block.h.
 //
 // Each variant's header states its algorithm, citation, boundary and NaN behaviour and the bound its
@@ -80,7 +81,7 @@ ISECT_INLINE TriangleFinal<K> triangle_finalize(const typename Policy::template 
 template <class Policy, int K>
 ISECT_INLINE typename Policy::template Kernel<K>::Shape triangle_shape(const Triangle& t) {
   if constexpr (Policy::kPrecomputed) return broadcast_baldwin_weber<K>(compact(baldwin_weber_precompute(t)));
-  else return broadcast_triangle<K>(t);
+  else return kernel_shape<typename Policy::template Kernel<K>>(broadcast_triangle<K>(t));
 }
 
 /// A one-ray hit from a K = 1 result.

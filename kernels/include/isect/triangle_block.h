@@ -86,11 +86,13 @@ ISECT_INLINE typename Policy::template Kernel<K>::Shape load_block_shape(const T
     s.fixed_x = fixed == vint<K>(0);
     s.fixed_z = fixed == vint<K>(2);
   } else {
+    TriangleK<K> t;
     for (int a = 0; a < 3; ++a) {
-      s.v0[a] = load<K>(b.v[0][a] + m);
-      s.v1[a] = load<K>(b.v[1][a] + m);
-      s.v2[a] = load<K>(b.v[2][a] + m);
+      t.v0[a] = load<K>(b.v[0][a] + m);
+      t.v1[a] = load<K>(b.v[1][a] + m);
+      t.v2[a] = load<K>(b.v[2][a] + m);
     }
+    s = kernel_shape<typename Policy::template Kernel<K>>(t);
   }
   return s;
 }

@@ -10,6 +10,8 @@
 // `template <int K> using Kernel = …`):
 //   using Shape;                                     what it reads per triangle (TriangleK<K>, or
 //                                                    precomputed data for triangle.baldwin_weber)
+//   static Shape shape(const TriangleK<K>&);         optional: what it derives from the corners
+//                                                    once per triangle (kernel_shape() below)
 //   struct Ray;  static Ray precompute(const RayK<K>&);
 //   struct Test; static Test test(const Ray&, const Shape&);          masks; `hit` is the decision
 //   static vfloat<K> t(const Ray&, const Test&);                      one division, where hit
@@ -73,6 +75,15 @@ ISECT_INLINE void triangle_normal(const vfloat<K> (&a)[3], const vfloat<K> (&b)[
     ng[1] = select(overflowed, to_float<K>(d1[2] * d2[0] - d1[0] * d2[2]), ng[1]);
     ng[2] = select(overflowed, to_float<K>(d1[0] * d2[1] - d1[1] * d2[0]), ng[2]);
   }
+}
+
+/// The shape Kernel reads for the triangle t in registers: t itself, or what the kernel's
+/// `shape()` derives from it. Built once per triangle, so that a loop over rays with one triangle
+/// does the per-triangle arithmetic once, not in every packet.
+template <class Kernel, int K>
+ISECT_INLINE typename Kernel::Shape kernel_shape(const TriangleK<K>& t) {
+  if constexpr (requires { Kernel::shape(t); }) return Kernel::shape(t);
+  else return t;
 }
 
 /// The normal of one triangle, on the host (the same bits as the K-wide formula).

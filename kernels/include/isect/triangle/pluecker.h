@@ -9,9 +9,9 @@
 //   f(x, y) = ((x − y) × (x + y)) · dir  = 2 (x × y) · dir,
 // and U = f(c, a), V = f(a, b), W = f(b, c) are 2·det times the barycentrics of v1, v2 and v0.
 // The hit needs U, V, W all ≥ 0 or all ≤ 0 (two-sided) and U + V + W ≠ 0; then, with
-// ng = (v1 − v0) × (v2 − v0) (the shared formula) and den = ng·dir, T = a·ng is tested
-// division-free against |den|·tnear … |den|·tfar with the sign of den folded in, and
-// t = T / den, u = U / (U + V + W), v = V / (U + V + W).
+// ng = (v1 − v0) × (v2 − v0) (the shared formula, computed once per triangle into the Shape) and
+// den = ng·dir, T = a·ng is tested division-free against |den|·tnear … |den|·tfar with the sign
+// of den folded in, and t = T / den, u = U / (U + V + W), v = V / (U + V + W).
 //
 // Why this form: a neighbour that shares the edge x → y (it runs it as y → x) computes f(y, x) from
 // the same floats, and y − x = −(x − y), y + x = x + y exactly, so its edge value is exactly the
@@ -39,14 +39,24 @@ template <int K>
 struct PlueckerKernel {
   using F = vfloat<K>;
   using B = vbool<K>;
-  using Shape = TriangleK<K>;
+  /// The corners and the normal, which depends on the triangle only and is computed once per
+  /// triangle (kernel_shape()).
+  struct Shape : TriangleK<K> {
+    F ng[3];
+  };
   using Ray = tri_detail::RayBase<K>;
   struct Test {
     B hit;
     F U, V, uvw;  ///< edge functions of v1 and v2, and their sum with W
     F T, aden;    ///< (v0 − org)·ng with the sign of den folded in, and |den|
-    F ng[3];
   };
+
+  static ISECT_INLINE Shape shape(const TriangleK<K>& t) {
+    Shape s;
+    static_cast<TriangleK<K>&>(s) = t;
+    triangle_normal<K>(t.v0, t.v1, t.v2, s.ng);
+    return s;
+  }
 
   /// f(x, y) = ((x − y) × (x + y))·dir.
   static ISECT_INLINE F edge(const F (&x)[3], const F (&y)[3], const F (&dir)[3]) {
@@ -74,10 +84,9 @@ struct PlueckerKernel {
     h.uvw = h.U + h.V + W;
     const F zero(0.0f);
     const B same_sign = ((h.U >= zero) & (h.V >= zero) & (W >= zero)) | ((h.U <= zero) & (h.V <= zero) & (W <= zero));
-    triangle_normal<K>(tri.v0, tri.v1, tri.v2, h.ng);
-    const F den = dot<K>(h.ng, r.dir);
+    const F den = dot<K>(tri.ng, r.dir);
     h.aden = abs(den);
-    h.T = xorsign(dot<K>(a, h.ng), den);
+    h.T = xorsign(dot<K>(a, tri.ng), den);
     const B uvw_ok = usable_det<K>(abs(h.uvw)), den_ok = usable_det<K>(h.aden);
     h.hit = r.valid & same_sign & uvw_ok & den_ok & (h.T >= h.aden * r.tnear) &
             (h.T <= h.aden * r.tfar);
@@ -91,8 +100,8 @@ struct PlueckerKernel {
     v = tri_detail::clamp_unit<K>(h.V / h.uvw);
   }
 
-  static ISECT_INLINE void normal(const Shape&, const Test& h, F (&ng)[3]) {
-    for (int a = 0; a < 3; ++a) ng[a] = h.ng[a];
+  static ISECT_INLINE void normal(const Shape& tri, const Test&, F (&ng)[3]) {
+    for (int a = 0; a < 3; ++a) ng[a] = tri.ng[a];
   }
 };
 
