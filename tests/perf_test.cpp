@@ -589,12 +589,46 @@ TEST(PerfTimer, PairedRatioComparesTheTwo) {
   EXPECT_EQ(p.b.samples.size(), 7u);
 }
 
+TEST(PerfTimer, GroupRunsEveryFunctionInAlternatingOrder) {
+  // The order of the calls is recorded: calibration first (each function alone), then in every
+  // repetition all of them, forwards on even repetitions and backwards on odd ones.
+  std::vector<int> order;
+  auto tagged = [&order](int tag) {
+    return [&order, tag] {
+      if (order.empty() || order.back() != tag) order.push_back(tag);
+      perf::Timer t;
+      while (t.seconds() < 0.0002) {
+      }
+    };
+  };
+  const perf::GroupMeasurement g = perf::measure_group({tagged(0), tagged(1), tagged(2)}, 0.01, 4);
+  ASSERT_EQ(g.m.size(), 3u);
+  ASSERT_EQ(g.ratio.size(), 3u);
+  for (const perf::Measurement& m : g.m) {
+    EXPECT_EQ(m.samples.size(), 4u);
+    EXPECT_EQ(m.seconds.size(), 4u);
+    EXPECT_GT(m.calls_per_s.median, 0.0);
+  }
+  EXPECT_DOUBLE_EQ(g.ratio[0].median, 1.0);
+  // Each ratio is rate(0) / rate(i) per repetition: recompute it from the samples.
+  for (std::size_t k = 1; k < 3; ++k) {
+    std::vector<double> r;
+    for (std::size_t i = 0; i < 4; ++i) r.push_back(g.m[0].samples[i] / g.m[k].samples[i]);
+    EXPECT_DOUBLE_EQ(g.ratio[k].median, perf::summarize(r).median);
+  }
+  // Calibration 0 1 2, then 0 1 2 | 2 1 0 | 0 1 2 | 2 1 0, with runs of one function merged.
+  const std::vector<int> expected{0, 1, 2, 0, 1, 2, 1, 0, 1, 2, 1, 0};
+  EXPECT_EQ(order, expected);
+}
+
 TEST(PerfTimer, RejectsBadArguments) {
   auto noop = [] {};
   EXPECT_THROW(perf::measure(noop, 0.0, 3), std::invalid_argument);
   EXPECT_THROW(perf::measure(noop, std::nan(""), 3), std::invalid_argument);
   EXPECT_THROW(perf::measure(noop, 0.01, 0), std::invalid_argument);
   EXPECT_THROW(perf::measure_paired(noop, noop, -1.0, 3), std::invalid_argument);
+  EXPECT_THROW(perf::measure_group({}, 0.01, 3), std::invalid_argument);
+  EXPECT_THROW(perf::measure_group({noop}, 0.01, 0), std::invalid_argument);
 }
 
 TEST(PerfTimer, SummarizeUsesOrderStatistics) {

@@ -299,8 +299,8 @@ const Command kBenchCommand = {
     "       isect bench --roof [--isa ISA] [--reps R] [--min-time S] [--json FILE]",
     "Times each (kernel, ISA, batch, query) through the variant registry, paired with the plain\n"
     "compiler-vectorized loop of its family (slab test for boxes, Moller-Trumbore for triangles and\n"
-    "quads, the textbook quadratic for spheres) on the same rays, and Embree (the one-primitive scene) and the bandwidth probe once per\n"
-    "batch. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
+    "quads, the textbook quadratic for spheres) and Embree (the one-primitive scene) on the same rays,\n"
+    "and on DRAM batches with the bandwidth probe. With --crossover: brute force over M random triangles against Embree's BVH of the same\n"
     "triangles, and the M where Embree becomes faster. With --obligations: the plain loop of box.slab,\n"
     "triangle.moller or sphere.naive with the kernel's promises (invalid rays, t_exit or id, zero or subnormal\n"
     "directions) added one at a time, and the kernel against the plain loop with all of them. With --roof:\n"

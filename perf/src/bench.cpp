@@ -231,18 +231,6 @@ BenchResult run_bench(const BenchOptions& options) {
       const std::function<void()> probe = [&] { stream_probe(rays, probe_f.data(), probe_i.data()); };
 
       const EmbreeColumn& embree = columns.at(family);
-      std::map<EmbreeQuery, Rate> embree_rates;  // measured on first use
-      auto embree_rate = [&](BenchQuery q) -> std::optional<Rate> {
-        if (!embree.available()) return std::nullopt;
-        const EmbreeQuery eq = embree_query(family, q);
-        auto it = embree_rates.find(eq);
-        if (it == embree_rates.end()) {
-          const Measurement m = embree.measure(rays, options.min_time, options.repetitions, eq.query, eq.fields);
-          it = embree_rates.emplace(eq, m.scaled(rays_per_call)).first;
-        }
-        return it->second;
-      };
-
       for (const Variant* v : chosen) {
         if (workload_family(v->primitive) != family) continue;
         const Scene scene = unit_scene(v->primitive);
@@ -266,20 +254,25 @@ BenchResult run_bench(const BenchOptions& options) {
             row.baseline = baseline_for(v->primitive);
             row.dram = dram;
             row.hit_fraction = hit_fraction(out, req.query, n);
-            if (row.baseline == Baseline::kNone) {
-              row.kernel = measure([&] { fn(scene, rays, req, out); }, options.min_time, options.repetitions)
-                               .scaled(rays_per_call);
-            } else {
-              const PairedMeasurement p = measure_paired([&] { fn(scene, rays, req, out); }, [&] { plain.run(rays, q); },
-                                                         options.min_time, options.repetitions);
-              row.kernel = p.a.scaled(rays_per_call);
-              row.plain = p.b.scaled(rays_per_call);
-              row.ratio_plain = p.ratio;
+            // The kernel, its family's plain loop and Embree on the same rays, timed side by side
+            // (measure_group): the ratios are medians of per-repetition ratios, so load on the
+            // machine that drifts between rows does not enter them.
+            std::vector<std::function<void()>> group{[&] { fn(scene, rays, req, out); }};
+            if (row.baseline != Baseline::kNone) group.push_back([&] { plain.run(rays, q); });
+            const EmbreeQuery eq = embree_query(family, q);
+            if (embree.available()) group.push_back([&] { embree.run(rays, eq.query, eq.fields); });
+            const GroupMeasurement g = measure_group(group, options.min_time, options.repetitions);
+            row.kernel = g.m[0].scaled(rays_per_call);
+            std::size_t next = 1;
+            if (row.baseline != Baseline::kNone) {
+              row.plain = g.m[next].scaled(rays_per_call);
+              row.ratio_plain = g.ratio[next];
+              ++next;
             }
-            if (const std::optional<Rate> e = embree_rate(q)) {
-              row.embree = e;
-              row.ratio_embree = row.kernel.median / e->median;
-              row.embree_call = embree_query(family, q).query == Query::kAny ? "rtcOccluded16" : "rtcIntersect16";
+            if (embree.available()) {
+              row.embree = g.m[next].scaled(rays_per_call);
+              row.ratio_embree = g.ratio[next].median;
+              row.embree_call = eq.query == Query::kAny ? "rtcOccluded16" : "rtcIntersect16";
               row.embree_path = std::string(embree_path_name(embree.path()));
             }
             if (dram) {

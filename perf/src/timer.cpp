@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace isect::perf {
 
@@ -84,31 +86,42 @@ Measurement measure(const std::function<void()>& fn, double min_time, int repeti
 
 PairedMeasurement measure_paired(const std::function<void()>& a, const std::function<void()>& b, double min_time,
                                  int repetitions) {
-  check_args(min_time, repetitions);
+  GroupMeasurement g = measure_group({a, b}, min_time, repetitions);
   PairedMeasurement p;
-  p.a.calls_per_repetition = calibrate(a, min_time / 4.0, min_time);
-  p.b.calls_per_repetition = calibrate(b, min_time / 4.0, min_time);
-  p.a.repetitions = p.b.repetitions = repetitions;
-  std::vector<double> ratios;
-  for (int r = 0; r < repetitions; ++r) {
-    Repetition ra, rb;
-    if (r % 2 == 0) {
-      ra = run_repetition(a, p.a.calls_per_repetition, min_time);
-      rb = run_repetition(b, p.b.calls_per_repetition, min_time);
-    } else {
-      rb = run_repetition(b, p.b.calls_per_repetition, min_time);
-      ra = run_repetition(a, p.a.calls_per_repetition, min_time);
-    }
-    p.a.samples.push_back(ra.rate);
-    p.a.seconds.push_back(ra.seconds);
-    p.b.samples.push_back(rb.rate);
-    p.b.seconds.push_back(rb.seconds);
-    ratios.push_back(ra.rate / rb.rate);
-  }
-  p.a.calls_per_s = summarize(p.a.samples);
-  p.b.calls_per_s = summarize(p.b.samples);
-  p.ratio = summarize(ratios);
+  p.a = std::move(g.m[0]);
+  p.b = std::move(g.m[1]);
+  p.ratio = g.ratio[1];
   return p;
+}
+
+GroupMeasurement measure_group(const std::vector<std::function<void()>>& fns, double min_time, int repetitions) {
+  check_args(min_time, repetitions);
+  if (fns.empty()) throw std::invalid_argument("perf::measure_group: no function to time");
+  const std::size_t n = fns.size();
+  GroupMeasurement g;
+  g.m.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    g.m[k].calls_per_repetition = calibrate(fns[k], min_time / 4.0, min_time);
+    g.m[k].repetitions = repetitions;
+  }
+  std::vector<std::vector<double>> ratios(n);
+  std::vector<Repetition> rep(n);
+  for (int r = 0; r < repetitions; ++r) {
+    for (std::size_t step = 0; step < n; ++step) {
+      const std::size_t k = r % 2 == 0 ? step : n - 1 - step;
+      rep[k] = run_repetition(fns[k], g.m[k].calls_per_repetition, min_time);
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      g.m[k].samples.push_back(rep[k].rate);
+      g.m[k].seconds.push_back(rep[k].seconds);
+      ratios[k].push_back(rep[0].rate / rep[k].rate);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    g.m[k].calls_per_s = summarize(g.m[k].samples);
+    g.ratio.push_back(summarize(ratios[k]));
+  }
+  return g;
 }
 
 }  // namespace isect::perf

@@ -9,10 +9,9 @@
 //   std::cout << isect::perf::format_table(r) << isect::perf::to_json(r).dump(2);
 //
 // Method (docs/performance.md): every rate is a median over repetitions (perf::measure); the
-// kernel and the plain loop of its family are timed side by side (perf::measure_paired) and their
-// ratio is the median of the per-repetition ratios; on DRAM batches the kernel is also paired with
-// the bandwidth probe (the bandwidth fraction is that median ratio); Embree is timed once per
-// (batch, workload, Embree query) in the same run. Rays/s counts the rays of the batch (not the
+// kernel, the plain loop of its family and Embree are timed side by side (perf::measure_group)
+// and their ratios are the medians of the per-repetition ratios; on DRAM batches the kernel is
+// also paired with the bandwidth probe (the bandwidth fraction is that median ratio). Rays/s counts the rays of the batch (not the
 // padding lanes). Each primitive type is timed on its own workload (perf/workload.h: about half
 // the rays hit its one primitive).
 #pragma once
@@ -90,8 +89,9 @@ struct BenchRow {
   Rate kernel;                          ///< via find_variant(variant)->trace[isa]
   std::optional<Rate> plain;            ///< the baseline loop, timed paired with the kernel (none for kNone)
   std::optional<Rate> ratio_plain;      ///< kernel / plain, per-repetition ratios (none for kNone)
-  std::optional<Rate> embree;           ///< Embree on the one-primitive scene of the variant's type
-  std::optional<double> ratio_embree;   ///< kernel median / Embree median
+  std::optional<Rate> embree;           ///< Embree on the one-primitive scene of the variant's type,
+                                        ///< timed in the same group as the kernel
+  std::optional<double> ratio_embree;   ///< kernel / Embree: median of the per-repetition ratios
   std::string embree_call;              ///< "rtcIntersect16" or "rtcOccluded16" (empty without Embree)
   std::string embree_path;              ///< "oracle" or "direct" (empty without Embree)
   std::optional<double> bandwidth_fraction;  ///< DRAM batches: kernel / probe rays/s, paired, median ratio

@@ -73,4 +73,17 @@ struct PairedMeasurement {
 PairedMeasurement measure_paired(const std::function<void()>& a, const std::function<void()>& b,
                                  double min_time = 0.1, int repetitions = 7);
 
+/// Several functions timed side by side: every repetition runs each of them once, in order on
+/// even repetitions and in reverse order on odd ones (for two functions, the order of
+/// measure_paired), so that drift in the machine's load hits them all alike.
+struct GroupMeasurement {
+  std::vector<Measurement> m;  ///< one per function, in the order given
+  std::vector<Rate> ratio;     ///< ratio[i]: per-repetition rate(fns[0]) / rate(fns[i]) (ratio[0] is 1)
+};
+
+/// Like measure(), for one or more functions at once. Same errors, and std::invalid_argument for
+/// an empty list.
+GroupMeasurement measure_group(const std::vector<std::function<void()>>& fns, double min_time = 0.1,
+                               int repetitions = 7);
+
 }  // namespace isect::perf
