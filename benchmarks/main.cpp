@@ -27,10 +27,10 @@
 // (dispatch.h shape_block_function; no plain loop for these shapes). The sphere
 // variants' many-rays rows are `isect bench --kernel sphere.naive,…` (perf/bench.h).
 // Rates are items (rays, boxes, triangles or spheres) per second via SetItemsProcessed. The counters
-// x_plain, x_embree and bw_frac come from perf::measure_paired / perf::measure in the same process
-// right after the benchmark's own loop: median per-repetition ratios, side by side
-// (docs/performance.md); x_plain pairs the kernel with its family's plain loop, bw_frac with the
-// probe, x_embree divides by Embree on the same rays and query.
+// x_plain, x_embree and bw_frac come from perf::measure_group / perf::measure_paired in the same
+// process right after the benchmark's own loop: median per-repetition ratios, side by side
+// (docs/performance.md); x_plain and x_embree time the kernel in one group with its family's plain
+// loop and Embree on the same rays and query, bw_frac pairs it with the probe.
 // ISAs the CPU lacks are not registered, and a line says so.
 //
 // Extra flag (removed before Google Benchmark sees argv): --isect_batches=2048,16777216
@@ -73,7 +73,6 @@ struct Batch {
   AlignedVector<float> t, u, v, ng[3];
   AlignedVector<std::int32_t> status;
   RaySoA soa{};
-  std::map<std::tuple<int, int, unsigned>, double> embree_rays_per_s;  // (path, query, fields) → rate
 
   Batch(std::size_t n, PrimitiveType f)
       : family(f), rays(perf::make_rays(n, kSeed, f)), t(rays.padded_size()), status(rays.padded_size()) {
@@ -151,19 +150,6 @@ std::pair<Query, Fields> embree_query(PrimitiveType family, perf::BenchQuery q) 
   return {Query::kClosest, kFieldT | kFieldId};
 }
 
-std::optional<double> embree_rate(Batch& b, perf::BenchQuery q, perf::EmbreePath path = perf::EmbreePath::kDirect) {
-  const perf::EmbreeColumn& e = embree(b.family, path);
-  if (!e.available()) return std::nullopt;
-  const auto [query, fields] = embree_query(b.family, q);
-  const auto key = std::make_tuple(static_cast<int>(e.path()), static_cast<int>(query), fields);
-  auto it = b.embree_rays_per_s.find(key);
-  if (it == b.embree_rays_per_s.end()) {
-    const perf::Measurement m = e.measure(b.rays, kRatioMinTime * 2, kRatioRepetitions, query, fields);
-    it = b.embree_rays_per_s.emplace(key, m.calls_per_s.median * static_cast<double>(b.rays.size())).first;
-  }
-  return it->second;
-}
-
 // The family's plain loop for a query, writing the batch's buffers.
 void run_plain(Batch& b, perf::BenchQuery q) {
   switch (b.family) {
@@ -175,18 +161,19 @@ void run_plain(Batch& b, perf::BenchQuery q) {
   }
 }
 
-// After the benchmark's own loop: the same kernel paired with the plain loop of its family on the
-// same rays, and, on DRAM batches, with the bandwidth probe; Embree is measured once per batch,
-// query and process. The kernel under test writes buffers of its own or the batch's: the plain loop
+// After the benchmark's own loop: the same kernel timed in one group with the plain loop of its
+// family and Embree on the same rays (perf::measure_group), and, on DRAM batches, paired with the
+// bandwidth probe. The kernel under test writes buffers of its own or the batch's: the plain loop
 // and the probe then overwrite them, which none of them reads.
 void ratio_counters(benchmark::State& state, Batch& b, perf::BenchQuery q, const std::function<void()>& kernel) {
-  const double n = static_cast<double>(b.rays.size());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(b.rays.size()));
-  const perf::PairedMeasurement p =
-      perf::measure_paired(kernel, [&] { run_plain(b, q); }, kRatioMinTime, kRatioRepetitions);
-  const double kernel_rate = p.a.calls_per_s.median * n;
-  state.counters["x_plain"] = p.ratio.median;
-  if (const std::optional<double> e = embree_rate(b, q)) state.counters["x_embree"] = kernel_rate / *e;
+  const perf::EmbreeColumn& e = embree(b.family);
+  const std::pair<Query, Fields> eq = embree_query(b.family, q);
+  std::vector<std::function<void()>> group{kernel, [&] { run_plain(b, q); }};
+  if (e.available()) group.push_back([&] { e.run(b.rays, eq.first, eq.second); });
+  const perf::GroupMeasurement g = perf::measure_group(group, kRatioMinTime, kRatioRepetitions);
+  state.counters["x_plain"] = g.ratio[1].median;
+  if (e.available()) state.counters["x_embree"] = g.ratio[2].median;
   if (b.dram()) {
     // Paired with the probe (separate output buffers) for the same reason as with the plain loop.
     AlignedVector<float> pf(b.rays.padded_size());
