@@ -178,8 +178,9 @@ def triangle_summary(bn, cx):
         return None
 
     out = ["### Triangle targets", "",
-           "Read off the tables below. The watertight / Möller cost is the ratio of their paired ratios to "
-           "the plain loop (the plain loop cancels); occlusion / closest-all pairs the kernel's two queries "
+           "Read off the tables below. The watertight / Möller cost is the median of the per-repetition "
+           "ratios of the two kernels timed side by side (`ratio_reference`; in runs without it, the ratio of "
+           "their paired ratios to the plain loop); occlusion / closest-all pairs the kernel's two queries "
            "directly (`ratio_closest_all`).", "",
            "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"]
     isas = sorted({r["isa"] for r in rows}, key=lambda i: ["scalar", "sse4", "avx2", "avx512"].index(i)
@@ -191,7 +192,10 @@ def triangle_summary(bn, cx):
             w = find("triangle.watertight", isa, n, "closest")
             if m:
                 out.append(f"| `triangle.moller` closest / plain loop | {isa} | {n} | {ratio(m['ratio_plain'])} | ≥ 1.0× |")
-            if m and w:
+            if w and w.get("ratio_reference") is not None:
+                cost = 1.0 / med(w["ratio_reference"])
+                out.append(f"| `triangle.watertight` cost / `triangle.moller` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+            elif m and w:
                 cost = med(m["ratio_plain"]) / med(w["ratio_plain"])
                 out.append(f"| `triangle.watertight` cost / `triangle.moller` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
     best = isas[-1] if isas else None
@@ -230,7 +234,10 @@ def shape_cost_summary(bn):
                       key=lambda k: (order.index(k[0]) if k[0] in order else 9, k[1]))
         for isa, n in keys:
             st, fa = by.get((f"{shape}.stable", isa, n)), by.get((fast, isa, n))
-            if st and fa and st.get("baseline") != "plain_sphere_rays":
+            if st and st.get("baseline") != "plain_sphere_rays" and st.get("ratio_reference") is not None:
+                cost = 1.0 / med(st["ratio_reference"])
+                out.append(f"| `{shape}.stable` cost / `{fast}` cost (side by side) | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+            elif st and fa and st.get("baseline") != "plain_sphere_rays":
                 if st.get("ratio_plain") is not None and fa.get("ratio_plain") is not None:
                     cost, how = med(fa["ratio_plain"]) / med(st["ratio_plain"]), "paired"
                 else:
@@ -239,7 +246,8 @@ def shape_cost_summary(bn):
     if not out:
         return []
     return ["### Stable versus fast, per shape", "",
-            "The cost ratio of each shape's stable variant to its fast one (closest query): *paired*, the ratio of "
+            "The cost ratio of each shape's stable variant to its fast one (closest query): *side by side*, the "
+            "median of the per-repetition ratios of the two kernels timed in one group (`ratio_reference`); *paired*, the ratio of "
             "their paired ratios to the shape's plain loop (the plain loop cancels); *medians*, for shapes without a "
             "plain loop, the ratio of the two kernels' median rates in the same run. Spheres are in the targets "
             "above.", "",
@@ -310,8 +318,9 @@ def sphere_summary(bn):
         return None
 
     out = ["### Sphere targets", "",
-           "Read off the table below. The stable / naive cost is the ratio of their paired ratios to the "
-           "plain loop (the plain loop cancels).", "",
+           "Read off the table below. The stable / naive cost is the median of the per-repetition ratios of "
+           "the two kernels timed side by side (`ratio_reference`; in runs without it, the ratio of their "
+           "paired ratios to the plain loop).", "",
            "| what | ISA | rays | measured | target |", "|---|---|---:|---:|---|"]
     order = ["scalar", "sse4", "avx2", "avx512"]
     isas = sorted({r["isa"] for r in rows}, key=lambda i: order.index(i) if i in order else 9)
@@ -322,7 +331,10 @@ def sphere_summary(bn):
             nv = find("sphere.naive", isa, n, "closest")
             if st:
                 out.append(f"| `sphere.stable` closest / plain naive loop | {isa} | {n} | {ratio(st['ratio_plain'])} | ≥ 0.8× |")
-            if st and nv:
+            if st and st.get("ratio_reference") is not None:
+                cost = 1.0 / med(st["ratio_reference"])
+                out.append(f"| `sphere.stable` cost / `sphere.naive` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
+            elif st and nv:
                 cost = med(nv["ratio_plain"]) / med(st["ratio_plain"])
                 out.append(f"| `sphere.stable` cost / `sphere.naive` cost | {isa} | {n} | {cost:.2f}× | ≤ 1.5× |")
     if isas and sizes:

@@ -660,7 +660,7 @@ TEST(PerfBench, JsonHasDocumentedKeys) {
     for (const char* key : {"variant", "primitive", "isa", "width", "rays", "query", "fields", "baseline", "dram",
                             "kernel_rays_per_s", "plain_rays_per_s", "ratio_plain", "embree_rays_per_s",
                             "ratio_embree", "embree_call", "embree_path", "bandwidth_fraction", "probe_gb_per_s",
-                            "ratio_closest_all", "hit_fraction"})
+                            "ratio_closest_all", "hit_fraction", "reference", "ratio_reference"})
       ASSERT_TRUE(row.contains(key)) << "row missing key " << key << ": " << row.dump();
     EXPECT_EQ(row["baseline"], "plain_slab_rays") << row.dump();
     EXPECT_TRUE(row["ratio_closest_all"].is_null()) << "closest-all was not timed: " << row.dump();
@@ -680,6 +680,24 @@ TEST(PerfBench, JsonHasDocumentedKeys) {
   }
   const std::string table = perf::format_table(r);
   EXPECT_NE(table.find("box.slab_robust"), std::string::npos);
+}
+
+TEST(PerfBench, CostReferencesAreTheVariantsOfTheCostTargets) {
+  EXPECT_EQ(perf::cost_reference("triangle.watertight"), "triangle.moller");
+  EXPECT_EQ(perf::cost_reference("sphere.stable"), "sphere.naive");
+  for (const char* shape : {"ellipsoid", "cylinder", "cone", "disk", "plane", "quadric"})
+    EXPECT_EQ(perf::cost_reference(std::string(shape) + ".stable"), std::string(shape) + ".fast") << shape;
+  for (const char* none : {"triangle.moller", "quad.watertight", "box.slab_robust", "sphere.naive", "cylinder.fast",
+                           "nothing.stable", ""})
+    EXPECT_EQ(perf::cost_reference(none), "") << none;
+  // Every reference is a registered variant of the same primitive type.
+  for (const Variant& v : variants()) {
+    const std::string ref = perf::cost_reference(v.name);
+    if (ref.empty()) continue;
+    const Variant* r = find_variant(ref);
+    ASSERT_NE(r, nullptr) << v.name;
+    EXPECT_EQ(r->primitive, v.primitive) << v.name;
+  }
 }
 
 TEST(PerfBench, RejectsBadOptions) {
@@ -1464,6 +1482,16 @@ TEST(PerfBench, TriangleJsonHasDocumentedKeys) {
     // Occlusion rows carry the paired ratio to closest with every field; the others do not.
     EXPECT_EQ(row["ratio_closest_all"].is_null(), q != "any") << row.dump();
     if (q == "any") EXPECT_GT(row["ratio_closest_all"]["median"].get<double>(), 0.0) << row.dump();
+    // sphere.stable is timed beside sphere.naive, the variant whose cost it is held to; the
+    // others have no such reference (quad.watertight's target is not a cost ratio).
+    if (sphere) {
+      EXPECT_EQ(row["reference"], "sphere.naive") << row.dump();
+      const double ref = row["ratio_reference"]["median"];
+      EXPECT_TRUE(std::isfinite(ref) && ref > 0.0) << row.dump();
+    } else {
+      EXPECT_TRUE(row["reference"].is_null()) << row.dump();
+      EXPECT_TRUE(row["ratio_reference"].is_null()) << row.dump();
+    }
   }
   const std::string table = perf::format_table(r);
   EXPECT_NE(table.find("plain_moller_quad_rays"), std::string::npos) << table;

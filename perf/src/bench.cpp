@@ -172,6 +172,15 @@ EmbreeQuery embree_query(PrimitiveType family, BenchQuery q) {
 
 }  // namespace
 
+std::string cost_reference(std::string_view variant) {
+  std::string ref;
+  if (variant == "triangle.watertight") ref = "triangle.moller";
+  else if (variant == "sphere.stable") ref = "sphere.naive";
+  else if (const std::size_t dot = variant.rfind('.'); dot != std::string_view::npos && variant.substr(dot) == ".stable")
+    ref = std::string(variant.substr(0, dot)) + ".fast";
+  return !ref.empty() && find_variant(ref) != nullptr ? ref : std::string();
+}
+
 BenchResult run_bench(const BenchOptions& options) {
   BenchResult result;
   result.options = options;
@@ -254,15 +263,29 @@ BenchResult run_bench(const BenchOptions& options) {
             row.baseline = baseline_for(v->primitive);
             row.dram = dram;
             row.hit_fraction = hit_fraction(out, req.query, n);
-            // The kernel, its family's plain loop and Embree on the same rays, timed side by side
-            // (measure_group): the ratios are medians of per-repetition ratios, so load on the
-            // machine that drifts between rows does not enter them.
+            // The kernel, its family's plain loop, Embree and the variant whose cost the kernel is
+            // held to, on the same rays, timed side by side (measure_group): the ratios are
+            // medians of per-repetition ratios, so load on the machine that drifts between rows
+            // does not enter them.
             std::vector<std::function<void()>> group{[&] { fn(scene, rays, req, out); }};
             if (row.baseline != Baseline::kNone) group.push_back([&] { plain.run(rays, q); });
             const EmbreeQuery eq = embree_query(family, q);
             if (embree.available()) group.push_back([&] { embree.run(rays, eq.query, eq.fields); });
+            const Variant* ref = nullptr;
+            if (const std::string name = cost_reference(v->name); !name.empty()) ref = find_variant(name);
+            const TraceFn ref_fn = ref ? ref->trace[static_cast<int>(isa)] : nullptr;
+            const Scene ref_scene = ref_fn ? unit_scene(ref->primitive) : Scene{};
+            TraceResult ref_out;
+            if (ref_fn) {
+              ref_fn(ref_scene, rays, req, ref_out);
+              group.push_back([&] { ref_fn(ref_scene, rays, req, ref_out); });
+            }
             const GroupMeasurement g = measure_group(group, options.min_time, options.repetitions);
             row.kernel = g.m[0].scaled(rays_per_call);
+            if (ref_fn) {
+              row.reference = std::string(ref->name);
+              row.ratio_reference = g.ratio.back();
+            }
             std::size_t next = 1;
             if (row.baseline != Baseline::kNone) {
               row.plain = g.m[next].scaled(rays_per_call);
@@ -356,6 +379,8 @@ nlohmann::json to_json(const BenchResult& r) {
     e["probe_gb_per_s"] = row.probe_gb_per_s ? rate_json(*row.probe_gb_per_s) : nlohmann::json(nullptr);
     e["ratio_closest_all"] = row.ratio_closest_all ? rate_json(*row.ratio_closest_all) : nlohmann::json(nullptr);
     e["hit_fraction"] = row.hit_fraction;
+    e["reference"] = null_or(row.ratio_reference.has_value(), row.reference);
+    e["ratio_reference"] = row.ratio_reference ? rate_json(*row.ratio_reference) : nlohmann::json(nullptr);
     j["rows"].push_back(e);
   }
   j["skipped"] = nlohmann::json::array();
@@ -380,22 +405,23 @@ std::string format_table(const BenchResult& r) {
   for (const BenchRow& row : r.rows) seen[static_cast<int>(row.baseline)] = true;
   for (Baseline b : kBaselines)
     if (seen[static_cast<int>(b)]) s += std::string("plain ") + tag(b) + " = perf::" + std::string(baseline_name(b)) + "\n";
-  std::snprintf(line, sizeof line, "%-22s %-7s %9s %-11s %11s %13s %8s %11s %9s %7s %5s %9s\n", "variant", "isa",
+  std::snprintf(line, sizeof line, "%-22s %-7s %9s %-11s %11s %13s %8s %11s %9s %7s %5s %9s %7s\n", "variant", "isa",
                 "rays", "query", "kernel Mr/s", "plain Mr/s", "x plain", "embree Mr/s", "x embree", "bw %", "hit",
-                "x c-all");
+                "x c-all", "x ref");
   s += line;
   for (const BenchRow& row : r.rows) {
-    char emb[32] = "-", xemb[32] = "-", bw[32] = "-", plain[32] = "-", xplain[32] = "-", xall[32] = "-";
+    char emb[32] = "-", xemb[32] = "-", bw[32] = "-", plain[32] = "-", xplain[32] = "-", xall[32] = "-", xref[32] = "-";
+    if (row.ratio_reference) std::snprintf(xref, sizeof xref, "%.2f", row.ratio_reference->median);
     if (row.ratio_closest_all) std::snprintf(xall, sizeof xall, "%.2f", row.ratio_closest_all->median);
     if (row.embree) std::snprintf(emb, sizeof emb, "%.1f", row.embree->median * 1e-6);
     if (row.ratio_embree) std::snprintf(xemb, sizeof xemb, "%.1f", *row.ratio_embree);
     if (row.bandwidth_fraction) std::snprintf(bw, sizeof bw, "%.0f", *row.bandwidth_fraction * 100.0);
     if (row.plain) std::snprintf(plain, sizeof plain, "%.1f (%c)", row.plain->median * 1e-6, tag(row.baseline));
     if (row.ratio_plain) std::snprintf(xplain, sizeof xplain, "%.2f", row.ratio_plain->median);
-    std::snprintf(line, sizeof line, "%-22s %-7s %9zu %-11s %11.1f %13s %8s %11s %9s %7s %5.2f %9s\n",
+    std::snprintf(line, sizeof line, "%-22s %-7s %9zu %-11s %11.1f %13s %8s %11s %9s %7s %5.2f %9s %7s\n",
                   row.variant.c_str(), std::string(isa_name(row.isa)).c_str(), row.rays,
                   std::string(bench_query_name(row.query)).c_str(), row.kernel.median * 1e-6, plain, xplain, emb,
-                  xemb, bw, row.hit_fraction, xall);
+                  xemb, bw, row.hit_fraction, xall, xref);
     s += line;
   }
   for (const SkippedRow& k : r.skipped) s += "skipped " + k.variant + " on " + k.isa + ": " + k.reason + "\n";

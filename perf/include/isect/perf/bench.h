@@ -100,7 +100,16 @@ struct BenchRow {
   /// rays/s with every field, the two paired directly (per-repetition ratios).
   std::optional<Rate> ratio_closest_all;
   double hit_fraction = 0.0;            ///< share of rays the kernel reported as hits (sanity)
+  /// The variant whose cost this one is held to (cost_reference()), empty if none or not built for
+  /// this ISA; when set it is timed in the row's group on the same rays, query and fields.
+  std::string reference;
+  std::optional<Rate> ratio_reference;  ///< kernel / reference, per-repetition ratios (null without)
 };
+
+/// The variant a variant's cost is compared with in the targets: `triangle.watertight` →
+/// `triangle.moller`, `sphere.stable` → `sphere.naive`, `<shape>.stable` → `<shape>.fast`; empty for
+/// the others (and when that variant is not registered).
+std::string cost_reference(std::string_view variant);
 
 /// The bandwidth probe alone on one batch size, timed after the rows of that batch.
 struct BandwidthRow {
