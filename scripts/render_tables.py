@@ -203,8 +203,10 @@ def triangle_summary(bn, cx):
         n = sizes[0]
         for r in rows:
             if r["isa"] == best and r["rays"] == n and r["query"] == "closest" and r.get("ratio_embree") is not None:
+                # The target is on a one-triangle scene; quads (against Embree's one-quad scene) are shown.
+                held = r["variant"].startswith("triangle.")
                 out.append(f"| `{r['variant']}` closest / Embree ({r.get('embree_path')}) | {best} | {n} | "
-                           f"{ratio(r['ratio_embree'])} | ≥ 30× |")
+                           f"{ratio(r['ratio_embree'])} | {'≥ 30×' if held else 'reported'} |")
         for r in rows:
             if r["isa"] == best and r["rays"] == n and r["query"] == "any" and r.get("ratio_closest_all"):
                 out.append(f"| `{r['variant']}` occlusion / closest with all fields | {best} | {n} | "
