@@ -88,10 +88,12 @@ template <class Policy, int K, TDivision kDivision = TDivision::kWhenAnyHit>
 ISECT_INLINE QuadTestResult<Policy, K> quad_test(const typename Policy::template Kernel<K>::Ray& r,
                                                  const QuadShape<Policy, K>& s) {
   QuadTestResult<Policy, K> q;
-  for (int i = 0; i < 2; ++i) {
-    q.h[i] = triangle_test<Policy, K, kDivision>(r, s.h[i]);
-    q.h[i].hit = q.h[i].hit & s.ok[i];
-  }
+  // The two halves written out: as a loop, GCC 12 kept it rolled for the larger kernels
+  // (quad.watertight), with both halves' results going through the stack.
+  q.h[0] = triangle_test<Policy, K, kDivision>(r, s.h[0]);
+  q.h[0].hit = q.h[0].hit & s.ok[0];
+  q.h[1] = triangle_test<Policy, K, kDivision>(r, s.h[1]);
+  q.h[1].hit = q.h[1].hit & s.ok[1];
   // Ties go to half 0: half 1 wins only where it is strictly closer or half 0 missed.
   q.second = q.h[1].hit & ((!q.h[0].hit) | (q.h[1].t < q.h[0].t));
   q.hit = q.h[0].hit | q.h[1].hit;
