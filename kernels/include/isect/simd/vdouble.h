@@ -10,7 +10,7 @@
 // Every operation is a correctly rounded IEEE operation lane by lane (`-ffp-contract=off` keeps
 // a*b+c two roundings), so results are the same bits at every width.
 //
-// Deliberately minimal: + − × ÷, unary minus, comparisons giving vbool<K>, select, abs, and the
+// Deliberately minimal: + − × ÷, unary minus, comparisons giving vbool<K>, select, abs, xorsign, and the
 // float ↔ double conversions (float → double is exact; double → float rounds to nearest-even).
 // Vectors are taken by const reference: GCC notes that wide vectors passed by value change the ABI
 // between ISAs, which always-inlined code never exposes.
@@ -190,6 +190,24 @@ ISECT_INLINE vdoubleK<K> abs(const vdoubleK<K>& a) {
   using HL = typename vdoubleK<K>::HL;
   const HL magnitude = HL{} + static_cast<std::int64_t>(0x7fffffffffffffffull);
   return {(H)((HL)a.lo & magnitude), (H)((HL)a.hi & magnitude)};
+}
+
+/// b with the sign of a exclusive-or'ed into it: b·sign(a) without a multiply, one bit operation
+/// per half (like xorsign of vfloat<K>; a = ±0 and NaN a give b or −b by their sign bit).
+ISECT_INLINE double xorsign(double b, double a) {
+  std::uint64_t ub, ua;
+  __builtin_memcpy(&ub, &b, 8);
+  __builtin_memcpy(&ua, &a, 8);
+  ub ^= ua & 0x8000000000000000ull;
+  __builtin_memcpy(&b, &ub, 8);
+  return b;
+}
+template <int K>
+ISECT_INLINE vdoubleK<K> xorsign(const vdoubleK<K>& b, const vdoubleK<K>& a) {
+  using H = typename vdoubleK<K>::H;
+  using HL = typename vdoubleK<K>::HL;
+  const HL sign = HL{} + static_cast<std::int64_t>(0x8000000000000000ull);
+  return {(H)((HL)b.lo ^ ((HL)a.lo & sign)), (H)((HL)b.hi ^ ((HL)a.hi & sign))};
 }
 
 /// Exact widening of K floats.

@@ -51,8 +51,6 @@ struct MollerDoubleKernel {
     r[2] = a[0] * b[1] - a[1] * b[0];
   }
   static ISECT_INLINE D dot(const D (&a)[3], const D (&b)[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-  /// x·sign(det), exactly (negation only).
-  static ISECT_INLINE D fold(B neg, const D& x) { return select(neg, -x, x); }
 
   static ISECT_INLINE Ray precompute(const RayK<K>& rk) {
     const tri_detail::RayBase<K> b = tri_detail::ray_base<K>(rk);
@@ -82,12 +80,13 @@ struct MollerDoubleKernel {
     const D det = dot(e1, p);
     cross(s, e1, q);
     const D zero(0.0);
-    const B neg = det < zero;
     Test h;
     h.adet = abs(det);
-    h.U = fold(neg, dot(s, p));
-    h.V = fold(neg, dot(r.dir, q));
-    h.T = fold(neg, dot(e2, q));
+    // The numerators times sign(det), exactly (sign bits only). For det = ±0 (and NaN, which finite
+    // inputs cannot produce) the sign is arbitrary, but such lanes miss by adet > 0.
+    h.U = xorsign(dot(s, p), det);
+    h.V = xorsign(dot(r.dir, q), det);
+    h.T = xorsign(dot(e2, q), det);
     h.hit = r.valid & (h.adet > zero) & (h.U >= zero) & (h.V >= zero) & (h.U + h.V <= h.adet) &
             (h.T >= h.adet * r.tnear) & (h.T <= h.adet * r.tfar);
     return h;
