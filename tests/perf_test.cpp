@@ -750,6 +750,36 @@ TEST(PerfBench, DisksAndPlanesHaveTheirOwnWorkloadsAndPlainLoops) {
   EXPECT_NE(table.find("plain P = perf::plain_plane_rays"), std::string::npos) << table;
 }
 
+TEST(PerfBench, ProgressNamesEveryRowBeforeItIsTimed) {
+  perf::BenchOptions o;
+  o.variants = {"box.slab", "sphere.naive"};
+  o.isas = {Isa::kScalar};
+  if (isa_supported(Isa::kSse4)) o.isas.push_back(Isa::kSse4);
+  o.batches = {64, 128};
+  o.queries = {perf::BenchQuery::kClosest, perf::BenchQuery::kAny};
+  o.min_time = 0.001;
+  o.repetitions = 1;
+  o.embree = false;
+  std::vector<perf::BenchStep> steps;
+  o.progress = [&](const perf::BenchStep& s) { steps.push_back(s); };
+  const perf::BenchResult r = perf::run_bench(o);
+  const std::size_t rows = 2 * o.isas.size() * 2 * 2;
+  ASSERT_EQ(r.rows.size(), rows);
+  ASSERT_EQ(steps.size(), rows + 1);
+  for (std::size_t i = 0; i < rows; ++i) {
+    EXPECT_EQ(steps[i].done, i);
+    EXPECT_EQ(steps[i].total, rows);
+    EXPECT_EQ(steps[i].variant, r.rows[i].variant) << i;
+    EXPECT_EQ(steps[i].isa, r.rows[i].isa) << i;
+    EXPECT_EQ(steps[i].rays, r.rows[i].rays) << i;
+    EXPECT_EQ(steps[i].query, r.rows[i].query) << i;
+  }
+  EXPECT_EQ(steps.back().done, rows);
+  EXPECT_EQ(steps.back().total, rows);
+  EXPECT_TRUE(steps.back().variant.empty());
+  EXPECT_FALSE(r.options.progress) << "the result keeps the caller's callback";
+}
+
 TEST(PerfBench, QueryNamesRoundTrip) {
   for (perf::BenchQuery q : perf::kAllBenchQueries) {
     const auto back = perf::parse_bench_query(perf::bench_query_name(q));

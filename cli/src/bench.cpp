@@ -8,6 +8,7 @@
 // starts; nothing is printed or written unless the whole run succeeds.
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -269,11 +270,20 @@ int run_bench_command(const Args& args) {
   for (Isa isa : isas.skipped)
     std::fprintf(stderr, "isect bench: skipping %s (not supported on this CPU)\n", std::string(isa_name(isa)).c_str());
 
-  // run_bench reports no progress, so the line says only what is being timed.
+  // On a terminal: rows done of all, the elapsed time and the row being timed. No ETA: rows differ
+  // widely in length (batch size, ISA, Embree, the bandwidth probe of DRAM batches), and the
+  // batches run one after the other.
   Progress line;
-  line.step("bench: timing " + std::to_string(opt.variants.size()) + " kernels x " + std::to_string(opt.isas.size()) +
-            " ISAs x " + std::to_string(opt.batches.size()) + " batches x " + std::to_string(opt.queries.size()) +
-            " queries");
+  const auto start = std::chrono::steady_clock::now();
+  opt.progress = [&](const perf::BenchStep& s) {
+    if (s.variant.empty()) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "bench: row %zu/%zu, %s elapsed: %s %s %zu rays %s", s.done + 1, s.total,
+                  clock_text(elapsed).c_str(), s.variant.c_str(), std::string(isa_name(s.isa)).c_str(), s.rays,
+                  std::string(perf::bench_query_name(s.query)).c_str());
+    line.step(buf);
+  };
   perf::BenchResult result;
   try {
     result = perf::run_bench(opt);

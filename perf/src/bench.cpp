@@ -184,6 +184,7 @@ std::string cost_reference(std::string_view variant) {
 BenchResult run_bench(const BenchOptions& options) {
   BenchResult result;
   result.options = options;
+  result.options.progress = nullptr;  // the caller's callback is for this run only
   if (!(options.min_time > 0.0) || !std::isfinite(options.min_time)) bad_option("min_time", "must be > 0 seconds");
   if (options.repetitions < 1) bad_option("repetitions", "must be >= 1");
   if (options.batches.empty()) bad_option("batches", "no batch size given");
@@ -224,6 +225,27 @@ BenchResult run_bench(const BenchOptions& options) {
   for (const auto& [f, c] : columns)
     if (c.status() != "measured") result.embree_status = c.status();
 
+  // Rows in all, for the progress callback: the loops below time one row per (batch, variant
+  // built for the ISA, ISA, query).
+  std::size_t rows_built = 0;
+  for (const Variant* v : chosen)
+    for (Isa isa : isas)
+      if (v->trace[static_cast<int>(isa)] != nullptr) ++rows_built;
+  const std::size_t total_rows = rows_built * options.queries.size() * options.batches.size();
+  const auto report = [&](const Variant* v, Isa isa, std::size_t n, BenchQuery q) {
+    if (!options.progress) return;
+    BenchStep step;
+    step.done = result.rows.size();
+    step.total = total_rows;
+    if (v != nullptr) {
+      step.variant = std::string(v->name);
+      step.isa = isa;
+      step.rays = n;
+      step.query = q;
+    }
+    options.progress(step);
+  };
+
   for (std::size_t n : options.batches) {
     const bool dram = static_cast<double>(n) * kBytesPerRay >= kDramBatchBytes;
     const double rays_per_call = static_cast<double>(n);
@@ -250,6 +272,7 @@ BenchResult run_bench(const BenchOptions& options) {
             continue;
           }
           for (BenchQuery q : options.queries) {
+            report(v, isa, n, q);
             const TraceRequest req = bench_request(q, options.closest_fields);
             TraceResult out;
             fn(scene, rays, req, out);  // also the warm-up that sizes `out`
@@ -329,6 +352,7 @@ BenchResult run_bench(const BenchOptions& options) {
     }
     if (probe_alone) result.bandwidth.push_back({n, probe_alone->scaled(rays_per_call * kBytesPerRay * 1e-9)});
   }
+  report(nullptr, Isa::kScalar, 0, BenchQuery::kClosest);
   return result;
 }
 

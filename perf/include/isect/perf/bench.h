@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -62,6 +63,16 @@ std::string_view baseline_name(Baseline b);
 /// for spheres, kDisk for disks, kPlane for planes, kNone for the other quadric shapes.
 Baseline baseline_for(PrimitiveType type);
 
+/// What run_bench reports to BenchOptions::progress.
+struct BenchStep {
+  std::size_t done = 0;   ///< rows finished
+  std::size_t total = 0;  ///< rows the run times (the rows of BenchResult), known before the first
+  std::string variant;    ///< the row about to be timed (empty on the final call)
+  Isa isa = Isa::kScalar;
+  std::size_t rays = 0;
+  BenchQuery query = BenchQuery::kClosest;
+};
+
 struct BenchOptions {
   std::vector<std::string> variants;  ///< names; empty = every variant of the "box" family
   std::vector<Isa> isas;              ///< empty = every supported ISA; an unsupported one is skipped
@@ -74,6 +85,9 @@ struct BenchOptions {
   bool embree = true;      ///< time Embree rtcIntersect16 / rtcOccluded16 where the build has it
   /// How triangles and quads reach Embree (embree_column.h); the box family always uses the oracle.
   EmbreePath embree_path = EmbreePath::kDirect;
+  /// Optional: called as each row starts (BenchStep: rows finished, rows in all, the row) and
+  /// once after the last (done == total, empty variant).
+  std::function<void(const BenchStep&)> progress;
 };
 
 /// One (variant, ISA, batch, query) measurement. Rates are rays/s.
