@@ -1,7 +1,7 @@
 # isect::perf — the timing harness (`isect bench`, benchmarks/): perf::measure, the bandwidth
 # probe, the plain compiler-vectorized baselines, run_bench, run_crossover, run_obligations and run_roof (the compute-roof probe).
 add_library(isect_perf STATIC src/timer.cpp src/workload.cpp src/bench.cpp src/crossover.cpp src/embree_column.cpp
-            src/native.cpp src/obligations.cpp src/roof.cpp)
+            src/native.cpp src/native_double.cpp src/obligations.cpp src/roof.cpp)
 add_library(isect::perf ALIAS isect_perf)
 target_include_directories(isect_perf PUBLIC include)
 target_link_libraries(isect_perf PUBLIC isect_dispatch nlohmann_json::nlohmann_json PRIVATE isect_embree_ref)
@@ -23,6 +23,9 @@ endforeach()
 # flow and keeps the sphere loops scalar; sqrt's result is the same IEEE square root either way.
 set_source_files_properties(src/native.cpp PROPERTIES COMPILE_OPTIONS
                             "-O3;-march=native;-ffp-contract=off;-fno-math-errno")
+# The double Möller bar also needs -fno-trapping-math to be vectorized at all (native_double.cpp).
+set_source_files_properties(src/native_double.cpp PROPERTIES COMPILE_OPTIONS
+                            "-O3;-march=native;-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 
 # tests/perf_test.cpp is built by tests/CMakeLists.txt, which is read after this directory and
 # does not know isect_perf; link it once the top-level directory has created every target.

@@ -350,6 +350,7 @@ def sphere_summary(bn):
 
 OBLIGATION_TEXT = {
     "plain": "the textbook loop of `isect bench`",
+    "in double precision": "+ the same formula computed in double (t rounded to float)",
     "invalid rays miss": "+ a ray with a NaN/inf component or tnear > tfar misses",
     "invalid status": "+ and is reported invalid (status −1)",
     "t_exit": "+ t_exit written",
@@ -366,23 +367,39 @@ def obligation_tables(ob):
     for v in ob["options"]["variants"]:
         fields = next((k["fields"] for k in ob["kernels"] if k.get("ladder", k["variant"]) == v), "?")
         others = sorted({k["variant"] for k in ob["kernels"] if k.get("ladder") == v and k["variant"] != v})
+        embree = {e["rays"]: e for e in ob.get("embree", []) if e["variant"] == v}
         out += [f"### What `{v}`'s promises cost a plain loop", "",
                 f"Each row adds one promise of `{v}`'s contract to the compiler-vectorized loop of its family "
                 "(`perf/baseline.h`, plain C++, `-O3 -march=native`) and is timed paired with the textbook loop; "
                 f"`{v}`" + "".join(f" and `{o}`" for o in others) +
                 f" (closest with {fields}: what the last level writes) are paired with the textbook loop "
                 "and, separately, with the loop that keeps every promise (\"same contract\"). Medians of "
-                "per-repetition ratios.", "",
-                "| rays | loop | rate | / textbook loop | / same contract |", "|---:|---|---:|---:|---:|"]
+                "per-repetition ratios."
+                + (" Embree's `rtcIntersect16` on the one-primitive scene and the same rays is paired with the "
+                   "textbook loop too; a row's × Embree is its ratio to the textbook loop over Embree's."
+                   if embree else ""), "",
+                "| rays | loop | rate | / textbook loop | / same contract | × Embree |",
+                "|---:|---|---:|---:|---:|---:|"]
         for n in ob["options"]["batches"]:
+            e = embree.get(n)
+            base = med(e["ratio_plain"]) if e and e.get("ratio_plain") else None
+
+            def x_embree(r):
+                r = med(r)
+                return "–" if base is None or r is None else f"{r / base:.2f}×"
             for l in ob["levels"]:
                 if l["rays"] == n and l["variant"] == v:
                     out.append(f"| {n} | {OBLIGATION_TEXT.get(l['obligation'], l['obligation'])} | "
-                               f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – |")
+                               f"{grate(med(l['rays_per_s']))} | {ratio(l['ratio_plain'])} | – | "
+                               f"{x_embree(l['ratio_plain'])} |")
+            if e:
+                out.append(f"| {n} | Embree `rtcIntersect16` (one-primitive scene) | {grate(med(e['rays_per_s']))} | "
+                           f"{ratio(e['ratio_plain'])} | – | " + ("1.00×" if base else e["status"]) + " |")
             for k in ob["kernels"]:
                 if k["rays"] == n and k.get("ladder", k["variant"]) == v:
                     out.append(f"| {n} | `{k['variant']}` {k['isa']} | {grate(med(k['rays_per_s']))} | "
-                               f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} |")
+                               f"{ratio(k['ratio_plain'])} | {ratio(k['ratio_same_contract'])} | "
+                               f"{x_embree(k['ratio_plain'])} |")
         out.append("")
     return out[:-1]
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the "price of the contract" tables (isect bench --obligations): box.slab's in
-# docs/box.md, triangle.moller's in docs/performance.md, sphere.naive's (with sphere.stable) in
-# docs/quadric.md.
+# docs/box.md, triangle.moller's and triangle.moller_double's in docs/performance.md, sphere.naive's
+# (with sphere.stable) in docs/quadric.md.
 # usage: scripts/update-obligations-doc.sh [--build DIR] [--batch LIST] [--reps R] [--min-time S]
 #   --build     an existing Release build directory to use (default: configure and build build/release)
 #   --batch     rays per batch (default 2048,16777216)
@@ -31,7 +31,8 @@ cmake --build "$build" --target isect -j2
 mkdir -p out
 bin=$build/cli/isect
 command="scripts/update-obligations-doc.sh --batch $batch --reps $reps --min-time $min_time"
-for pair in box.slab:docs/box.md triangle.moller:docs/performance.md sphere.naive:docs/quadric.md; do
+for pair in box.slab:docs/box.md triangle.moller:docs/performance.md triangle.moller_double:docs/performance.md \
+  sphere.naive:docs/quadric.md; do
   kernel=${pair%%:*}
   doc=${pair#*:}
   "$bin" bench --obligations --kernel "$kernel" --batch "$batch" --reps "$reps" --min-time "$min_time" \

@@ -326,6 +326,26 @@ TEST_F(CliFuzz, BenchObligationsWritesEveryLevelAndTheKernel) {
   EXPECT_EQ(j["kernels"][1].at("variant"), "triangle.moller");
   EXPECT_EQ(j["kernels"][1].at("fields"), "t,id");
   EXPECT_EQ(j["kernels"][0].at("isa"), std::string(isa_name(best_isa())));
+  // Embree on the same rays, one row per ladder and batch: measured, or null with the reason.
+  ASSERT_EQ(j.at("embree").size(), 2u) << j.dump();
+  for (const json& e : j["embree"]) {
+    ASSERT_TRUE(e.contains("status")) << e.dump();
+    if (e["status"] == "measured") EXPECT_GT(e["ratio_plain"]["median"].get<double>(), 0.0) << e.dump();
+    else EXPECT_TRUE(e["ratio_plain"].is_null()) << e.dump();
+  }
+  EXPECT_NE(r.out.find("Embree rtcIntersect16"), std::string::npos) << r.out;
+  // --no-embree leaves Embree out; the double ladder is the float textbook loop, then the double one.
+  const CliRun d = run({"bench", "--obligations", "--kernel", "triangle.moller_double", "--batch", "256", "--reps", "2",
+                        "--min-time", "0.005", "--isa", "auto", "--no-embree", "--json", path("d.json")});
+  ASSERT_EQ(d.code, 0) << d.command << "\n" << d.err;
+  const json dj = read_json("d.json");
+  EXPECT_TRUE(dj.at("embree").empty()) << dj.dump();
+  ASSERT_EQ(dj.at("levels").size(), 6u) << dj.dump();
+  EXPECT_EQ(dj["levels"][0].at("obligation"), "plain");
+  EXPECT_EQ(dj["levels"][1].at("obligation"), "in double precision");
+  EXPECT_EQ(dj["levels"][5].at("obligation"), "subnormal directions");
+  ASSERT_EQ(dj.at("kernels").size(), 1u) << dj.dump();
+  EXPECT_EQ(dj["kernels"][0].at("variant"), "triangle.moller_double");
   // Options that do not apply are refused, not ignored.
   for (const char* flag : {"--query", "--crossover"}) {
     std::vector<std::string> args = {"bench", "--obligations", "--json", path("p.json"), flag};

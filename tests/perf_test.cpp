@@ -268,6 +268,55 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
   EXPECT_GT(hits, 500);
 }
 
+// The double bar of triangle.moller_double keeps the same promises at each level as the float
+// one. Its t, computed in double and rounded once, is within one float ulp of the
+// triangle.moller_double kernel's (both are double arithmetic rounded to float), and the two decide
+// every valid ray alike except within double rounding of an edge (none expected here).
+TEST(PerfBaseline, ObligedMollerDoubleLevelsKeepTheirPromises) {
+  const std::uint64_t seed = 0x0b21;
+  RayBatch rays = perf::make_rays(3000, seed, PrimitiveType::kTriangle);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, 11);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    Ray r = rays.get(i);
+    const int k = pick(rng);
+    if (k == 0) r.org[pick(rng) % 3] = std::numeric_limits<float>::infinity();
+    if (k == 1) r.dir[pick(rng) % 3] = std::nanf("");
+    if (k == 2) std::swap(r.tnear, r.tfar);
+    rays.set(i, r);
+  }
+  const std::size_t p = rays.padded_size();
+  AlignedVector<float> t0(p), t(p);
+  AlignedVector<std::int32_t> s0(p), s(p), id(p), sub(p);
+  perf::plain_moller_double_obliged_rays(rays, perf::kUnitTriangle, perf::MollerObligation::kNone, t0.data(), id.data(),
+                                         sub.data(), s0.data());
+  TraceResult ref;
+  find_variant("triangle.moller_double")->trace[0](perf::unit_scene(PrimitiveType::kTriangle), rays,
+                                                   TraceRequest{Query::kClosest, kFieldT}, ref);
+  int hits = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    if (!is_valid(rays.get(i))) continue;
+    SCOPED_TRACE("seed " + std::to_string(seed) + " ray " + std::to_string(i) + ": " + io::describe(rays.get(i)));
+    ASSERT_EQ(s0[i], ref.hits.status[i] == kHit ? 1 : 0);
+    if (s0[i] != 1) continue;
+    ++hits;
+    ASSERT_LE(std::fabs(t0[i] - ref.hits.t[i]), std::numeric_limits<float>::epsilon() * std::fabs(ref.hits.t[i]));
+  }
+  EXPECT_GT(hits, 500);
+  check_obliged_levels(
+      seed, rays, static_cast<int>(std::size(perf::kMollerObligations)), t0.data(), s0.data(), t.data(), s.data(), true,
+      [&](int l) {
+        perf::plain_moller_double_obliged_rays(rays, perf::kUnitTriangle, perf::kMollerObligations[l], t.data(),
+                                               id.data(), sub.data(), s.data());
+      },
+      [&](int l, std::size_t i, const Ray&) {
+        if (l >= 3) {
+          ASSERT_EQ(id[i], s[i] == 1 ? 0 : -1);
+          ASSERT_EQ(sub[i], -1);
+        }
+      });
+}
+
 // The promise of kSubnormalDirections in a frozen case: the direction (0x1.fffffcp-127, 0, 0) is
 // subnormal, so every kernel reads it as a zero direction, which misses. The textbook loop divides
 // by its tiny (subnormal) det and hits the triangle at t ≈ 6e37.
@@ -355,16 +404,19 @@ TEST(PerfBaseline, ObligedSphereMissesWhenDDotDUnderflows) {
 
 TEST(PerfObligations, JsonHasDocumentedKeys) {
   perf::ObligationOptions o;
-  o.variants = {"box.slab", "triangle.moller", "sphere.naive"};
+  o.variants = {"box.slab", "triangle.moller", "triangle.moller_double", "sphere.naive"};
   o.batches = {512};
   o.min_time = 0.002;
   o.repetitions = 3;
   const perf::ObligationResult r = perf::run_obligations(o);
   std::size_t supported = 0;
   for (Isa isa : kAllIsas) supported += isa_supported(isa) ? 1 : 0;
-  ASSERT_EQ(r.levels.size(),
-            std::size(perf::kSlabObligations) + std::size(perf::kMollerObligations) + std::size(perf::kSphereObligations));
-  ASSERT_EQ(r.kernels.size(), 4 * supported);  // box.slab, triangle.moller, sphere.naive and sphere.stable
+  // triangle.moller_double's ladder: the float textbook loop, then the double loop at every level.
+  ASSERT_EQ(r.levels.size(), std::size(perf::kSlabObligations) + 2 * std::size(perf::kMollerObligations) + 1 +
+                                 std::size(perf::kSphereObligations));
+  // box.slab, triangle.moller, triangle.moller_double, sphere.naive and sphere.stable
+  ASSERT_EQ(r.kernels.size(), 5 * supported);
+  ASSERT_EQ(r.embree.size(), 4u);  // one per ladder and batch
   const nlohmann::json j = perf::obligations_json(r);
   EXPECT_EQ(j["schema"], "isect.obligations/1");
   for (const auto& l : j["levels"]) {
@@ -378,7 +430,15 @@ TEST(PerfObligations, JsonHasDocumentedKeys) {
       ASSERT_TRUE(k.contains(key)) << k.dump();
     EXPECT_GT(k["ratio_same_contract"]["median"].get<double>(), 0.0) << k.dump();
   }
+  ASSERT_EQ(j["embree"].size(), 4u);
+  for (const auto& e : j["embree"]) {
+    for (const char* key : {"variant", "rays", "status", "rays_per_s", "ratio_plain"})
+      ASSERT_TRUE(e.contains(key)) << e.dump();
+    if (e["status"] == "measured") EXPECT_GT(e["rays_per_s"]["median"].get<double>(), 0.0) << e.dump();
+    else EXPECT_TRUE(e["rays_per_s"].is_null()) << e.dump();
+  }
   EXPECT_NE(perf::format_obligations(r).find("box.slab"), std::string::npos);
+  EXPECT_NE(perf::format_obligations(r).find("in double precision"), std::string::npos);
   perf::ObligationOptions bad;
   bad.variants = {"box.slab_robust"};
   EXPECT_THROW(perf::run_obligations(bad), std::invalid_argument);

@@ -182,16 +182,21 @@ int run_crossover_command(const Args& args) {
 }
 
 int run_obligations_command(const Args& args) {
-  for (const char* flag : {"--query", "--fields", "--no-embree", "--embree-path", "--sizes", "--crossover"})
+  for (const char* flag : {"--query", "--fields", "--embree-path", "--sizes", "--crossover"})
     if (args.has(flag))
-      throw UsageError(std::string(flag) + ": not used with --obligations (closest queries, no Embree)");
+      throw UsageError(std::string(flag) + ": not used with --obligations (closest queries, Embree's direct path)");
   perf::ObligationOptions opt;
+  opt.embree = !args.has("--no-embree");
   if (const auto k = args.value("--kernel")) {
     opt.variants.clear();
     for (std::string_view item : split_list("--kernel", *k)) {
       bool known = false;
       for (const char* v : perf::kObligationVariants) known = known || item == v;
-      if (!known) throw UsageError("--kernel: '" + std::string(item) + "' has no obliged plain loop (box.slab, triangle.moller, sphere.naive)");
+      if (!known) {
+        std::string names;
+        for (const char* v : perf::kObligationVariants) names += (names.empty() ? "" : ", ") + std::string(v);
+        throw UsageError("--kernel: '" + std::string(item) + "' has no obliged plain loop (" + names + ")");
+      }
       if (std::find(opt.variants.begin(), opt.variants.end(), item) == opt.variants.end())
         opt.variants.emplace_back(item);
     }

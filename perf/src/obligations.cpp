@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "isect/perf/bench.h"
+#include "isect/perf/embree_column.h"
 #include "isect/perf/workload.h"
 
 namespace isect::perf {
@@ -52,6 +53,22 @@ Ladder ladder_of(const std::string& variant) {
                                          o.sub.data(), o.status.data());
              }, {variant}};
     for (MollerObligation m : kMollerObligations) l.names.emplace_back(obligation_name(m));
+    return l;
+  }
+  if (variant == "triangle.moller_double") {
+    // Level 0 is the float textbook loop (the bar of `isect bench`), level 1 the same formula in
+    // double, then triangle.moller's promises added to the double loop one at a time.
+    Ladder l{PrimitiveType::kTriangle, kFieldT | kFieldId, {}, [](const RayBatch& rays, int level, LadderOut& o) {
+               if (level == 0)
+                 plain_moller_obliged_rays(rays, kUnitTriangle, MollerObligation::kNone, o.t.data(), o.id.data(),
+                                           o.sub.data(), o.status.data());
+               else
+                 plain_moller_double_obliged_rays(rays, kUnitTriangle, kMollerObligations[level - 1], o.t.data(),
+                                                  o.id.data(), o.sub.data(), o.status.data());
+             }, {variant}};
+    l.names = {"plain", "in double precision"};
+    for (std::size_t m = 1; m < std::size(kMollerObligations); ++m)
+      l.names.emplace_back(obligation_name(kMollerObligations[m]));
     return l;
   }
   if (variant == "sphere.naive") {
@@ -131,6 +148,20 @@ ObligationResult run_obligations(const ObligationOptions& options) {
             measure_paired([&] { lad.run(rays, l, level_out); }, plain, options.min_time, options.repetitions);
         result.levels.push_back({options.variants[k], n, l, lad.names[l], p.a.scaled(per_call), p.ratio});
       }
+      if (options.embree) {
+        ObligationEmbreeRow e{options.variants[k], n, "", {}, {}};
+        // The direct path, as `isect bench` times it; create() reports a failed scene in status().
+        const EmbreeColumn col = EmbreeColumn::create(lad.workload);
+        e.status = col.status();
+        if (col.available()) {
+          col.run(rays, Query::kClosest, lad.fields);  // warm-up: the column's buffers
+          const PairedMeasurement p = measure_paired([&] { col.run(rays, Query::kClosest, lad.fields); }, plain,
+                                                     options.min_time, options.repetitions);
+          e.rate = p.a.scaled(per_call);
+          e.ratio_plain = p.ratio;
+        }
+        result.embree.push_back(e);
+      }
       for (const std::string& name : lad.kernels) {
         const Variant* variant = find_variant(name);
         for (Isa isa : isas) {
@@ -153,6 +184,7 @@ ObligationResult run_obligations(const ObligationOptions& options) {
 
 namespace {
 nlohmann::json rate_json(const Rate& r) { return {{"median", r.median}, {"p10", r.p10}, {"p90", r.p90}}; }
+
 }  // namespace
 
 nlohmann::json obligations_json(const ObligationResult& r) {
@@ -165,7 +197,8 @@ nlohmann::json obligations_json(const ObligationResult& r) {
                   {"batches", r.options.batches},
                   {"min_time", r.options.min_time},
                   {"repetitions", r.options.repetitions},
-                  {"seed", r.options.seed}};
+                  {"seed", r.options.seed},
+                  {"embree", r.options.embree}};
   j["levels"] = nlohmann::json::array();
   for (const ObligationLevelRow& l : r.levels)
     j["levels"].push_back({{"variant", l.variant},
@@ -185,6 +218,15 @@ nlohmann::json obligations_json(const ObligationResult& r) {
                             {"rays_per_s", rate_json(k.rate)},
                             {"ratio_plain", rate_json(k.ratio_plain)},
                             {"ratio_same_contract", rate_json(k.ratio_same_contract)}});
+  j["embree"] = nlohmann::json::array();
+  for (const ObligationEmbreeRow& e : r.embree) {
+    const bool measured = e.status == "measured";
+    j["embree"].push_back({{"variant", e.variant},
+                           {"rays", e.rays},
+                           {"status", e.status},
+                           {"rays_per_s", measured ? rate_json(e.rate) : nlohmann::json()},
+                           {"ratio_plain", measured ? rate_json(e.ratio_plain) : nlohmann::json()}});
+  }
   return j;
 }
 
@@ -201,6 +243,16 @@ std::string format_obligations(const ObligationResult& r) {
         const std::string what = (l.level == 0 ? v + ": " : "  + ") + l.obligation;
         std::snprintf(line, sizeof line, "%9zu  %-32s %11.1f %9.2f %9s\n", n, what.c_str(), l.rate.median * 1e-6,
                       l.ratio_plain.median, "-");
+        s += line;
+      }
+      for (const ObligationEmbreeRow& e : r.embree) {
+        if (e.rays != n || e.variant != v) continue;
+        if (e.status == "measured")
+          std::snprintf(line, sizeof line, "%9zu  %-32s %11.1f %9.2f %9s\n", n, "Embree rtcIntersect16",
+                        e.rate.median * 1e-6, e.ratio_plain.median, "-");
+        else
+          std::snprintf(line, sizeof line, "%9zu  %-32s %11s %9s %9s  (%s)\n", n, "Embree rtcIntersect16", "-", "-", "-",
+                        e.status.c_str());
         s += line;
       }
       for (const ObligationKernelRow& k : r.kernels) {

@@ -137,6 +137,12 @@ inline constexpr MollerObligation kMollerObligations[] = {MollerObligation::kNon
 void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
                                std::int32_t* id, std::int32_t* sub, std::int32_t* status);
 
+/// plain_moller_obliged_rays' loop computed in double from the float inputs (edges exact, one
+/// division, t rounded to float once): the textbook bar for triangle.moller_double, with the same
+/// promises up to `upto`. Same arrays as plain_moller_obliged_rays.
+void plain_moller_double_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
+                                      std::int32_t* id, std::int32_t* sub, std::int32_t* status);
+
 /// Many rays × one quad: plain_moller_rays' test on both halves (v0, v1, v3) and (v2, v3, v1), the
 /// closer kept (ties: half 0); u, v are the half's own barycentrics and ng its normal (this loop
 /// does not map them to quad (u, v): it is a bar for speed, not an implementation of quad.h).

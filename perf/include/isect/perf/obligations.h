@@ -10,7 +10,8 @@
 // Method (docs/performance.md, docs/box.md, docs/triangle.md): on the variant's workload
 // (perf/workload.h) each level of its obliged plain loop (baseline.h: SlabObligation for box.slab,
 // MollerObligation for triangle.moller, SphereObligation for sphere.naive; level 0 is the textbook loop of `isect bench`, each later
-// level adds one promise) is timed paired with level 0 (measure_paired: per-repetition ratios,
+// level adds one promise; triangle.moller_double's ladder is the float textbook loop, then the same
+// loop in double, then the promises of triangle.moller in double) is timed paired with level 0 (measure_paired: per-repetition ratios,
 // median). Then the kernel's closest query (box.slab: t, so status, t and t_exit; triangle.moller:
 // and sphere.naive: t and id, so status, t, id and for spheres sub: what the top level writes; for
 // sphere.naive also sphere.stable, whose target is set against the naive loop) is timed at each ISA paired with level 0
@@ -32,7 +33,8 @@
 namespace isect::perf {
 
 /// The variants that have an obliged plain loop.
-inline constexpr const char* kObligationVariants[] = {"box.slab", "triangle.moller", "sphere.naive"};
+inline constexpr const char* kObligationVariants[] = {"box.slab", "triangle.moller", "triangle.moller_double",
+                                                      "sphere.naive"};
 
 struct ObligationOptions {
   std::vector<std::string> variants = {"box.slab"};  ///< names from kObligationVariants
@@ -41,6 +43,7 @@ struct ObligationOptions {
   double min_time = 0.1;
   int repetitions = 7;
   std::uint64_t seed = 1;
+  bool embree = true;  ///< also time Embree's rtcIntersect16 on the one-primitive scene, paired with level 0
 };
 
 /// One plain level on one batch. Rates are rays/s.
@@ -48,7 +51,8 @@ struct ObligationLevelRow {
   std::string variant;  ///< the kernel whose promises the level adds
   std::size_t rays = 0;
   int level = 0;           ///< 0 = the textbook loop
-  std::string obligation;  ///< obligation_name of the level
+  std::string obligation;  ///< obligation_name of the level; triangle.moller_double's ladder: "plain" (the float
+                           ///< textbook loop), "in double precision", then MollerObligation's names from kInvalidMiss
   Rate rate;               ///< this level, paired with kNone
   Rate ratio_plain;        ///< this level / kNone, per-repetition ratios (1 for kNone itself)
 };
@@ -65,10 +69,23 @@ struct ObligationKernelRow {
   Rate ratio_same_contract;  ///< kernel / the top level (the plain loop with every promise)
 };
 
+/// Embree (perf::EmbreeColumn, the direct path: rtcIntersect16, closest with the ladder's fields) on
+/// the variant's one-primitive scene and the same batch, paired with level 0, so that any row's
+/// × Embree is its ratio_plain / this ratio_plain. `status` is "measured" or why it is not (then
+/// the rates are 0 and JSON has null).
+struct ObligationEmbreeRow {
+  std::string variant;  ///< the ladder
+  std::size_t rays = 0;
+  std::string status;
+  Rate rate;
+  Rate ratio_plain;  ///< Embree / level 0
+};
+
 struct ObligationResult {
   ObligationOptions options;
   std::vector<ObligationLevelRow> levels;
   std::vector<ObligationKernelRow> kernels;
+  std::vector<ObligationEmbreeRow> embree;  ///< one per (variant, batch) when options.embree
 };
 
 /// "plain", "invalid rays miss", "invalid status", "t_exit", "zero directions".
