@@ -222,18 +222,16 @@ ISECT_INLINE vdouble<K> to_double(vfloat<K> x) {
 #endif
 #if ISECT_HAS_K8
   else if constexpr (K == 8) {
-    using HF = typename simd_detail::HalfTypes<8>::HF;
+    // The intrinsic, not __builtin_convertvector: GCC 12 lowers that widening to two conversions of
+    // half the width and a shuffle per half (four instructions where VCVTPS2PD is one).
     using H = typename vdoubleK<8>::H;
-    return vdoubleK<8>(__builtin_convertvector((HF)_mm256_castps256_ps128(x.v), H),
-                       __builtin_convertvector((HF)_mm256_extractf128_ps(x.v, 1), H));
+    return vdoubleK<8>((H)_mm256_cvtps_pd(_mm256_castps256_ps128(x.v)), (H)_mm256_cvtps_pd(_mm256_extractf128_ps(x.v, 1)));
   }
 #endif
 #if ISECT_HAS_K16
   else if constexpr (K == 16) {
-    using HF = typename simd_detail::HalfTypes<16>::HF;
-    using H = typename vdoubleK<16>::H;
-    return vdoubleK<16>(__builtin_convertvector((HF)_mm512_castps512_ps256(x.v), H),
-                        __builtin_convertvector((HF)_mm512_extractf32x8_ps(x.v, 1), H));
+    using H = typename vdoubleK<16>::H;  // the intrinsic for the same reason as at K = 8
+    return vdoubleK<16>((H)_mm512_cvtps_pd(_mm512_castps512_ps256(x.v)), (H)_mm512_cvtps_pd(_mm512_extractf32x8_ps(x.v, 1)));
   }
 #endif
 }
