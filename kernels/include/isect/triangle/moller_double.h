@@ -31,7 +31,13 @@ struct MollerDoubleKernel {
   using F = vfloat<K>;
   using D = vdouble<K>;
   using B = vbool<K>;
-  using Shape = TriangleK<K>;
+  /// The float corners (for the shared normal formula) and what test() needs of the triangle in
+  /// double: v0 and the edges, widened and subtracted once per triangle (kernel_shape()) instead of
+  /// in every packet. Float differences are exact in double, so the bits are those of widening in
+  /// test().
+  struct Shape : TriangleK<K> {
+    D dv0[3], e1[3], e2[3];
+  };
   struct Ray {
     D org[3], dir[3], tnear, tfar;
     F tnear_f, tfar_f;
@@ -65,17 +71,25 @@ struct MollerDoubleKernel {
     return r;
   }
 
-  static ISECT_INLINE Test test(const Ray& r, const Shape& tri) {
-    D v0[3], v1[3], v2[3];
-    widen(tri.v0, v0);
-    widen(tri.v1, v1);
-    widen(tri.v2, v2);
-    D e1[3], e2[3], s[3], p[3], q[3];
+  static ISECT_INLINE Shape shape(const TriangleK<K>& t) {
+    Shape sh;
+    static_cast<TriangleK<K>&>(sh) = t;
+    D v1[3], v2[3];
+    widen(t.v0, sh.dv0);
+    widen(t.v1, v1);
+    widen(t.v2, v2);
     for (int a = 0; a < 3; ++a) {
-      e1[a] = v1[a] - v0[a];
-      e2[a] = v2[a] - v0[a];
-      s[a] = r.org[a] - v0[a];
+      sh.e1[a] = v1[a] - sh.dv0[a];
+      sh.e2[a] = v2[a] - sh.dv0[a];
     }
+    return sh;
+  }
+
+  static ISECT_INLINE Test test(const Ray& r, const Shape& tri) {
+    const D (&e1)[3] = tri.e1;
+    const D (&e2)[3] = tri.e2;
+    D s[3], p[3], q[3];
+    for (int a = 0; a < 3; ++a) s[a] = r.org[a] - tri.dv0[a];
     cross(r.dir, e2, p);
     const D det = dot(e1, p);
     cross(s, e1, q);
