@@ -374,12 +374,18 @@ void trace_one_planar_mode(const Job<P>& j, S st) {
   const HitOut out = j.out;
   const F zero(0.0f);
   const PlanarK<kK> s = broadcast_prim(j.prims[0]);
+  // A kernel that derives per-primitive state for its test (prepare(): the stable kernels' double
+  // widening) does so once, here, not in every packet; the bits are the same.
+  const auto prepared = [&] {
+    if constexpr (requires { Kernel::prepare(s); }) return Kernel::prepare(s);
+    else return s;
+  }();
   const I id(j.ids[0]);
   RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
-    const PlanarTestResult<kK> h = Kernel::test(p, s);
+    const PlanarTestResult<kK> h = Kernel::test(p, prepared);
     st.put(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(h.hit, h.t, zero);

@@ -61,16 +61,36 @@ struct PlanarStableKernel {
     return r;
   }
 
-  static ISECT_INLINE PlanarTestResult<K> test(const Ray& r, const PlanarK<K>& s) {
+  /// What test() reads of the shape, widened to double: once per primitive in a loop over rays
+  /// with one disk or plane (prepare()), instead of in every packet. Widening is exact, so the bits
+  /// are those of test(r, s).
+  struct Prepared {
+    D n[3], c[3], offset, r2;
+  };
+  static ISECT_INLINE Prepared prepare(const PlanarK<K>& s) {
+    Prepared w;
+    for (int i = 0; i < 3; ++i) {
+      w.n[i] = to_double<K>(s.n[i]);
+      w.c[i] = to_double<K>(s.c[i]);
+    }
+    w.offset = to_double<K>(s.offset);
+    const D rad = to_double<K>(s.r);
+    w.r2 = rad * rad;
+    return w;
+  }
+
+  static ISECT_INLINE PlanarTestResult<K> test(const Ray& r, const PlanarK<K>& s) { return test(r, prepare(s)); }
+
+  static ISECT_INLINE PlanarTestResult<K> test(const Ray& r, const Prepared& s) {
     const D zero(0.0);
-    D n[3], f[3] = {zero, zero, zero};
-    for (int i = 0; i < 3; ++i) n[i] = to_double<K>(s.n[i]);
+    const D (&n)[3] = s.n;
+    D f[3] = {zero, zero, zero};
     D num;
     if constexpr (kDisk) {
-      for (int i = 0; i < 3; ++i) f[i] = to_double<K>(s.c[i]) - r.org[i];
+      for (int i = 0; i < 3; ++i) f[i] = s.c[i] - r.org[i];
       num = n[0] * f[0] + n[1] * f[1] + n[2] * f[2];
     } else {
-      num = to_double<K>(s.offset) - (n[0] * r.org[0] + n[1] * r.org[1] + n[2] * r.org[2]);
+      num = s.offset - (n[0] * r.org[0] + n[1] * r.org[1] + n[2] * r.org[2]);
     }
     const D den = n[0] * r.dir[0] + n[1] * r.dir[1] + n[2] * r.dir[2];
     const B crossing = !(den == zero);
@@ -82,8 +102,7 @@ struct PlanarStableKernel {
         const D w = t * r.dir[i] - f[i];
         w2 = w2 + w * w;
       }
-      const D rad = to_double<K>(s.r);
-      hit = hit & (w2 <= rad * rad);
+      hit = hit & (w2 <= s.r2);
     }
     PlanarTestResult<K> res;
     res.hit = hit;
