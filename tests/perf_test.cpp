@@ -228,22 +228,31 @@ TEST(PerfBaseline, ObligedSlabHitsARayInsideAFacePlane) {
   EXPECT_EQ(t_exit[0], 2.0f);
 }
 
-// triangle.moller's obliged loop: kNone is plain_moller_rays; invalid rays miss, then are reported
-// as −1; the id is 0 on a hit and −1 on a miss. Valid workload rays are decided as by the textbook
-// loop at every level.
-TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
-  const std::uint64_t seed = 0x0b1f;
-  RayBatch rays = perf::make_rays(3000, seed, PrimitiveType::kTriangle);
+// perf::make_rays(n, seed, type) with about a quarter of the rays made invalid, chosen by a
+// generator seeded with `seed`: one origin component set to bad_org, one direction component to
+// bad_dir, or tnear and tfar swapped.
+RayBatch spoiled_rays(std::size_t n, std::uint64_t seed, PrimitiveType type, float bad_org, float bad_dir) {
+  RayBatch rays = perf::make_rays(n, seed, type);
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> pick(0, 11);
   for (std::size_t i = 0; i < rays.size(); ++i) {
     Ray r = rays.get(i);
     const int k = pick(rng);
-    if (k == 0) r.org[pick(rng) % 3] = std::nanf("");
-    if (k == 1) r.dir[pick(rng) % 3] = -std::numeric_limits<float>::infinity();
+    if (k == 0) r.org[pick(rng) % 3] = bad_org;
+    if (k == 1) r.dir[pick(rng) % 3] = bad_dir;
     if (k == 2) std::swap(r.tnear, r.tfar);
     rays.set(i, r);
   }
+  return rays;
+}
+
+// triangle.moller's obliged loop: kNone is plain_moller_rays; invalid rays miss, then are reported
+// as −1; the id is 0 on a hit and −1 on a miss. Valid workload rays are decided as by the textbook
+// loop at every level.
+TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
+  const std::uint64_t seed = 0x0b1f;
+  const RayBatch rays =
+      spoiled_rays(3000, seed, PrimitiveType::kTriangle, std::nanf(""), -std::numeric_limits<float>::infinity());
   const std::size_t p = rays.padded_size();
   AlignedVector<float> t0(p), t(p);
   AlignedVector<std::int32_t> s0(p), s(p), id(p), sub(p);
@@ -274,17 +283,8 @@ TEST(PerfBaseline, ObligedMollerLevelsKeepTheirPromises) {
 // every valid ray alike except within double rounding of an edge (none expected here).
 TEST(PerfBaseline, ObligedMollerDoubleLevelsKeepTheirPromises) {
   const std::uint64_t seed = 0x0b21;
-  RayBatch rays = perf::make_rays(3000, seed, PrimitiveType::kTriangle);
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<int> pick(0, 11);
-  for (std::size_t i = 0; i < rays.size(); ++i) {
-    Ray r = rays.get(i);
-    const int k = pick(rng);
-    if (k == 0) r.org[pick(rng) % 3] = std::numeric_limits<float>::infinity();
-    if (k == 1) r.dir[pick(rng) % 3] = std::nanf("");
-    if (k == 2) std::swap(r.tnear, r.tfar);
-    rays.set(i, r);
-  }
+  const RayBatch rays =
+      spoiled_rays(3000, seed, PrimitiveType::kTriangle, std::numeric_limits<float>::infinity(), std::nanf(""));
   const std::size_t p = rays.padded_size();
   AlignedVector<float> t0(p), t(p);
   AlignedVector<std::int32_t> s0(p), s(p), id(p), sub(p);

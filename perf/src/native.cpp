@@ -302,14 +302,7 @@ template <int L>
       valid = finite_ray(ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
     // The textbook test already keeps a hit's t inside [tnear, tfar] and turns an overflowing
     // determinant into NaN barycentrics, a miss: those promises of the kernel cost it nothing here.
-    const bool hit = valid & h.hit;
-    t[i] = hit ? h.t : kInf;
-    if constexpr (L >= 3) {
-      id[i] = hit ? 0 : -1;
-      sub[i] = -1;  // a triangle of its own has no sub-index (a mesh face would)
-    }
-    if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
-    else status[i] = hit ? 1 : 0;
+    native::put_moller_level<L>(i, valid, valid & h.hit, h.t, t, id, sub, status);
   }
 }
 }  // namespace
@@ -317,17 +310,10 @@ template <int L>
 void plain_moller_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
                                std::int32_t* id, std::int32_t* sub, std::int32_t* status) {
   const MollerTri c = moller_tri(tri);
-  const auto run = [&](auto loop) {
-    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
-         rays.tfar(), c, t, id, sub, status);
-  };
-  switch (upto) {
-    case MollerObligation::kNone: return run(moller_obliged_loop<0>);
-    case MollerObligation::kInvalidMiss: return run(moller_obliged_loop<1>);
-    case MollerObligation::kInvalidStatus: return run(moller_obliged_loop<2>);
-    case MollerObligation::kId: return run(moller_obliged_loop<3>);
-    case MollerObligation::kSubnormalDirections: return run(moller_obliged_loop<4>);
-  }
+  native::with_moller_level(upto, [&]<int L>() {
+    moller_obliged_loop<L>(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1),
+                           rays.dir(2), rays.tnear(), rays.tfar(), c, t, id, sub, status);
+  });
 }
 
 void plain_moller_quad_rays(const RayBatch& rays, const Quad& quad, const PlainTriangleOut& o) {

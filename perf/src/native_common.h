@@ -4,6 +4,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "isect/perf/baseline.h"
 
 namespace isect::perf::native {
 
@@ -22,6 +27,35 @@ template <bool kCanonical>
 inline float read_dir(float d) {
   if constexpr (kCanonical) return std::fabs(d) < 0x1p-126f ? std::copysign(0.0f, d) : d;
   else return d;
+}
+
+// What an obliged Möller loop of level L (baseline.h MollerObligation) writes for ray i: t (+inf on
+// a miss), from kId on the id (0 / −1) and sub-index (−1: a triangle of its own has none), and the
+// status (1 / 0, and −1 for an invalid ray from kInvalidStatus on).
+template <int L>
+inline void put_moller_level(std::size_t i, bool valid, bool hit, float th, float* __restrict t,
+                             std::int32_t* __restrict id, std::int32_t* __restrict sub,
+                             std::int32_t* __restrict status) {
+  t[i] = hit ? th : std::numeric_limits<float>::infinity();
+  if constexpr (L >= 3) {
+    id[i] = hit ? 0 : -1;
+    sub[i] = -1;
+  }
+  if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
+  else status[i] = hit ? 1 : 0;
+}
+
+// Calls body.template operator()<L>() with the level `upto` as the constant L (0 for kNone … 4 for
+// kSubnormalDirections): the one switch from a run-time level to the compiled loop of that level.
+template <class Body>
+void with_moller_level(MollerObligation upto, Body&& body) {
+  switch (upto) {
+    case MollerObligation::kNone: return body.template operator()<0>();
+    case MollerObligation::kInvalidMiss: return body.template operator()<1>();
+    case MollerObligation::kInvalidStatus: return body.template operator()<2>();
+    case MollerObligation::kId: return body.template operator()<3>();
+    case MollerObligation::kSubnormalDirections: return body.template operator()<4>();
+  }
 }
 
 }  // namespace isect::perf::native

@@ -7,7 +7,6 @@
 // are so that the bars of `isect bench` do not move. The flag tells the compiler that no
 // floating-point trap is enabled (none is): every result is the same IEEE arithmetic either way.
 #include <cstdint>
-#include <limits>
 
 #include "isect/perf/baseline.h"
 #include "native_common.h"
@@ -38,7 +37,6 @@ template <int L>
                                           const float* __restrict tn, const float* __restrict tf, const MollerTriD c,
                                           float* __restrict t, std::int32_t* __restrict id,
                                           std::int32_t* __restrict sub, std::int32_t* __restrict status) {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     const double x = native::read_dir<L >= 4>(dx[i]), y = native::read_dir<L >= 4>(dy[i]),
                  z = native::read_dir<L >= 4>(dz[i]);
@@ -54,15 +52,7 @@ template <int L>
                         (td <= double(tf[i]));
     bool valid = true;
     if constexpr (L >= 1) valid = native::finite_ray(ox[i], oy[i], oz[i], dx[i], dy[i], dz[i], tn[i], tf[i]);
-    const bool hit = valid & inside;
-    const float tr = static_cast<float>(td);
-    t[i] = hit ? tr : kInf;
-    if constexpr (L >= 3) {
-      id[i] = hit ? 0 : -1;
-      sub[i] = -1;
-    }
-    if constexpr (L >= 2) status[i] = valid ? (hit ? 1 : 0) : -1;
-    else status[i] = hit ? 1 : 0;
+    native::put_moller_level<L>(i, valid, valid & inside, static_cast<float>(td), t, id, sub, status);
   }
 }
 
@@ -71,17 +61,10 @@ template <int L>
 void plain_moller_double_obliged_rays(const RayBatch& rays, const Triangle& tri, MollerObligation upto, float* t,
                                       std::int32_t* id, std::int32_t* sub, std::int32_t* status) {
   const MollerTriD c = moller_tri_double(tri);
-  const auto run = [&](auto loop) {
-    loop(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1), rays.dir(2), rays.tnear(),
-         rays.tfar(), c, t, id, sub, status);
-  };
-  switch (upto) {
-    case MollerObligation::kNone: return run(moller_double_loop<0>);
-    case MollerObligation::kInvalidMiss: return run(moller_double_loop<1>);
-    case MollerObligation::kInvalidStatus: return run(moller_double_loop<2>);
-    case MollerObligation::kId: return run(moller_double_loop<3>);
-    case MollerObligation::kSubnormalDirections: return run(moller_double_loop<4>);
-  }
+  native::with_moller_level(upto, [&]<int L>() {
+    moller_double_loop<L>(rays.padded_size(), rays.org(0), rays.org(1), rays.org(2), rays.dir(0), rays.dir(1),
+                          rays.dir(2), rays.tnear(), rays.tfar(), c, t, id, sub, status);
+  });
 }
 
 }  // namespace isect::perf
