@@ -1,5 +1,6 @@
 // perf/src/native_common.h — what the plain baseline units (native.cpp, native_double.cpp) share:
-// the ray-validity test and the direction reading of their obliged loops. Internal to isect::perf;
+// the ray-validity test, the direction reading, the outputs of the obliged Möller loops and the
+// switch from a run-time level to the loop compiled for it. Internal to isect::perf;
 // plain C++ so that each unit's auto-vectorizer sees it inline.
 #pragma once
 

@@ -184,7 +184,6 @@ ObligationResult run_obligations(const ObligationOptions& options) {
 
 namespace {
 nlohmann::json rate_json(const Rate& r) { return {{"median", r.median}, {"p10", r.p10}, {"p90", r.p90}}; }
-
 }  // namespace
 
 nlohmann::json obligations_json(const ObligationResult& r) {
