@@ -233,20 +233,45 @@ void trace_one_sphere_mode(const Job<P>& j, S st) {
   const auto s = broadcast_prim(j.prims[0]);
   const I id(j.ids[0]);
   RayArrays arrays = ray_arrays(rays);
-  for (std::size_t i = 0; i < n; i += kK) {
+  // The outputs of the first root in the segment, for the packet at ray i.
+  [[maybe_unused]] const auto put_nearest = [&](std::size_t i, vbool<kK> valid,
+                                                const SphereNearest<kK>& h) ISECT_INLINE_LAMBDA {
+    st.put(out.status, i, select(valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      st.put(out.t, i, select(h.hit, h.t, zero));
+      st.put(out.id, i, select(h.hit, id, I(-1)));
+      st.put(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
+    }
+  };
+  std::size_t first = 0;
+  if constexpr (Q != Query::kCount && kSegmentRoots<P> && !kWantFields && kK > 1) {
+    // Two packets at a time, stage by stage: a packet's roots are one long dependency chain (a
+    // division, the square root, a second division), and with the other packet's independent
+    // stage beside it the core overlaps more of the two. The same bits, packet by packet.
+    // (Measured with isect bench: faster for the stable spheres and ellipsoids at K = 16; the
+    // same arrangement made the cylinder and cone loops slower, so they keep one packet.)
+    for (; first + 2 * kK <= n; first += 2 * kK) {
+      RayK<kK> rk0 = load_rays<kK>(arrays, first);
+      RayK<kK> rk1 = load_rays<kK>(arrays, first + kK);
+      typename Kernel::Ray p0 = Kernel::precompute(rk0);
+      typename Kernel::Ray p1 = Kernel::precompute(rk1);
+      const SphereRoots<kK> q0 = roots_two_root<Policy>(p0, s);
+      const SphereRoots<kK> q1 = roots_two_root<Policy>(p1, s);
+      put_nearest(first, rk0.valid, sphere_nearest<kK>(p0.base, q0));
+      put_nearest(first + kK, rk1.valid, sphere_nearest<kK>(p1.base, q1));
+    }
+  }
+  for (std::size_t i = first; i < n; i += kK) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
     if constexpr (Q != Query::kCount && kSegmentRoots<P>) {
       // Closest and any need only the first root in the segment (sphere_nearest: the same masks
       // and t as the two-root form below).
       const SphereNearest<kK> h = sphere_nearest<kK>(p.base, roots_two_root<Policy>(p, s));
-      st.put(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+      put_nearest(i, rk.valid, h);
       if constexpr (Q == Query::kClosest) {
-        const F t = select(h.hit, h.t, zero);
-        st.put(out.t, i, t);
-        st.put(out.id, i, select(h.hit, id, I(-1)));
-        st.put(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
         if constexpr (kWantFields) {
+          const F t = select(h.hit, h.t, zero);
           const SphereFinal<kK> fin = finalize_two_root(p.base, s, t, f);
           for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(h.hit, fin.ng[a], zero));
           st.put(out.u, i, select(h.hit, fin.u, zero));

@@ -10,8 +10,11 @@
 
 #if defined(_MSC_VER) && !defined(__clang__)
 #define ISECT_INLINE __forceinline
+#define ISECT_INLINE_LAMBDA [[msvc::forceinline]]
 #else
 #define ISECT_INLINE inline __attribute__((always_inline))
+/// After a lambda's parameter list: inlined into every call, like ISECT_INLINE functions.
+#define ISECT_INLINE_LAMBDA __attribute__((always_inline))
 #endif
 
 #if defined(__SSE4_1__)
