@@ -401,22 +401,44 @@ void trace_one_planar_mode(const Job<P>& j, S st) {
   const PlanarK<kK> s = broadcast_prim(j.prims[0]);
   // A kernel that derives per-primitive state for its test (prepare(): the stable kernels' double
   // widening) does so once, here, not in every packet; the bits are the same.
+  constexpr bool kPrepared = requires { Kernel::prepare(s); };
   const auto prepared = [&] {
-    if constexpr (requires { Kernel::prepare(s); }) return Kernel::prepare(s);
+    if constexpr (kPrepared) return Kernel::prepare(s);
     else return s;
   }();
   const I id(j.ids[0]);
   RayArrays arrays = ray_arrays(rays);
-  for (std::size_t i = 0; i < n; i += kK) {
+  // The outputs but the optional fields, for the packet at ray i.
+  const auto put_hit = [&](std::size_t i, vbool<kK> valid, const PlanarTestResult<kK>& h) ISECT_INLINE_LAMBDA {
+    st.put(out.status, i, select(valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      st.put(out.t, i, select(h.hit, h.t, zero));
+      st.put(out.id, i, select(h.hit, id, I(-1)));
+      st.put(out.sub, i, select(h.hit, I(0), I(-1)));
+    }
+    if constexpr (Q == Query::kCount) st.put(out.count, i, select(h.hit, I(1), I(0)));
+  };
+  std::size_t first = 0;
+  if constexpr (Policy::kDisk && kPrepared && !kWantFields && kK > 1) {
+    // Two packets at a time, stage by stage, as in trace_one_sphere_mode: faster for disk.stable,
+    // whose test is a long chain in double; no gain for planes, and disk.fast was slower (K = 4, 8).
+    for (; first + 2 * kK <= n; first += 2 * kK) {
+      RayK<kK> rk0 = load_rays<kK>(arrays, first);
+      RayK<kK> rk1 = load_rays<kK>(arrays, first + kK);
+      typename Kernel::Ray p0 = Kernel::precompute(rk0);
+      typename Kernel::Ray p1 = Kernel::precompute(rk1);
+      const PlanarTestResult<kK> h0 = Kernel::test(p0, prepared);
+      const PlanarTestResult<kK> h1 = Kernel::test(p1, prepared);
+      put_hit(first, rk0.valid, h0);
+      put_hit(first + kK, rk1.valid, h1);
+    }
+  }
+  for (std::size_t i = first; i < n; i += kK) {
     RayK<kK> rk = load_rays<kK>(arrays, i);
     typename Kernel::Ray p = Kernel::precompute(rk);
     const PlanarTestResult<kK> h = Kernel::test(p, prepared);
-    st.put(out.status, i, select(rk.valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+    put_hit(i, rk.valid, h);
     if constexpr (Q == Query::kClosest) {
-      const F t = select(h.hit, h.t, zero);
-      st.put(out.t, i, t);
-      st.put(out.id, i, select(h.hit, id, I(-1)));
-      st.put(out.sub, i, select(h.hit, I(0), I(-1)));
       if constexpr (kWantFields) {
         const PlanarFinal<kK> fin = planar_finalize<kK, Policy::kDisk>(p.base, s, h.t, f);
         for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, select(h.hit, fin.ng[a], zero));
@@ -424,7 +446,6 @@ void trace_one_planar_mode(const Job<P>& j, S st) {
         st.put(out.v, i, select(h.hit, fin.v, zero));
       }
     }
-    if constexpr (Q == Query::kCount) st.put(out.count, i, select(h.hit, I(1), I(0)));
   }
 }
 
