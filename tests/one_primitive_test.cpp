@@ -34,6 +34,9 @@ using isect::test::bits_of;
 
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::uint64_t kPrimitivesPerDist = 6;
+// Five packets at K = 16: the loops that take two packets at a time (the sphere, ellipsoid and
+// stable disk loops) also run their last packet alone.
+constexpr std::uint64_t kRaysPerCase = gen::kRaysPerPrimitive + 16;
 
 // One primitive of a distribution, its rays, and the two scenes: {P} and {P, P}.
 struct Case {
@@ -49,9 +52,8 @@ Case make_case(P (*prim_for)(gen::Dist, std::uint64_t, std::uint64_t),
   c.one.add(p);
   c.two.add(p);
   c.two.add(p);
-  c.rays.resize(gen::kRaysPerPrimitive);
-  for (std::uint64_t i = 0; i < gen::kRaysPerPrimitive; ++i)
-    c.rays.set(i, ray_for(d, kSeed, k * gen::kRaysPerPrimitive + i, p));
+  c.rays.resize(kRaysPerCase);
+  for (std::uint64_t i = 0; i < kRaysPerCase; ++i) c.rays.set(i, ray_for(d, kSeed, k * kRaysPerCase + i, p));
   return c;
 }
 
