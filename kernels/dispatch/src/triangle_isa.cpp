@@ -47,8 +47,15 @@ class RecordBuffer {
   std::size_t n_ = 0;
 };
 
+/// The variants whose one-primitive closest loop takes two packets at a time (trace_prims_mode):
+/// those it made faster. Plücker and Baldwin–Weber were a little slower so, and keep one packet.
+template <class Policy>
+inline constexpr bool kTwoPacketPolicy = std::is_same_v<Policy, TriangleMoller> || std::is_same_v<Policy, TriangleMollerDouble> ||
+                                    std::is_same_v<Policy, TriangleWatertight>;
+
 template <class Policy>
 struct TriangleAdapter {
+  static constexpr bool kTwoPackets = kTwoPacketPolicy<Policy>;
   using Prim = Triangle;
   using Kernel = typename Policy::template Kernel<kK>;
   using Pre = typename Kernel::Ray;
@@ -68,6 +75,7 @@ struct TriangleAdapter {
 
 template <class Policy>
 struct QuadAdapter {
+  static constexpr bool kTwoPackets = kTwoPacketPolicy<Policy>;
   using Prim = Quad;
   using Kernel = typename Policy::template Kernel<kK>;
   using Pre = typename Kernel::Ray;
@@ -123,7 +131,29 @@ void trace_prims_mode(const Job<typename A::Prim>& j, S st) {
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
   RayArrays arrays = ray_arrays(rays);
-  for (std::size_t i = 0; i < n; i += kK) {
+  std::size_t first = 0;
+  if constexpr (kSingle && Q == Query::kClosest && !kWantFields && A::kTwoPackets && kK > 1) {
+    // One primitive, closest without normal or (u, v): two packets at a time, stage by stage, as
+    // in the one-sphere loop (quadric_isa.cpp); the outputs are those of the loop below.
+    const auto put_hit = [&](std::size_t i, vbool<kK> valid, const typename A::Test& h) ISECT_INLINE_LAMBDA {
+      st.put(out.status, i, select(valid, select(h.hit, I(kHit), I(kMiss)), I(kInvalid)));
+      st.put(out.t, i, select(h.hit, h.t, zero));
+      st.put(out.id, i, select(h.hit, single_id, I(-1)));
+      st.put(out.sub, i, select(h.hit, single_sub, I(-1)));
+    };
+    for (; first + 2 * kK <= n; first += 2 * kK) {
+      RayK<kK> r0 = load_rays<kK>(arrays, first);
+      RayK<kK> r1 = load_rays<kK>(arrays, first + kK);
+      typename A::Pre p0 = A::pre(r0);
+      typename A::Pre p1 = A::pre(r1);
+      const typename A::Shape& s = shape_of(0);
+      const typename A::Test h0 = A::template test<TDivision::kAlways>(p0, s);
+      const typename A::Test h1 = A::template test<TDivision::kAlways>(p1, s);
+      put_hit(first, r0.valid, h0);
+      put_hit(first + kK, r1.valid, h1);
+    }
+  }
+  for (std::size_t i = first; i < n; i += kK) {
     RayK<kK> r = load_rays<kK>(arrays, i);
     typename A::Pre p = A::pre(r);
     F best_t(kInf), ng[3] = {zero, zero, zero}, u = zero, v = zero;
