@@ -34,8 +34,9 @@ using isect::test::bits_of;
 
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::uint64_t kPrimitivesPerDist = 6;
-// Five packets at K = 16: the loops that take two packets at a time (the sphere, ellipsoid and
-// stable disk loops) also run their last packet alone.
+// Five packets at K = 16: the loops that take two packets at a time (sphere, ellipsoid,
+// disk.stable, and the moller, moller_double and watertight triangles and quads) also run their
+// last packet alone.
 constexpr std::uint64_t kRaysPerCase = gen::kRaysPerPrimitive + 16;
 
 // One primitive of a distribution, its rays, and the two scenes: {P} and {P, P}.
