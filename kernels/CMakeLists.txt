@@ -42,6 +42,13 @@ foreach(isa RANGE 0 3)
       # a local beyond its scope, and the rest of ASan stays on.
       target_compile_options(${obj} PRIVATE -fno-sanitize-address-use-after-scope)
     endif()
+    if(CMAKE_CXX_FLAGS MATCHES "sanitize=[a-z,-]*undefined")
+      # UBSan's pointer-overflow check on every SIMD load and store address makes clang 14 take
+      # about four times longer on these units (quadric, ISA 3: 97 s, 31 s without it). Their
+      # addresses are a batch's base pointer plus a lane index below its padded size, and ASan
+      # still checks every access they make; the rest of UBSan stays on (docs/reliability.md).
+      target_compile_options(${obj} PRIVATE -fno-sanitize=pointer-overflow)
+    endif()
     list(APPEND isa_objects $<TARGET_OBJECTS:${obj}>)
   endforeach()
 endforeach()
