@@ -1,12 +1,13 @@
-// The one-primitive loops (dispatch/src: box_isa.cpp trace_one_prim_mode, triangle_isa.cpp the
-// kSingle loops, quadric_isa.cpp trace_one_sphere_mode, trace_one_cylinder_mode,
-// trace_one_planar_mode) against the general loop over primitives: a scene of one primitive P
-// takes the first, a scene {P, P} the second. With the copy second, every closest hit of {P, P} is
-// P's own (ties keep the lower id), `any` is the same flag and `count` is twice P's. Every box,
-// OBB, triangle, quad and quadric-family variant, every ray distribution, every supported ISA; the
-// closest query with t and id (every array present: the unchecked stores of store_out.h), with t
-// only, id only and no field (arrays absent: the checked stores) and with every field, any and
-// count; fixed seed, printed on failure.
+// The one-primitive loops (dispatch/src: box_isa.cpp trace_one_prim_mode and, for grids, the
+// fixed-store trace_grids_mode and trace_one_grid_closest; triangle_isa.cpp the kSingle loops;
+// quadric_isa.cpp trace_one_sphere_mode, trace_one_cylinder_mode, trace_one_planar_mode) against
+// the general loop over primitives: a scene of one primitive P takes the first, a scene {P, P} the
+// second. With the copy second, every closest hit of {P, P} is P's own (ties keep the lower id),
+// `any` is the same flag and `count` is twice P's. Every box, OBB, grid, triangle, quad and
+// quadric-family variant, every ray distribution, every supported ISA; the closest query with t
+// and id (every array present: the unchecked stores of store_out.h), with t only, id only and no
+// field (arrays absent: the checked stores) and with every field, any and count; fixed seed,
+// printed on failure.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,8 +36,8 @@ using isect::test::bits_of;
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::uint64_t kPrimitivesPerDist = 6;
 // Five packets at K = 16: the loops that take two packets at a time (sphere, ellipsoid,
-// disk.stable, and the moller, moller_double and watertight triangles and quads) also run their
-// last packet alone.
+// disk.stable, the grid's closest query, and the moller, moller_double and watertight triangles
+// and quads) also run their last packet alone.
 constexpr std::uint64_t kRaysPerCase = gen::kRaysPerPrimitive + 16;
 
 // One primitive of a distribution, its rays, and the two scenes: {P} and {P, P}.
@@ -69,6 +70,7 @@ Case case_for(PrimitiveType type, gen::Dist d, std::uint64_t k) {
     case PrimitiveType::kQuadric: return make_case<Quadric>(gen::quadric_for, gen::quadric_ray, d, k);
     case PrimitiveType::kBox: return make_case<Box>(gen::box_for, gen::box_ray, d, k);
     case PrimitiveType::kObb: return make_case<Obb>(gen::obb_for, gen::obb_ray, d, k);
+    case PrimitiveType::kGrid: return make_case<Grid>(gen::grid_for, gen::grid_ray, d, k);
     case PrimitiveType::kTriangle: return make_case<Triangle>(gen::triangle_for, gen::triangle_ray, d, k);
     case PrimitiveType::kQuad: return make_case<Quad>(gen::quad_for, gen::quad_ray, d, k);
     default: ADD_FAILURE() << "no one-primitive loop for this type"; return {};
@@ -147,7 +149,7 @@ TEST_P(OnePrimitiveLoops, MatchTheLoopOverPrimitives) {
 std::vector<std::string> one_primitive_variants(std::string_view family) {
   std::vector<std::string> names;
   for (const Variant& v : variants())
-    if (v.family == family && v.primitive != PrimitiveType::kGrid) names.emplace_back(v.name);
+    if (v.family == family) names.emplace_back(v.name);
   return names;
 }
 

@@ -226,88 +226,166 @@ void trace_prims(const Job<typename A::Prim>& j) {
   }
 }
 
+/// Rays i … i+K−1 (r) × every grid of the job: one packet of trace_grids_mode.
+template <Query Q, bool kWantFields, class S>
+ISECT_INLINE void trace_grids_packet(const Job<Grid>& j, const RayK<kK>& r, std::size_t i, S st,
+                                     [[maybe_unused]] RecordBuffer* records) {
+  const Fields f = j.fields;
+  const detail::HitOut out = j.out;
+  const F zero(0.0f);
+  F best_t(kInf), best_exit(0.0f), ng[3] = {zero, zero, zero};
+  I best_id(-1), best_cell(-1), count(0);
+  B hit = splat_mask<kK>(false);
+  for (std::size_t m = 0; m < j.count; ++m) {
+    if constexpr (Q == Query::kAny) {
+      hit = hit | grid_touched<kK>(r, j.prims[m]);
+      if (all(hit | !r.valid)) break;
+      continue;
+    }
+    const I id(j.ids[m]);
+    grid_walk<kK>(r, j.prims[m], j.bounds[m], [&](const GridStep<kK>& s) {
+      hit = hit | s.active;
+      if constexpr (Q == Query::kClosest) {
+        // The first cell of each grid has that grid's smallest t. When its piece is a single
+        // point the next cell starts at the same t, and the tie goes to the smaller cell index
+        // (hit.h): the walk goes on while a lane's piece has zero length.
+        const B upd = s.active & ((s.t_enter < best_t) | ((s.t_enter == best_t) & (id == best_id) & (s.cell < best_cell)));
+        best_t = select(upd, s.t_enter, best_t);
+        best_exit = select(upd, s.t_exit, best_exit);
+        best_id = select(upd, id, best_id);
+        best_cell = select(upd, s.cell, best_cell);
+        if constexpr (kWantFields)
+          for (int a = 0; a < 3; ++a) ng[a] = select(upd, s.ng[a], ng[a]);
+        return any(s.active & (s.t_exit == s.t_enter));
+      } else if constexpr (Q == Query::kCount) {
+        count = select(s.active, count + I(1), count);
+        return true;
+      } else {
+        std::uint32_t bits = movemask(s.active);
+        while (bits) {
+          const int lane = __builtin_ctz(bits);
+          bits &= bits - 1;
+          HitRecord rec;
+          rec.ray = static_cast<std::uint32_t>(i + lane);
+          rec.id = j.ids[m];
+          rec.sub = extract(s.cell, lane);
+          rec.t = extract(s.t_enter, lane);
+          rec.t_exit = extract(s.t_exit, lane);
+          if (f & kFieldNormal) rec.ng = glm::vec3(extract(s.ng[0], lane), extract(s.ng[1], lane), extract(s.ng[2], lane));
+          records->push(rec);
+        }
+        return true;
+      }
+    });
+  }
+  st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+  if constexpr (Q == Query::kClosest) {
+    st.put(out.t, i, select(hit, best_t, zero));
+    st.put(out.t_exit, i, select(hit, best_exit, zero));
+    st.put(out.id, i, best_id);
+    st.put(out.sub, i, best_cell);
+    if constexpr (kWantFields) {
+      for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
+      st.put(out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
+      st.put(out.v, i, zero);
+    }
+  }
+  if constexpr (Q == Query::kCount) st.put(out.count, i, count);
+}
+
 /// Many rays × grids for one query mode: the DDA walk, every cell reported as a hit of its grid
 /// (sub = cell). kWantFields: the closest query also writes the normal and (u, v).
 template <Query Q, bool kWantFields, class S>
 void trace_grids_mode(const Job<Grid>& j, S st) {
   const RayBatch& rays = *j.rays;
   const std::size_t n = rays.padded_size();
-  const Fields f = j.fields;
-  const detail::HitOut out = j.out;
   [[maybe_unused]] RecordBuffer* records = nullptr;
   [[maybe_unused]] alignas(64) unsigned char record_space[sizeof(RecordBuffer)];
   if constexpr (Q == Query::kAll) records = new (record_space) RecordBuffer(j.sink);
-  const F zero(0.0f);
   RayArrays arrays = ray_arrays(rays);
   for (std::size_t i = 0; i < n; i += kK) {
     RayK<kK> r = load_rays<kK>(arrays, i);
-    F best_t(kInf), best_exit(0.0f), ng[3] = {zero, zero, zero};
-    I best_id(-1), best_cell(-1), count(0);
-    B hit = splat_mask<kK>(false);
-    for (std::size_t m = 0; m < j.count; ++m) {
-      if constexpr (Q == Query::kAny) {
-        hit = hit | grid_touched<kK>(r, j.prims[m]);
-        if (all(hit | !r.valid)) break;
-        continue;
-      }
-      const I id(j.ids[m]);
-      grid_walk<kK>(r, j.prims[m], j.bounds[m], [&](const GridStep<kK>& s) {
-        hit = hit | s.active;
-        if constexpr (Q == Query::kClosest) {
-          // The first cell of each grid has that grid's smallest t. When its piece is a single
-          // point the next cell starts at the same t, and the tie goes to the smaller cell index
-          // (hit.h): the walk goes on while a lane's piece has zero length.
-          const B upd = s.active & ((s.t_enter < best_t) | ((s.t_enter == best_t) & (id == best_id) & (s.cell < best_cell)));
-          best_t = select(upd, s.t_enter, best_t);
-          best_exit = select(upd, s.t_exit, best_exit);
-          best_id = select(upd, id, best_id);
-          best_cell = select(upd, s.cell, best_cell);
-          if constexpr (kWantFields)
-            for (int a = 0; a < 3; ++a) ng[a] = select(upd, s.ng[a], ng[a]);
-          return any(s.active & (s.t_exit == s.t_enter));
-        } else if constexpr (Q == Query::kCount) {
-          count = select(s.active, count + I(1), count);
-          return true;
-        } else {
-          std::uint32_t bits = movemask(s.active);
-          while (bits) {
-            const int lane = __builtin_ctz(bits);
-            bits &= bits - 1;
-            HitRecord rec;
-            rec.ray = static_cast<std::uint32_t>(i + lane);
-            rec.id = j.ids[m];
-            rec.sub = extract(s.cell, lane);
-            rec.t = extract(s.t_enter, lane);
-            rec.t_exit = extract(s.t_exit, lane);
-            if (f & kFieldNormal) rec.ng = glm::vec3(extract(s.ng[0], lane), extract(s.ng[1], lane), extract(s.ng[2], lane));
-            records->push(rec);
-          }
-          return true;
-        }
-      });
-    }
-    st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
-    if constexpr (Q == Query::kClosest) {
-      st.put(out.t, i, select(hit, best_t, zero));
-      st.put(out.t_exit, i, select(hit, best_exit, zero));
-      st.put(out.id, i, best_id);
-      st.put(out.sub, i, best_cell);
-      if constexpr (kWantFields) {
-        for (int a = 0; a < 3; ++a) st.put(out.ng[a], i, ng[a]);
-        st.put(out.u, i, zero);  // (u, v) of grid cells are placed after the walk (dispatch.cpp)
-        st.put(out.v, i, zero);
-      }
-    }
-    if constexpr (Q == Query::kCount) st.put(out.count, i, count);
+    trace_grids_packet<Q, kWantFields>(j, r, i, st, records);
   }
   if constexpr (Q == Query::kAll) records->~RecordBuffer();
+}
+
+/// Many rays × one grid, closest query without normal or uv: the results of trace_grids_mode from
+/// the walk's set-up alone. The first cell is the answer unless its piece is a single point (the
+/// walk then goes on to the next cell at the same t, hit.h's tie rule): a packet with such a lane
+/// takes trace_grids_mode's walk instead.
+template <class S>
+void trace_one_grid_closest(const Job<Grid>& j, S st) {
+  const RayBatch& rays = *j.rays;
+  const std::size_t n = rays.padded_size();
+  const detail::HitOut out = j.out;
+  // Copies: the output stores may alias the job's arrays, and the loop would reread them after each.
+  const Grid g = j.prims[0];
+  const GridBoundaries gb = j.bounds[0];
+  const I id(j.ids[0]);
+  const F zero(0.0f);
+  RayArrays arrays = ray_arrays(rays);
+  // The first piece's exit, and whether a lane's first piece is a single point.
+  const auto first_exit = [&](const GridStart<kK>& w, B& single) ISECT_INLINE_LAMBDA {
+    const F t_exit = grid_piece_exit<kK>(w.t_next, w.clip.t_exit, w.clip.t);
+    single = w.clip.hit & (t_exit == w.clip.t);
+    return t_exit;
+  };
+  const auto put = [&](std::size_t i, const RayK<kK>& r, const GridStart<kK>& w, F t_exit) ISECT_INLINE_LAMBDA {
+    const B hit = w.clip.hit;
+    st.put(out.status, i, select(r.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    st.put(out.t, i, select(hit, w.clip.t, zero));
+    st.put(out.t_exit, i, select(hit, t_exit, zero));
+    st.put(out.id, i, select(hit, id, I(-1)));
+    st.put(out.sub, i, select(hit, grid_cell_number<kK>(gb, w.c), I(-1)));
+  };
+  std::size_t first = 0;
+  if constexpr (kK > 1) {
+    // Two packets at a time, stage by stage (as the one-sphere loop in quadric_isa.cpp): the
+    // set-up is one long dependency chain per packet (the clip's division, the entry point, the
+    // cell guess's division, the crossings), which the other packet's stages run beside.
+    for (; first + 2 * kK <= n; first += 2 * kK) {
+      RayK<kK> r0 = load_rays<kK>(arrays, first);
+      RayK<kK> r1 = load_rays<kK>(arrays, first + kK);
+      GridStart<kK> w0, w1;
+      grid_clip<kK>(r0, g, w0);
+      grid_clip<kK>(r1, g, w1);
+      grid_enter<kK>(r0, g, gb, w0);
+      grid_enter<kK>(r1, g, gb, w1);
+      B single0, single1;
+      const F e0 = first_exit(w0, single0);
+      const F e1 = first_exit(w1, single1);
+      if (any(single0 | single1)) [[unlikely]] {
+        if (any(single0)) trace_grids_packet<Query::kClosest, false>(j, r0, first, st, nullptr);
+        else put(first, r0, w0, e0);
+        if (any(single1)) trace_grids_packet<Query::kClosest, false>(j, r1, first + kK, st, nullptr);
+        else put(first + kK, r1, w1, e1);
+        continue;
+      }
+      put(first, r0, w0, e0);
+      put(first + kK, r1, w1, e1);
+    }
+  }
+  for (std::size_t i = first; i < n; i += kK) {
+    RayK<kK> r = load_rays<kK>(arrays, i);
+    GridStart<kK> w;
+    grid_clip<kK>(r, g, w);
+    grid_enter<kK>(r, g, gb, w);
+    B single;
+    const F e = first_exit(w, single);
+    if (any(single)) [[unlikely]] trace_grids_packet<Query::kClosest, false>(j, r, i, st, nullptr);
+    else put(i, r, w, e);
+  }
 }
 
 /// Many rays × grids, in every query mode. One grid takes the fixed stores of run_one_prim.
 void trace_grids(const Job<Grid>& j) {
   const HitOut& o = j.out;
   if (run_one_prim<kK, true>(j.count, j.query, j.fields, o.stream, o.t && o.t_exit && o.id && o.sub,
-                             [&]<Query Q, bool kWantFields>(auto st) { trace_grids_mode<Q, kWantFields>(j, st); }))
+                             [&]<Query Q, bool kWantFields>(auto st) {
+                               if constexpr (Q == Query::kClosest && !kWantFields) trace_one_grid_closest(j, st);
+                               else trace_grids_mode<Q, kWantFields>(j, st);
+                             }))
     return;
   const DynamicStores<kK> st{o.stream};
   const bool fields = (j.fields & (kFieldNormal | kFieldUV)) != 0;

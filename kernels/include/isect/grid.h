@@ -86,60 +86,118 @@ ISECT_INLINE vbool<K> grid_touched(const RayK<K>& r, const Grid& g) {
   return box_test<BoxRobust, K>(pre, broadcast_box<K>(Box{g.lo, g.hi})).hit;
 }
 
+/// A walk after its set-up: the robust clip of the segment to the grid box (clip.hit are the lanes
+/// that report at least one cell), and per axis the entry cell, the step (+1, −1, or 0 for a zero
+/// direction component) and the t of the next boundary in the direction of travel (+inf when the
+/// axis never steps).
+template <int K>
+struct GridStart {
+  BoxRay<BoxRobust, K> pre;
+  BoxTestResult<K> clip;
+  vint<K> c[3], step[3];
+  vfloat<K> t_next[3];
+};
+
+/// The set-up's first half: the clip.
+template <int K>
+ISECT_INLINE void grid_clip(const RayK<K>& r, const Grid& g, GridStart<K>& w) {
+  w.pre = precompute_box<BoxRobust, K>(r);
+  w.clip = box_test<BoxRobust, K>(w.pre, broadcast_box<K>(Box{g.lo, g.hi}));
+}
+
+/// The set-up's second half, for the lanes of clip.hit: the entry cell from the entry point
+/// o + t·d, with one correction step against the float boundaries, and the first crossings.
+template <int K>
+ISECT_INLINE void grid_enter(const RayK<K>& r, const Grid& g, const GridBoundaries& gb, GridStart<K>& w) {
+  using F = vfloat<K>;
+  using I = vint<K>;
+  const F zero(0.0f);
+  const vbool<K> active = w.clip.hit;
+  F x[3], plane[3];
+  vbool<K> pos[3], neg[3];
+  vbool<K> off = splat_mask<K>(false);
+  // The guess's test (one correction step each way against the float boundaries: the guess is off
+  // by at most one), for axis a with cell c and its two boundaries.
+  const auto off_by_one = [&](int a, vint<K> c, F b_lo, F b_hi, vbool<K>& below, vbool<K>& above) ISECT_INLINE_LAMBDA {
+    below = select(neg[a], x[a] <= b_lo, x[a] < b_lo) & (I(0) < c);
+    above = select(neg[a], x[a] > b_hi, x[a] >= b_hi) & (c < I(gb.n[a] - 1));
+  };
+  for (int a = 0; a < 3; ++a) {
+    const I last(gb.n[a] - 1);
+    x[a] = r.org[a] + w.clip.t * w.pre.dir[a];
+    // Initial guess, clamped in float first so NaN and huge values cannot reach the conversion.
+    const F q = min(max((x[a] - F(g.lo[a])) / F(gb.size[a]), zero), to_float(last));
+    w.c[a] = select(active, floor_to_int(q), I(0));
+    pos[a] = w.pre.dir[a] > zero;
+    neg[a] = w.pre.dir[a] < zero;
+    F b_lo, b_hi;
+    grid_cell_planes<K>(gb, a, w.c[a], b_lo, b_hi);
+    vbool<K> below, above;
+    off_by_one(a, w.c[a], b_lo, b_hi, below, above);
+    off = off | below | above;
+    // The next boundary in the direction of travel: one of the two just computed unless the
+    // guess is corrected (rare: x within rounding of a boundary).
+    plane[a] = select(pos[a], b_hi, b_lo);
+  }
+  if (any(off)) [[unlikely]] {
+    // The tests again (fewer masks live through the common path), then the step.
+    for (int a = 0; a < 3; ++a) {
+      F b_lo, b_hi;
+      grid_cell_planes<K>(gb, a, w.c[a], b_lo, b_hi);
+      vbool<K> below, above;
+      off_by_one(a, w.c[a], b_lo, b_hi, below, above);
+      w.c[a] = select(below, w.c[a] - I(1), select(above, w.c[a] + I(1), w.c[a]));
+      plane[a] = grid_plane<K>(gb, a, select(pos[a], w.c[a] + I(1), w.c[a]));
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    w.step[a] = select(pos[a], I(1), select(neg[a], I(-1), I(0)));
+    w.t_next[a] = select(pos[a] | neg[a], (plane[a] - r.org[a]) * w.pre.rdir[a], F(kInf));
+  }
+}
+
+/// The exit t of the first piece: the nearest crossing, never before the entry (where the robust
+/// clip accepted a segment that only touches the grid within its error margin, boundary crossings
+/// can fall before the entry point) and never after the clipped segment's end.
+template <int K>
+ISECT_INLINE vfloat<K> grid_piece_exit(const vfloat<K> (&t_next)[3], vfloat<K> t_end, vfloat<K> t_enter) {
+  return max(min(t_next[0], min(t_next[1], min(t_next[2], t_end))), t_enter);
+}
+
+/// The cell number x + nx·(y + ny·z) as the walk reports it: x + y·nx + z·(nx·ny).
+template <int K>
+ISECT_INLINE vint<K> grid_cell_number(const GridBoundaries& gb, const vint<K> (&c)[3]) {
+  return c[0] + c[1] * vint<K>(gb.n[0]) + c[2] * vint<K>(gb.n[0] * gb.n[1]);
+}
+
 /// Walks the grid for K rays; calls emit(const GridStep<K>&) once per step while any lane is
 /// active. emit returns false to stop early (closest hit: after the first step).
 template <int K, class Emit>
 ISECT_INLINE void grid_walk(const RayK<K>& r, const Grid& g, const GridBoundaries& gb, Emit&& emit) {
   using F = vfloat<K>;
   using I = vint<K>;
-  const BoxRay<BoxRobust, K> pre = precompute_box<BoxRobust, K>(r);
-  const BoxK<K> gbox = broadcast_box<K>(Box{g.lo, g.hi});
-  const BoxTestResult<K> clip = box_test<BoxRobust, K>(pre, gbox);
-  vbool<K> active = clip.hit;
+  GridStart<K> w;
+  grid_clip<K>(r, g, w);
+  vbool<K> active = w.clip.hit;
   if (none(active)) return;
-  const BoxFinal<K> face = box_finalize<BoxRobust, K>(pre, gbox, clip, kFieldNormal);
+  const BoxRay<BoxRobust, K>& pre = w.pre;
+  const BoxTestResult<K>& clip = w.clip;
+  const BoxFinal<K> face = box_finalize<BoxRobust, K>(pre, broadcast_box<K>(Box{g.lo, g.hi}), clip, kFieldNormal);
+  grid_enter<K>(r, g, gb, w);
 
   const F zero(0.0f);
-  I c[3], step[3];
-  F t_next[3];
+  I (&c)[3] = w.c;
+  const I (&step)[3] = w.step;
+  F (&t_next)[3] = w.t_next;
   const F t_end = clip.t_exit;
-  for (int a = 0; a < 3; ++a) {
-    const I n(gb.n[a]);
-    const I last = n - I(1);
-    const F size(gb.size[a]);
-    const F x = r.org[a] + clip.t * pre.dir[a];
-    // Initial guess, clamped in float first so NaN and huge values cannot reach the conversion.
-    const F q = min(max((x - F(g.lo[a])) / size, zero), to_float(last));
-    I ci = select(active, floor_to_int(q), I(0));
-    const vbool<K> pos = pre.dir[a] > zero, neg = pre.dir[a] < zero;
-    // One correction step each way against the float boundaries (the guess is off by at most one).
-    F b_lo, b_hi;
-    grid_cell_planes<K>(gb, a, ci, b_lo, b_hi);
-    const vbool<K> below = select(neg, x <= b_lo, x < b_lo) & (I(0) < ci);
-    const vbool<K> above = select(neg, x > b_hi, x >= b_hi) & (ci < last);
-    // The next boundary in the direction of travel: one of the two just computed unless the
-    // guess was corrected (rare: x within rounding of a boundary).
-    F plane = select(pos, b_hi, b_lo);
-    if (any(below | above)) [[unlikely]] {
-      ci = select(below, ci - I(1), select(above, ci + I(1), ci));
-      plane = grid_plane<K>(gb, a, select(pos, ci + I(1), ci));
-    }
-    c[a] = ci;
-    step[a] = select(pos, I(1), select(neg, I(-1), I(0)));
-    t_next[a] = select(pos | neg, (plane - r.org[a]) * pre.rdir[a], F(kInf));
-  }
-
   GridStep<K> s;
   s.t_enter = clip.t;
   s.entry_axis = select(face.ng[0] != zero, I(0), select(face.ng[1] != zero, I(1), select(face.ng[2] != zero, I(2), I(-1))));
   for (int a = 0; a < 3; ++a) s.ng[a] = face.ng[a];
-  const I nx(gb.n[0]), nxy(gb.n[0] * gb.n[1]);
   while (any(active)) {
     s.active = active;
-    s.cell = c[0] + c[1] * nx + c[2] * nxy;
-    // Never a reversed piece: where the robust clip accepted a segment that only touches the grid
-    // within its error margin, boundary crossings can fall before the entry point.
-    s.t_exit = max(min(t_next[0], min(t_next[1], min(t_next[2], t_end))), s.t_enter);
+    s.cell = grid_cell_number<K>(gb, c);
+    s.t_exit = grid_piece_exit<K>(t_next, t_end, s.t_enter);
     if (!emit(static_cast<const GridStep<K>&>(s))) return;
     // Step every axis whose boundary is crossed at t_exit (ties step together).
     // At the end of the segment a step out of the grid is not taken: the end point belongs to the
