@@ -134,10 +134,18 @@ ISECT_INLINE void grid_enter(const RayK<K>& r, const Grid& g, const GridBoundari
     grid_cell_planes<K>(gb, a, w.c[a], b_lo, b_hi);
     vbool<K> below, above;
     off_by_one(a, w.c[a], b_lo, b_hi, below, above);
-    off = off | below | above;
     // The next boundary in the direction of travel: one of the two just computed unless the
     // guess is corrected (rare: x within rounding of a boundary).
     plane[a] = select(pos[a], b_hi, b_lo);
+    if constexpr (K == 1) {
+      // One ray: the correction right away (measured faster than one test after all three axes).
+      if (below | above) [[unlikely]] {
+        w.c[a] = below ? w.c[a] - 1 : w.c[a] + 1;
+        plane[a] = grid_plane<K>(gb, a, pos[a] ? w.c[a] + 1 : w.c[a]);
+      }
+    } else {
+      off = off | below | above;
+    }
   }
   if (any(off)) [[unlikely]] {
     // The tests again (fewer masks live through the common path), then the step.
