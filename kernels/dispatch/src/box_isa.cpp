@@ -341,31 +341,29 @@ void trace_one_grid_closest(const Job<Grid>& j, S st) {
     st.put(out.sub, i, select(hit, grid_cell_number<kK>(gb, w.c), I(-1)));
   };
   std::size_t first = 0;
-  if constexpr (kK > 1) {
-    // Two packets at a time, stage by stage (as the one-sphere loop in quadric_isa.cpp): the
-    // set-up is one long dependency chain per packet (the clip's division, the entry point, the
-    // cell guess's division, the crossings), which the other packet's stages run beside.
-    for (; first + 2 * kK <= n; first += 2 * kK) {
-      RayK<kK> r0 = load_rays<kK>(arrays, first);
-      RayK<kK> r1 = load_rays<kK>(arrays, first + kK);
-      GridStart<kK> w0, w1;
-      grid_clip<kK>(r0, g, w0);
-      grid_clip<kK>(r1, g, w1);
-      grid_enter<kK>(r0, g, gb, w0);
-      grid_enter<kK>(r1, g, gb, w1);
-      B single0, single1;
-      const F e0 = first_exit(w0, single0);
-      const F e1 = first_exit(w1, single1);
-      if (any(single0 | single1)) [[unlikely]] {
-        if (any(single0)) trace_grids_packet<Query::kClosest, false>(j, r0, first, st, nullptr);
-        else put(first, r0, w0, e0);
-        if (any(single1)) trace_grids_packet<Query::kClosest, false>(j, r1, first + kK, st, nullptr);
-        else put(first + kK, r1, w1, e1);
-        continue;
-      }
-      put(first, r0, w0, e0);
-      put(first + kK, r1, w1, e1);
+  // Two packets at a time, stage by stage (as the one-sphere loop in quadric_isa.cpp): the
+  // set-up is one long dependency chain per packet (the clip's division, the entry point, the
+  // cell guess's division, the crossings), which the other packet's stages run beside.
+  for (; first + 2 * kK <= n; first += 2 * kK) {
+    RayK<kK> r0 = load_rays<kK>(arrays, first);
+    RayK<kK> r1 = load_rays<kK>(arrays, first + kK);
+    GridStart<kK> w0, w1;
+    grid_clip<kK>(r0, g, w0);
+    grid_clip<kK>(r1, g, w1);
+    grid_enter<kK>(r0, g, gb, w0);
+    grid_enter<kK>(r1, g, gb, w1);
+    B single0, single1;
+    const F e0 = first_exit(w0, single0);
+    const F e1 = first_exit(w1, single1);
+    if (any(single0 | single1)) [[unlikely]] {
+      if (any(single0)) trace_grids_packet<Query::kClosest, false>(j, r0, first, st, nullptr);
+      else put(first, r0, w0, e0);
+      if (any(single1)) trace_grids_packet<Query::kClosest, false>(j, r1, first + kK, st, nullptr);
+      else put(first + kK, r1, w1, e1);
+      continue;
     }
+    put(first, r0, w0, e0);
+    put(first + kK, r1, w1, e1);
   }
   for (std::size_t i = first; i < n; i += kK) {
     RayK<kK> r = load_rays<kK>(arrays, i);
