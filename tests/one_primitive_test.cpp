@@ -35,10 +35,11 @@ using isect::test::bits_of;
 
 constexpr std::uint64_t kSeed = 20261224;
 constexpr std::uint64_t kPrimitivesPerDist = 6;
-// Five packets at K = 16: the loops that take two packets at a time (sphere, ellipsoid,
-// disk.stable, the grid's closest query, and the moller, moller_double and watertight triangles
-// and quads) also run their last packet alone.
-constexpr std::uint64_t kRaysPerCase = gen::kRaysPerPrimitive + 16;
+// Thirteen packets at K = 16: the stable sphere and ellipsoid loop that runs eight packets at a
+// time in two halves runs one such block, then its two-packet loop and a last packet alone; the
+// other loops that take two packets at a time (disk.stable, the grid's closest query, and the
+// moller, moller_double and watertight triangles and quads) also run their last packet alone.
+constexpr std::uint64_t kRaysPerCase = 3 * gen::kRaysPerPrimitive + 16;
 
 // One primitive of a distribution, its rays, and the two scenes: {P} and {P, P}.
 struct Case {

@@ -84,6 +84,9 @@ ISECT_INLINE SphereTestResult<kK> test_two_root(const Ray& r, const EllipsoidK<k
 /// them); general quadrics clip each root by their box, so they have no such form.
 template <class P>
 inline constexpr bool kSegmentRoots = std::is_same_v<P, Sphere> || std::is_same_v<P, Ellipsoid>;
+// Kernels whose roots come in two halves: Half, first_half (before the square root), second_half.
+template <class Kernel>
+concept SplitRoots = requires { typename Kernel::Half; };
 template <class Policy, class Ray, class S>
 ISECT_INLINE SphereRoots<kK> roots_two_root(const Ray& r, const S& s) {
   return Policy::template Kernel<kK>::roots(r, s);
@@ -244,6 +247,34 @@ void trace_one_sphere_mode(const Job<P>& j, S st) {
     }
   };
   std::size_t first = 0;
+  if constexpr (Q != Query::kCount && SplitRoots<Kernel> && !kWantFields && kK > 1) {
+    // Eight packets in two halves (sphere.stable, ellipsoid.stable): the first half of each
+    // (everything before the square root) into a small array, then the second halves and the
+    // stores. Each half is a short chain with independent iterations, which the core overlaps
+    // better than two long chains side by side (docs/performance.md); the same bits, packet by
+    // packet. tnear and tfar are read again from the batch; the rest takes the loop below.
+    constexpr int kC = 8;
+    for (; first + kC * kK <= n; first += kC * kK) {
+      typename Kernel::Half half[kC];
+      B valid[kC];
+#pragma GCC unroll 1
+      for (int u = 0; u < kC; ++u) {
+        RayK<kK> rk = load_rays<kK>(arrays, first + u * kK);
+        typename Kernel::Ray p = Kernel::precompute(rk);
+        half[u] = Kernel::first_half(p, s);
+        valid[u] = rk.valid;
+      }
+#pragma GCC unroll 1
+      for (int u = 0; u < kC; ++u) {
+        const std::size_t i = first + u * kK;
+        SphereRayBase<kK> b;
+        b.tnear = load<kK>(arrays.tnear + i);
+        b.tfar = load<kK>(arrays.tfar + i);
+        b.valid = valid[u];
+        put_nearest(i, valid[u], sphere_nearest<kK>(b, Kernel::second_half(half[u], s)));
+      }
+    }
+  }
   if constexpr (Q != Query::kCount && kSegmentRoots<P> && !kWantFields && kK > 1) {
     // Two packets at a time, stage by stage: a packet's roots are one long dependency chain (a
     // division, the square root, a second division), and with the other packet's independent

@@ -57,10 +57,19 @@ struct EllipsoidStableKernel {
   static ISECT_INLINE Ray precompute(const RayK<K>& r) { return Ray{sphere_ray_base<K>(r)}; }
 
   static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const EllipsoidK<K>& e) {
+    return second_half(first_half(ray, e), e);
+  }
+
+  /// roots() in two halves: everything before the square root, and the rest (see sphere.stable).
+  using Half = sphere_detail::StableHalf<K>;
+  static ISECT_INLINE Half first_half(const Ray& ray, const EllipsoidK<K>& e) {
     F g[3], h[3];
     ellipsoid_detail::unit_frame_line<K>(ray.base, e, g, h);
     const F a = h[0] * h[0] + h[1] * h[1] + h[2] * h[2];
-    return sphere_detail::stable_roots<K>(g, h, a, F(1.0f) / a, F(1.0f));
+    return sphere_detail::stable_first<K, false>(g, h, a, F(1.0f) / a, F(1.0f));
+  }
+  static ISECT_INLINE SphereRoots<K> second_half(const Half& half, const EllipsoidK<K>&) {
+    return sphere_detail::stable_second<K>(half);
   }
 };
 

@@ -61,37 +61,61 @@ namespace sphere_detail {
 ///   - then l is finite, l·l may overflow to +inf but is never NaN, so rad² − l·l ∈ [−inf, 16) and
 ///     Δ' ∈ [−inf, 768): never NaN or +inf, and Δ' ≥ 0 alone rejects −inf (fd);
 ///   - and c ≥ −rad² is never −inf, and NaN only for a NaN f, so c < +inf is the test of fc.
-template <int K, bool kScaledRay = false>
-ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
-                                         vfloat<K> rad) {
+/// What stable_roots computes before its square root: b', c', Δ' and 1/a, and `real`. Split out so
+/// that a loop can run the two halves of many packets in turn (stable_first, stable_second).
+template <int K>
+struct StableHalf {
+  vfloat<K> b, c, disc, inv_a;
+  vbool<K> real;
+};
+
+template <int K, bool kScaledRay>
+ISECT_INLINE StableHalf<K> stable_first(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
+                                        vfloat<K> rad) {
   using F = vfloat<K>;
   using B = vbool<K>;
-  const F b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
-  const F c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
-  const F k = b * inv_a;
+  StableHalf<K> h;
+  h.b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+  h.c = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) - rad * rad;
+  const F k = h.b * inv_a;
   const F l[3] = {f[0] - k * d[0], f[1] - k * d[1], f[2] - k * d[2]};
-  const F disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+  h.disc = a * (rad * rad - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+  h.inv_a = inv_a;
   const F zero(0.0f);
-  SphereRoots<K> res;
   // Masks as named values: with K = 1 they are bools, and & on calls reads like a mistaken &&.
   if constexpr (kScaledRay) {
-    res.real = (a >= F(kMinNormal)) & (c < F(kInf)) & (disc >= zero);
+    h.real = (a >= F(kMinNormal)) & (h.c < F(kInf)) & (h.disc >= zero);
   } else {
-    const B fb = is_finite(b), fc = is_finite(c), fk = is_finite(k), fd = is_finite(disc);
-    res.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (disc >= zero);
+    const B fb = is_finite(h.b), fc = is_finite(h.c), fk = is_finite(k), fd = is_finite(h.disc);
+    h.real = (a >= F(kMinNormal)) & fb & fc & fk & fd & (h.disc >= zero);
   }
-  const F root = sqrt(max(disc, zero));
-  const F q = -(b + copysign(root, b));
-  const F tq = q * inv_a;
+  return h;
+}
+
+template <int K>
+ISECT_INLINE SphereRoots<K> stable_second(const StableHalf<K>& h) {
+  using F = vfloat<K>;
+  const F zero(0.0f);
+  SphereRoots<K> res;
+  res.real = h.real;
+  const F root = sqrt(max(h.disc, zero));
+  const F q = -(h.b + copysign(root, h.b));
+  const F tq = q * h.inv_a;
   // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
   // Where `real`, q = 0 only on a tangent ray (b = ±0 and √Δ' = 0, so Δ' = 0: the square root of
   // a positive float is positive), so no secant lane of a real root divides by zero; on the lanes
   // that are not real, t0 and t1 are never read (sphere_hits masks them).
-  res.tangent = disc == zero;
-  const F tc = select(!res.tangent, c / q, tq);
+  res.tangent = h.disc == zero;
+  const F tc = select(!res.tangent, h.c / q, tq);
   res.t0 = min(tq, tc);
   res.t1 = max(tq, tc);
   return res;
+}
+
+template <int K, bool kScaledRay = false>
+ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
+                                         vfloat<K> rad) {
+  return stable_second<K>(stable_first<K, kScaledRay>(f, d, a, inv_a, rad));
 }
 
 }  // namespace sphere_detail
@@ -129,18 +153,32 @@ struct SphereStableKernel {
     return r;
   }
 
-  static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
+  /// roots() in two halves: everything before the square root (the discriminant, b', c', 1/a and
+  /// `real`, with the ray's sd), and the rest. A loop may run the first half of several packets
+  /// before their second halves (trace_one_sphere_mode); the bits are those of roots().
+  struct Half {
+    sphere_detail::StableHalf<K> h;
+    F sd;
+  };
+  static ISECT_INLINE Half first_half(const Ray& ray, const SphereK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
     // f in radius units (times a power of two): exact but for components that fall below 2^-126
     // of the radius, read as zeros.
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.c[i]) * s.inv_scale);
-    SphereRoots<K> res = sphere_detail::stable_roots<K, true>(f, ray.dir, ray.a, ray.inv_a, s.r_scaled);
+    return Half{sphere_detail::stable_first<K, true>(f, ray.dir, ray.a, ray.inv_a, s.r_scaled), ray.sd};
+  }
+  static ISECT_INLINE SphereRoots<K> second_half(const Half& half, const SphereK<K>& s) {
+    SphereRoots<K> res = sphere_detail::stable_second<K>(half.h);
     // Back to the ray's parameter: the scaled line is f + t''·dir with dir = d·sd and f in units
     // of s.scale, so t = t''·sd·scale (two exact power-of-two products unless t leaves the range).
-    res.t0 = (res.t0 * ray.sd) * s.scale;
-    res.t1 = (res.t1 * ray.sd) * s.scale;
+    res.t0 = (res.t0 * half.sd) * s.scale;
+    res.t1 = (res.t1 * half.sd) * s.scale;
     return res;
+  }
+
+  static ISECT_INLINE SphereRoots<K> roots(const Ray& ray, const SphereK<K>& s) {
+    return second_half(first_half(ray, s), s);
   }
 };
 
