@@ -87,6 +87,39 @@ inline constexpr bool kSegmentRoots = std::is_same_v<P, Sphere> || std::is_same_
 // Kernels whose roots come in two halves: Half, first_half (before the square root), second_half.
 template <class Kernel>
 concept SplitRoots = requires { typename Kernel::Half; };
+
+/// The one-primitive loops of SplitRoots kernels (K > 1): eight packets in two halves, the first
+/// half of each (everything before the square root) into a small array, then second(i, b, half)
+/// for each packet i, with the ray's tnear, tfar and valid in b (read again from the batch). Each
+/// half is a short chain with independent iterations, which the core overlaps better than the
+/// long chain of one packet (docs/performance.md); the same bits, packet by packet. Returns the
+/// first ray of the rest, which the caller's loop takes.
+template <class Kernel, class S, class Second>
+ISECT_INLINE std::size_t in_two_halves(const RayArrays& arrays, std::size_t n, const S& s, Second&& second) {
+  constexpr int kC = 8;
+  std::size_t first = 0;
+  for (; first + kC * kK <= n; first += kC * kK) {
+    typename Kernel::Half half[kC];
+    B valid[kC];
+#pragma GCC unroll 1
+    for (int u = 0; u < kC; ++u) {
+      RayK<kK> rk = load_rays<kK>(arrays, first + u * kK);
+      typename Kernel::Ray p = Kernel::precompute(rk);
+      half[u] = Kernel::first_half(p, s);
+      valid[u] = rk.valid;
+    }
+#pragma GCC unroll 1
+    for (int u = 0; u < kC; ++u) {
+      const std::size_t i = first + u * kK;
+      SphereRayBase<kK> b;
+      b.tnear = load<kK>(arrays.tnear + i);
+      b.tfar = load<kK>(arrays.tfar + i);
+      b.valid = valid[u];
+      second(i, b, half[u]);
+    }
+  }
+  return first;
+}
 template <class Policy, class Ray, class S>
 ISECT_INLINE SphereRoots<kK> roots_two_root(const Ray& r, const S& s) {
   return Policy::template Kernel<kK>::roots(r, s);
@@ -248,32 +281,10 @@ void trace_one_sphere_mode(const Job<P>& j, S st) {
   };
   std::size_t first = 0;
   if constexpr (Q != Query::kCount && SplitRoots<Kernel> && !kWantFields && kK > 1) {
-    // Eight packets in two halves (sphere.stable, ellipsoid.stable): the first half of each
-    // (everything before the square root) into a small array, then the second halves and the
-    // stores. Each half is a short chain with independent iterations, which the core overlaps
-    // better than two long chains side by side (docs/performance.md); the same bits, packet by
-    // packet. tnear and tfar are read again from the batch; the rest takes the loop below.
-    constexpr int kC = 8;
-    for (; first + kC * kK <= n; first += kC * kK) {
-      typename Kernel::Half half[kC];
-      B valid[kC];
-#pragma GCC unroll 1
-      for (int u = 0; u < kC; ++u) {
-        RayK<kK> rk = load_rays<kK>(arrays, first + u * kK);
-        typename Kernel::Ray p = Kernel::precompute(rk);
-        half[u] = Kernel::first_half(p, s);
-        valid[u] = rk.valid;
-      }
-#pragma GCC unroll 1
-      for (int u = 0; u < kC; ++u) {
-        const std::size_t i = first + u * kK;
-        SphereRayBase<kK> b;
-        b.tnear = load<kK>(arrays.tnear + i);
-        b.tfar = load<kK>(arrays.tfar + i);
-        b.valid = valid[u];
-        put_nearest(i, valid[u], sphere_nearest<kK>(b, Kernel::second_half(half[u], s)));
-      }
-    }
+    // sphere.stable, ellipsoid.stable: eight packets in two halves, then the loop below.
+    first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
+      put_nearest(i, b.valid, sphere_nearest<kK>(b, Kernel::second_half(half, s)));
+    });
   }
   if constexpr (Q != Query::kCount && kSegmentRoots<P> && !kWantFields && kK > 1) {
     // Two packets at a time, stage by stage: a packet's roots are one long dependency chain (a
@@ -597,10 +608,7 @@ void trace_one_cylinder_mode(const Job<P>& j, S st) {
   const auto s = broadcast_prim(j.prims[0]);
   const I id(j.ids[0]);
   RayArrays arrays = ray_arrays(rays);
-  for (std::size_t i = 0; i < n; i += kK) {
-    RayK<kK> rk = load_rays<kK>(arrays, i);
-    typename Kernel::Ray p = Kernel::precompute(rk);
-    const CylinderTestResult<kK> h = Kernel::test(p, s);
+  const auto put = [&](std::size_t i, vbool<kK> valid, const CylinderTestResult<kK>& h) ISECT_INLINE_LAMBDA {
     F best_t(kInf);
     I best_sub(-1), count(0);
     B hit = splat_mask<kK>(false);
@@ -615,7 +623,7 @@ void trace_one_cylinder_mode(const Job<P>& j, S st) {
       }
       hit = hit | hp;
     }
-    st.put(out.status, i, select(rk.valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    st.put(out.status, i, select(valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
     if constexpr (Q == Query::kClosest) {
       const F t = select(hit, best_t, zero);
       st.put(out.t, i, t);
@@ -623,8 +631,21 @@ void trace_one_cylinder_mode(const Job<P>& j, S st) {
       st.put(out.sub, i, best_sub);
     }
     if constexpr (Q == Query::kCount) st.put(out.count, i, count);
+  };
+  std::size_t first = 0;
+  if constexpr (SplitRoots<Kernel> && kK > 1) {
+    // cylinder.stable: eight packets in two halves (the caps in the first), then the loop below.
+    first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
+      put(i, b.valid, Kernel::second_half(half, b, s));
+    });
+  }
+  for (std::size_t i = first; i < n; i += kK) {
+    RayK<kK> rk = load_rays<kK>(arrays, i);
+    typename Kernel::Ray p = Kernel::precompute(rk);
+    put(i, rk.valid, Kernel::test(p, s));
   }
 }
+
 
 template <class Policy, class P>
 void trace_cylinders(const Job<P>& j) {

@@ -99,27 +99,23 @@ ISECT_INLINE vbool<K> in_segment(const SphereRayBase<K>& r, vfloat<K> t) {
 
 }  // namespace cylinder_detail
 
-/// Roots → hits for the shapes around an axis (cylinders, cones): side roots τ with axial parameter
-/// fa + τ·da in [0, len]; caps (cap0, cap1 when present and da ≠ 0) at τ = (0 − fa)/da and
-/// (len − fa)/da with |f⊥ + τ·d⊥|² ≤ r2_0, r2_1. The local τ is taken back to the ray's parameter by
-/// ((shift + τ)·m1)·m2 when kShifted (the kernel moved the origin to o + shift·d), (τ·m1)·m2
-/// otherwise (two exact powers of two for the stable variants, ones for the fast ones). A NaN root
-/// fails every comparison.
+/// The local τ in the ray's parameter (axial_hits).
 template <int K, bool kShifted>
-ISECT_INLINE CylinderTestResult<K> axial_hits(const SphereRayBase<K>& r, bool cap0, bool cap1, const CylinderLocal<K>& c,
-                                              vfloat<K> r2_0, vfloat<K> r2_1, vfloat<K> shift, vfloat<K> m1,
-                                              vfloat<K> m2) {
+ISECT_INLINE vfloat<K> axial_to_ray(vfloat<K> tau, vfloat<K> shift, vfloat<K> m1, vfloat<K> m2) {
+  if constexpr (kShifted) return ((shift + tau) * m1) * m2;
+  else return (tau * m1) * m2;
+}
+
+/// The side pieces (subs 0 and 1) of axial_hits; reads c.fa, c.da, c.len, c.real, c.tangent, c.t0, c.t1.
+template <int K, bool kShifted>
+ISECT_INLINE void axial_side_hits(const SphereRayBase<K>& r, const CylinderLocal<K>& c, vfloat<K> shift, vfloat<K> m1,
+                                  vfloat<K> m2, CylinderTestResult<K>& h) {
   using F = vfloat<K>;
   using B = vbool<K>;
   const F zero(0.0f);
-  CylinderTestResult<K> h;
-  auto to_ray = [&](F tau) -> F {
-    if constexpr (kShifted) return ((shift + tau) * m1) * m2;
-    else return (tau * m1) * m2;
-  };
   const F ts[2] = {c.t0, c.t1};
   for (int i = 0; i < 2; ++i) {
-    const F t = to_ray(ts[i]);
+    const F t = axial_to_ray<K, kShifted>(ts[i], shift, m1, m2);
     const F axial = c.fa + ts[i] * c.da;
     const B lo = axial >= zero;
     const B hi = axial <= c.len;
@@ -128,6 +124,16 @@ ISECT_INLINE CylinderTestResult<K> axial_hits(const SphereRayBase<K>& r, bool ca
     h.hit[i] = hit;
     h.t[i] = select(hit, t, zero);
   }
+}
+
+/// The cap pieces (subs 2 and 3) of axial_hits; reads c.fa, c.da, c.len, c.fp, c.dp.
+template <int K, bool kShifted>
+ISECT_INLINE void axial_cap_hits(const SphereRayBase<K>& r, bool cap0, bool cap1, const CylinderLocal<K>& c,
+                                 vfloat<K> r2_0, vfloat<K> r2_1, vfloat<K> shift, vfloat<K> m1, vfloat<K> m2,
+                                 CylinderTestResult<K>& h) {
+  using F = vfloat<K>;
+  using B = vbool<K>;
+  const F zero(0.0f);
   for (int i = 2; i < 4; ++i) {
     if (!(i == 2 ? cap0 : cap1)) {
       h.hit[i] = splat_mask<K>(false);
@@ -141,12 +147,27 @@ ISECT_INLINE CylinderTestResult<K> axial_hits(const SphereRayBase<K>& r, bool ca
       const F w = c.fp[a] + tl * c.dp[a];
       w2 = w2 + w * w;
     }
-    const F t = to_ray(tl);
+    const F t = axial_to_ray<K, kShifted>(tl, shift, m1, m2);
     const B inside = w2 <= (i == 2 ? r2_0 : r2_1);
     const B hit = r.valid & crossing & cylinder_detail::in_segment<K>(r, t) & inside;
     h.hit[i] = hit;
     h.t[i] = select(hit, t, zero);
   }
+}
+
+/// Roots → hits for the shapes around an axis (cylinders, cones): side roots τ with axial parameter
+/// fa + τ·da in [0, len]; caps (cap0, cap1 when present and da ≠ 0) at τ = (0 − fa)/da and
+/// (len − fa)/da with |f⊥ + τ·d⊥|² ≤ r2_0, r2_1. The local τ is taken back to the ray's parameter by
+/// ((shift + τ)·m1)·m2 when kShifted (the kernel moved the origin to o + shift·d), (τ·m1)·m2
+/// otherwise (two exact powers of two for the stable variants, ones for the fast ones). A NaN root
+/// fails every comparison.
+template <int K, bool kShifted>
+ISECT_INLINE CylinderTestResult<K> axial_hits(const SphereRayBase<K>& r, bool cap0, bool cap1, const CylinderLocal<K>& c,
+                                              vfloat<K> r2_0, vfloat<K> r2_1, vfloat<K> shift, vfloat<K> m1,
+                                              vfloat<K> m2) {
+  CylinderTestResult<K> h;
+  axial_side_hits<K, kShifted>(r, c, shift, m1, m2, h);
+  axial_cap_hits<K, kShifted>(r, cap0, cap1, c, r2_0, r2_1, shift, m1, m2, h);
   return h;
 }
 

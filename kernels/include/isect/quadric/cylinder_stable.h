@@ -58,11 +58,25 @@ struct CylinderStableKernel {
   static ISECT_INLINE Ray precompute(const RayK<K>& rk) { return SphereStableKernel<K>::precompute(rk); }
 
   static ISECT_INLINE CylinderTestResult<K> test(const Ray& ray, const CylinderK<K>& s) {
+    return second_half(first_half(ray, s), ray.base, s);
+  }
+
+  /// test() in two halves: everything before the side's square root (with the caps, which do not
+  /// need it), and the rest. A loop may run the first half of several packets before their second
+  /// halves (trace_one_cylinder_mode); the bits are those of test().
+  struct Half {
+    sphere_detail::StableHalf<K> side;  ///< b', c', Δ', 1/a and `real` of the side
+    F fa, da, sd;
+    CylinderTestResult<K> caps;  ///< pieces 2 and 3 set
+  };
+
+  static ISECT_INLINE Half first_half(const Ray& ray, const CylinderK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
     const F* d = ray.dir;
     const F zero(0.0f);
     const F rad = s.r_scaled;
     CylinderLocal<K> c;
+    Half h;
     // f in radius units: exact but for components below 2^-126 of the radius, read as zeros.
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.p0[i]) * s.inv_scale);
@@ -75,14 +89,15 @@ struct CylinderStableKernel {
     const F* fp = c.fp;
     const F* dp = c.dp;
     const F a = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
-    const F b = fp[0] * dp[0] + fp[1] * dp[1] + fp[2] * dp[2];
+    sphere_detail::StableHalf<K>& sh = h.side;
+    sh.b = fp[0] * dp[0] + fp[1] * dp[1] + fp[2] * dp[2];
     c.r2 = rad * rad;
-    const F cc = (fp[0] * fp[0] + fp[1] * fp[1] + fp[2] * fp[2]) - c.r2;
+    sh.c = (fp[0] * fp[0] + fp[1] * fp[1] + fp[2] * fp[2]) - c.r2;
     const B usable = a >= F(kMinNormal);
-    const F inv_a = F(1.0f) / select(usable, a, F(1.0f));
-    const F k = b * inv_a;
+    sh.inv_a = F(1.0f) / select(usable, a, F(1.0f));
+    const F k = sh.b * sh.inv_a;
     const F l[3] = {fp[0] - k * dp[0], fp[1] - k * dp[1], fp[2] - k * dp[2]};
-    const F disc = a * (c.r2 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+    sh.disc = a * (c.r2 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
     // Of the finiteness tests b', c', b'/a and Δ' of the header, two are implied on every valid
     // ray, as in sphere_detail::stable_roots: f is never NaN, |d_i| < 4 and |â_i| ≤ 1 + 2^-23, so
     // |d⊥_i| < 17 and a < 3·17²; c' ≥ −r² is never −inf, and NaN only when f⊥ is; c' < +inf ⇒
@@ -91,19 +106,32 @@ struct CylinderStableKernel {
     // Δ' ∈ [−inf, 3·17²·r²): never NaN or +inf, and Δ' ≥ 0 rejects −inf. The same `real` on
     // every valid ray (invalid rays are masked by RayK::valid).
     const B fk = is_finite(k);  // a named value: with K = 1 masks are bools, and & on calls reads like &&
-    c.real = usable & (cc < F(kInf)) & fk & (disc >= zero);
-    const F root = sqrt(max(disc, zero));
-    const F q = -(b + copysign(root, b));
-    const F tq = q * inv_a;
-    // A tangent ray's one root is tq: tc is set to it there, so min and max both give tq's bits.
-    // Where real, q = 0 only on a tangent ray (as in sphere_detail::stable_roots), and the side
-    // roots of lanes that are not real are never read (axial_hits masks them with c.real).
-    c.tangent = disc == zero;
-    const F tc = select(!c.tangent, cc / q, tq);
-    c.t0 = min(tq, tc);
-    c.t1 = max(tq, tc);
+    sh.real = usable & (sh.c < F(kInf)) & fk & (sh.disc >= zero);
     c.len = s.len_scaled;
-    return cylinder_hits<K>(r, s, c, ray.sd, s.scale);
+    axial_cap_hits<K, false>(r, s.caps, s.caps, c, c.r2, c.r2, zero, ray.sd, s.scale, h.caps);
+    h.fa = c.fa;
+    h.da = c.da;
+    h.sd = ray.sd;
+    return h;
+  }
+
+  /// The side pieces from the first half; r: the ray's tnear, tfar and valid (dir and org unused).
+  static ISECT_INLINE CylinderTestResult<K> second_half(const Half& h, const SphereRayBase<K>& r,
+                                                        const CylinderK<K>& s) {
+    // The side's roots as sphere.stable takes them (sphere_detail::stable_second: q = 0 only on a
+    // tangent ray where real; the roots of lanes that are not real are masked by c.real).
+    const SphereRoots<K> roots = sphere_detail::stable_second<K>(h.side);
+    CylinderLocal<K> c;
+    c.fa = h.fa;
+    c.da = h.da;
+    c.len = s.len_scaled;
+    c.real = roots.real;
+    c.tangent = roots.tangent;
+    c.t0 = roots.t0;
+    c.t1 = roots.t1;
+    CylinderTestResult<K> res = h.caps;
+    axial_side_hits<K, false>(r, c, F(0.0f), h.sd, s.scale, res);
+    return res;
   }
 };
 
