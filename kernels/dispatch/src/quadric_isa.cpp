@@ -279,12 +279,35 @@ void trace_one_sphere_mode(const Job<P>& j, S st) {
       st.put(out.sub, i, select(h.hit, select(h.first, I(0), I(1)), I(-1)));
     }
   };
+  // The outputs of both roots' hit masks (the general quadric's box-clipped roots), without
+  // normal or (u, v).
+  [[maybe_unused]] const auto put_test = [&](std::size_t i, vbool<kK> valid,
+                                             const SphereTestResult<kK>& h) ISECT_INLINE_LAMBDA {
+    const B hit = h.hit0 | h.hit1;
+    st.put(out.status, i, select(valid, select(hit, I(kHit), I(kMiss)), I(kInvalid)));
+    if constexpr (Q == Query::kClosest) {
+      st.put(out.t, i, select(h.hit0, h.t0, select(h.hit1, h.t1, zero)));
+      st.put(out.id, i, select(hit, id, I(-1)));
+      st.put(out.sub, i, select(h.hit0, I(0), select(h.hit1, I(1), I(-1))));
+    }
+    if constexpr (Q == Query::kCount)
+      st.put(out.count, i, select(h.hit0, I(1), I(0)) + select(h.hit1, I(1), I(0)));
+  };
   std::size_t first = 0;
-  if constexpr (Q != Query::kCount && SplitRoots<Kernel> && !kWantFields && kK > 1) {
-    // sphere.stable, ellipsoid.stable: eight packets in two halves, then the loop below.
-    first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
-      put_nearest(i, b.valid, sphere_nearest<kK>(b, Kernel::second_half(half, s)));
-    });
+  if constexpr (SplitRoots<Kernel> && !kWantFields && kK > 1) {
+    if constexpr (kSegmentRoots<P>) {
+      // sphere.stable, ellipsoid.stable (closest, any): eight packets in two halves, then the
+      // two-packet loop below.
+      if constexpr (Q != Query::kCount)
+        first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
+          put_nearest(i, b.valid, sphere_nearest<kK>(b, Kernel::second_half(half, s)));
+        });
+    } else {
+      // quadric.stable (closest, any, count): the same, with the box-clipped hits.
+      first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
+        put_test(i, b.valid, Kernel::second_half(half, b, s));
+      });
+    }
   }
   if constexpr (Q != Query::kCount && kSegmentRoots<P> && !kWantFields && kK > 1) {
     // Two packets at a time, stage by stage: a packet's roots are one long dependency chain (a
@@ -635,6 +658,7 @@ void trace_one_cylinder_mode(const Job<P>& j, S st) {
   std::size_t first = 0;
   if constexpr (SplitRoots<Kernel> && kK > 1) {
     // cylinder.stable: eight packets in two halves (the caps in the first), then the loop below.
+    // (cone.stable in two halves was slower at avx512 and no faster at avx2, so it has none.)
     first = in_two_halves<Kernel>(arrays, n, s, [&](std::size_t i, const SphereRayBase<kK>& b, const auto& half) {
       put(i, b.valid, Kernel::second_half(half, b, s));
     });

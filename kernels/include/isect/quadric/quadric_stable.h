@@ -75,41 +75,67 @@ struct QuadricStableKernel {
   static ISECT_INLINE Ray precompute(const RayK<K>& r) { return SphereStableKernel<K>::precompute(r); }
 
   static ISECT_INLINE SphereTestResult<K> test(const Ray& ray, const QuadricK<K>& s) {
+    return second_half(first_half(ray, s), ray.base, s);
+  }
+
+  /// test() in two halves: everything before the square root, and the rest. A loop may run the
+  /// first half of several packets before their second halves (trace_one_sphere_mode); the bits
+  /// are those of test().
+  struct Half {
+    F x[3], dir[3];  ///< the re-centred origin and the scaled direction
+    F a, b, c, disc, sc, sd;
+    B real, linear;  ///< real: every condition of q.real (none needs the square root)
+  };
+
+  static ISECT_INLINE Half first_half(const Ray& ray, const QuadricK<K>& s) {
     const SphereRayBase<K>& r = ray.base;
     const F zero(0.0f);
+    Half h;
     F f[3];
     for (int i = 0; i < 3; ++i) f[i] = canonical_dir<K>((r.org[i] - s.m[i]) * s.inv_scale);
     // Re-centre only an origin outside the box: inside, the origin itself is a well-conditioned
     // place to expand Q, and keeping it keeps the root of an origin on the surface near 0
     // (t = s + r would cancel there).
     const B inside = quadric_detail::in_box<K>(f, s.blo, s.bhi);
-    const F sc = select(inside, zero, -((f[0] * ray.dir[0] + f[1] * ray.dir[1]) + f[2] * ray.dir[2]) * ray.inv_a);
-    const F x[3] = {f[0] + sc * ray.dir[0], f[1] + sc * ray.dir[1], f[2] + sc * ray.dir[2]};
-    const F a = quadric_detail::quad_part<K>(s.s, ray.dir);
-    const F b = quadric_detail::slope<K>(s.s, s.stwo, x, ray.dir);
-    const F c = quadric_detail::value<K>(s.s, x);
-    const F disc = b * b - (F(4.0f) * a) * c;
-    const B linear = a == zero;
-    const B fa = is_finite(a), fb = is_finite(b), fc = is_finite(c), fd = is_finite(disc), fs = is_finite(sc);
+    h.sc = select(inside, zero, -((f[0] * ray.dir[0] + f[1] * ray.dir[1]) + f[2] * ray.dir[2]) * ray.inv_a);
+    for (int i = 0; i < 3; ++i) {
+      h.x[i] = f[i] + h.sc * ray.dir[i];
+      h.dir[i] = ray.dir[i];
+    }
+    h.a = quadric_detail::quad_part<K>(s.s, ray.dir);
+    h.b = quadric_detail::slope<K>(s.s, s.stwo, h.x, ray.dir);
+    h.c = quadric_detail::value<K>(s.s, h.x);
+    h.disc = h.b * h.b - (F(4.0f) * h.a) * h.c;
+    h.linear = h.a == zero;
+    const B fa = is_finite(h.a), fb = is_finite(h.b), fc = is_finite(h.c), fd = is_finite(h.disc), fs = is_finite(h.sc);
+    h.real = fa & fb & fc & fd & fs & (h.disc >= zero) & !(h.linear & (h.b == zero));
+    h.sd = ray.sd;
+    return h;
+  }
+
+  /// The hits from the first half; r: the ray's tnear, tfar and valid (dir and org unused).
+  static ISECT_INLINE SphereTestResult<K> second_half(const Half& h, const SphereRayBase<K>& r, const QuadricK<K>& s) {
+    const F zero(0.0f);
     SphereRoots<K> q;
-    q.real = fa & fb & fc & fd & fs & (disc >= zero) & !(linear & (b == zero));
-    const F root = sqrt(max(disc, zero));
-    const F qq = select(linear, -b, F(-0.5f) * (b + copysign(root, b)));
-    const F rq = qq / a;
-    const F rc = select(qq != zero, c / qq, rq);
-    const B tangent = disc == zero;
-    const F r0 = select(linear, rc, select(tangent, rq, min(rq, rc)));
-    const F r1 = select(linear, rc, select(tangent, rq, max(rq, rc)));
-    q.tangent = linear | tangent;
-    const F p0[3] = {x[0] + r0 * ray.dir[0], x[1] + r0 * ray.dir[1], x[2] + r0 * ray.dir[2]};
-    const F p1[3] = {x[0] + r1 * ray.dir[0], x[1] + r1 * ray.dir[1], x[2] + r1 * ray.dir[2]};
-    q.t0 = ((sc + r0) * ray.sd) * s.scale;
-    q.t1 = ((sc + r1) * ray.sd) * s.scale;
+    q.real = h.real;
+    const F root = sqrt(max(h.disc, zero));
+    const F qq = select(h.linear, -h.b, F(-0.5f) * (h.b + copysign(root, h.b)));
+    const F rq = qq / h.a;
+    const F rc = select(qq != zero, h.c / qq, rq);
+    const B tangent = h.disc == zero;
+    const F r0 = select(h.linear, rc, select(tangent, rq, min(rq, rc)));
+    const F r1 = select(h.linear, rc, select(tangent, rq, max(rq, rc)));
+    q.tangent = h.linear | tangent;
+    const F* x = h.x;
+    const F* d = h.dir;
+    const F p0[3] = {x[0] + r0 * d[0], x[1] + r0 * d[1], x[2] + r0 * d[2]};
+    const F p1[3] = {x[0] + r1 * d[0], x[1] + r1 * d[1], x[2] + r1 * d[2]};
+    q.t0 = ((h.sc + r0) * h.sd) * s.scale;
+    q.t1 = ((h.sc + r1) * h.sd) * s.scale;
     return quadric_hits<K>(r, q, quadric_detail::in_box<K>(p0, s.blo, s.bhi), quadric_detail::in_box<K>(p1, s.blo, s.bhi));
   }
 };
 
-/// Policy: `quadric.stable` (the default for general quadrics).
 struct QuadricStable {
   template <int K>
   using Kernel = QuadricStableKernel<K>;
