@@ -99,7 +99,7 @@ struct CylinderStableKernel {
     const F l[3] = {fp[0] - k * dp[0], fp[1] - k * dp[1], fp[2] - k * dp[2]};
     sh.disc = a * (c.r2 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
     // Of the finiteness tests b', c', b'/a and Δ' of the header, two are implied on every valid
-    // ray, as in sphere_detail::stable_roots: f is never NaN, |d_i| < 4 and |â_i| ≤ 1 + 2^-23, so
+    // ray, as in sphere_detail::stable_first: f is never NaN, |d_i| < 4 and |â_i| ≤ 1 + 2^-23, so
     // |d⊥_i| < 17 and a < 3·17²; c' ≥ −r² is never −inf, and NaN only when f⊥ is; c' < +inf ⇒
     // f⊥·f⊥ finite ⇒ |f⊥_i| < 2^64 ⇒ b' finite; then b'/a (1/a ≤ 2^126 where usable) is finite or
     // ±inf, never NaN, so it keeps its test; with it finite l is never NaN, and l·l ≤ +inf gives

@@ -5,7 +5,7 @@
 // Algorithm. The map of quadric/ellipsoid_fast.h, g = M·(o − c), h = M·d (the same float
 // operations), then the roots of |g + t·h|² = 1 by E. Haines, J. Günther and T. Akenine-Möller,
 // "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems (2019), ch. 7 — the same
-// code as sphere.stable (sphere_detail::stable_roots, quadric/sphere_stable.h): Δ' = a·(1 − l·l)
+// code as sphere.stable (sphere_detail::stable_first and stable_second, quadric/sphere_stable.h): Δ' = a·(1 − l·l)
 // from the perpendicular l = g − (b'/a)·h instead of b'² − a·c', and the cancellation-free pair
 // q = −(b' + sign(b')·√Δ'), roots c'/q and q/a. The unit-sphere frame already has radius 1, so no
 // radius scaling is needed; unlike sphere.stable, h is not rescaled by a power of two either (it

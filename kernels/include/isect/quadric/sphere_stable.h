@@ -48,9 +48,18 @@ namespace isect {
 
 namespace sphere_detail {
 
+/// What stable_first computes, before the square root: b', c', Δ' and 1/a, and `real`; stable_second
+/// takes the rest. Split so that a loop can run the two halves of many packets in turn.
+template <int K>
+struct StableHalf {
+  vfloat<K> b, c, disc, inv_a;
+  vbool<K> real;
+};
+
 /// The roots t'' of |f + t''·d|² = rad² by the formulation above, in the units of the scaled
-/// problem (the caller multiplies them back): a = d·d ≥ 2^-126 where real, inv_a = 1/a. Shared with
-/// ellipsoid.stable, which calls it in the ellipsoid's unit-sphere frame (rad = 1).
+/// problem (the caller multiplies them back), as stable_second(stable_first(…)): a = d·d ≥ 2^-126
+/// where real, inv_a = 1/a. Shared with ellipsoid.stable, which calls them in the ellipsoid's
+/// unit-sphere frame (rad = 1), and cylinder.stable (stable_second).
 ///
 /// kScaledRay: the caller guarantees what sphere.stable's scaling gives every valid ray: f is never
 /// NaN, |d_i| < 4 and a is 0 or in [1, 48), rad ∈ [2^-23, 4). Then three of the finiteness tests
@@ -61,14 +70,6 @@ namespace sphere_detail {
 ///   - then l is finite, l·l may overflow to +inf but is never NaN, so rad² − l·l ∈ [−inf, 16) and
 ///     Δ' ∈ [−inf, 768): never NaN or +inf, and Δ' ≥ 0 alone rejects −inf (fd);
 ///   - and c ≥ −rad² is never −inf, and NaN only for a NaN f, so c < +inf is the test of fc.
-/// What stable_roots computes before its square root: b', c', Δ' and 1/a, and `real`. Split out so
-/// that a loop can run the two halves of many packets in turn (stable_first, stable_second).
-template <int K>
-struct StableHalf {
-  vfloat<K> b, c, disc, inv_a;
-  vbool<K> real;
-};
-
 template <int K, bool kScaledRay>
 ISECT_INLINE StableHalf<K> stable_first(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
                                         vfloat<K> rad) {
@@ -110,12 +111,6 @@ ISECT_INLINE SphereRoots<K> stable_second(const StableHalf<K>& h) {
   res.t0 = min(tq, tc);
   res.t1 = max(tq, tc);
   return res;
-}
-
-template <int K, bool kScaledRay = false>
-ISECT_INLINE SphereRoots<K> stable_roots(const vfloat<K> (&f)[3], const vfloat<K> (&d)[3], vfloat<K> a, vfloat<K> inv_a,
-                                         vfloat<K> rad) {
-  return stable_second<K>(stable_first<K, kScaledRay>(f, d, a, inv_a, rad));
 }
 
 }  // namespace sphere_detail
